@@ -1,0 +1,34 @@
+// What a contact law sees of one contact, and the one helper both laws share (keeping the
+// tangential history in the current tangent plane).
+#pragma once
+#include <cmath>
+
+#include "engine/types.hpp"
+
+namespace pipeflow {
+
+/// One contact between body i and body j (j may be the wall or a texture sphere).
+struct ContactKinematics {
+  double xi;     ///< overlap xi = R_i + R_j - |r_i - r_j| > 0 [m] (paper Eq. 2)
+  double xidot;  ///< overlap rate d(xi)/dt [m/s], > 0 while approaching
+  Vec3 n;        ///< unit normal from j to i
+  Vec3 vt;       ///< tangential relative velocity of the contact points, i relative to j [m/s]
+};
+
+/// Force on body i (body j receives the opposite): fn along n (>= 0 means repulsion) plus ft.
+struct ContactForce {
+  double fn;
+  Vec3 ft;
+};
+
+/// Rotates a stored tangential history vector into the plane normal to n, keeping its length
+/// (the contact plane turns as the bodies roll or slide round each other).
+inline void rotate_into_tangent_plane(Vec3& h, const Vec3& n) {
+  const double len2 = h.squaredNorm();
+  if (len2 == 0.0) return;
+  h -= h.dot(n) * n;
+  const double new2 = h.squaredNorm();
+  if (new2 > 0.0) h *= std::sqrt(len2 / new2);
+}
+
+}  // namespace pipeflow

@@ -1,0 +1,136 @@
+#include "engine/engine.hpp"
+
+#include <istream>
+#include <ostream>
+#include <stdexcept>
+
+#include "engine/contact/brilliantov.hpp"
+#include "engine/contact/liggghts_hertz.hpp"
+#include "engine/simulation.hpp"
+
+namespace pipeflow {
+
+std::string EngineVariant::describe() const {
+  std::string s = to_string(law);
+  s += texture ? "+texture" : "";
+  s += friction ? "+friction" : "+frictionless";
+  s += polydisperse ? "+polydisperse" : "+monodisperse";
+  return s;
+}
+
+Engine::Engine(Scene scene, Particles p, std::vector<TextureSphere> texture, double a_n)
+    : scene_(std::move(scene)), p_(std::move(p)), texture_(std::move(texture)),
+      dt_(scene_.time.dt), a_n_(a_n) {}
+
+std::int64_t Engine::neighbor_builds() const { return neighbors().builds; }
+
+double neighbor_skin(const Scene& scene) {
+  // 0.25 d_min: long enough that a grain falling at ~1 m/s keeps its list for ~600 steps at
+  // dt = 5e-7 s, short enough that the list stays near the true contact count.
+  return 0.25 * scene.d_min();
+}
+
+namespace {
+
+template <class Law, bool T, bool Fr, bool P>
+std::unique_ptr<Engine> build(const Scene& s, Particles p, std::vector<TextureSphere> t, double a_n) {
+  return std::make_unique<Simulation<Law, Features<T, Fr, P>>>(s, std::move(p), std::move(t), a_n);
+}
+
+template <class Law, bool T, bool Fr>
+std::unique_ptr<Engine> pick_poly(const Scene& s, Particles p, std::vector<TextureSphere> t, double a) {
+  if (s.species.size() > 1) return build<Law, T, Fr, true>(s, std::move(p), std::move(t), a);
+  return build<Law, T, Fr, false>(s, std::move(p), std::move(t), a);
+}
+
+template <class Law, bool T>
+std::unique_ptr<Engine> pick_friction(const Scene& s, Particles p, std::vector<TextureSphere> t, double a) {
+  if (s.material.friction > 0) return pick_poly<Law, T, true>(s, std::move(p), std::move(t), a);
+  return pick_poly<Law, T, false>(s, std::move(p), std::move(t), a);
+}
+
+template <class Law>
+std::unique_ptr<Engine> pick_texture(const Scene& s, Particles p, std::vector<TextureSphere> t, double a) {
+  if (!t.empty()) return pick_friction<Law, true>(s, std::move(p), std::move(t), a);
+  return pick_friction<Law, false>(s, std::move(p), std::move(t), a);
+}
+
+}  // namespace
+
+std::unique_ptr<Engine> make_engine(const Scene& scene, Particles initial,
+                                    std::vector<TextureSphere> texture) {
+  if (scene.contact_model == ContactModel::Brilliantov)
+    return pick_texture<BrilliantovLaw>(scene, std::move(initial), std::move(texture),
+                                        scene_dissipation(scene));
+  return pick_texture<LiggghtsHertzLaw>(scene, std::move(initial), std::move(texture), 0.0);
+}
+
+// ---------------------------------------------------------------------------- checkpoints
+namespace {
+
+constexpr std::uint64_t kCheckpointMagic = 0x31'50'4b'43'57'4f'4c'46ull;  // "FLOWCKP1"
+
+template <class T>
+void put(std::ostream& o, const T& v) {
+  o.write(reinterpret_cast<const char*>(&v), sizeof(T));
+}
+template <class T>
+void get(std::istream& i, T& v) {
+  i.read(reinterpret_cast<char*>(&v), sizeof(T));
+  if (!i) throw std::runtime_error("checkpoint truncated");
+}
+template <class T>
+void put_vec(std::ostream& o, const std::vector<T>& v) {
+  put<std::uint64_t>(o, v.size());
+  o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
+}
+template <class T>
+void get_vec(std::istream& i, std::vector<T>& v) {
+  std::uint64_t n = 0;
+  get(i, n);
+  if (n > (1ull << 34)) throw std::runtime_error("checkpoint corrupt (array size)");
+  v.resize(n);
+  i.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+  if (!i) throw std::runtime_error("checkpoint truncated");
+}
+
+}  // namespace
+
+void Engine::save(std::ostream& o) const {
+  put(o, kCheckpointMagic);
+  put(o, step_);
+  put(o, max_overlap_ratio_);
+  put(o, wall_impulse_z_);
+  put(o, counters_);
+  put_vec(o, p_.x); put_vec(o, p_.v); put_vec(o, p_.omega); put_vec(o, p_.f); put_vec(o, p_.tau);
+  put_vec(o, p_.wall_spring); put_vec(o, p_.radius); put_vec(o, p_.mass); put_vec(o, p_.inv_mass);
+  put_vec(o, p_.inv_inertia); put_vec(o, p_.species); put_vec(o, p_.id);
+  const NeighborList& nl = neighbors();
+  put_vec(o, nl.start); put_vec(o, nl.partner); put_vec(o, nl.spring);
+  put_vec(o, nl.tstart); put_vec(o, nl.tpartner); put_vec(o, nl.tspring);
+  put_vec(o, nl.x_at_build);
+  put(o, nl.builds);
+}
+
+void Engine::restore(std::istream& i) {
+  std::uint64_t magic = 0;
+  get(i, magic);
+  if (magic != kCheckpointMagic) throw std::runtime_error("not a pipeflow checkpoint");
+  get(i, step_);
+  get(i, max_overlap_ratio_);
+  get(i, wall_impulse_z_);
+  get(i, counters_);
+  Particles q;
+  get_vec(i, q.x); get_vec(i, q.v); get_vec(i, q.omega); get_vec(i, q.f); get_vec(i, q.tau);
+  get_vec(i, q.wall_spring); get_vec(i, q.radius); get_vec(i, q.mass); get_vec(i, q.inv_mass);
+  get_vec(i, q.inv_inertia); get_vec(i, q.species); get_vec(i, q.id);
+  if (q.size() != p_.size()) throw std::runtime_error("checkpoint is for a different particle count");
+  NeighborList& nl = neighbors();
+  get_vec(i, nl.start); get_vec(i, nl.partner); get_vec(i, nl.spring);
+  get_vec(i, nl.tstart); get_vec(i, nl.tpartner); get_vec(i, nl.tspring);
+  get_vec(i, nl.x_at_build);
+  get(i, nl.builds);
+  p_ = std::move(q);
+}
+
+}  // namespace pipeflow

@@ -1,0 +1,83 @@
+// The run-time interface of one simulation. The concrete Simulation<Law, Features> (simulation.hpp)
+// is chosen once per run by make_engine(); everything outside the engine talks to this class.
+#pragma once
+#include <cstdint>
+#include <iosfwd>
+#include <memory>
+#include <vector>
+
+#include "engine/particles.hpp"
+#include "engine/scene.hpp"
+
+namespace pipeflow {
+
+/// Per-step diagnostics gathered inside the force loop.
+struct StepCounters {
+  std::int64_t pair_contacts = 0;
+  std::int64_t wall_contacts = 0;
+  std::int64_t texture_contacts = 0;
+  double wall_force_z = 0;  ///< total force of cylinder + texture on the grains along z [N]
+};
+
+/// Which compile-time specialisation a run uses (reported in summaries).
+struct EngineVariant {
+  ContactModel law;
+  bool texture, friction, polydisperse;
+  std::string describe() const;
+};
+
+class Engine {
+ public:
+  virtual ~Engine() = default;
+  /// Advances by `steps` velocity-Verlet steps.
+  virtual void advance(std::int64_t steps) = 0;
+  virtual EngineVariant variant() const = 0;
+
+  const Particles& particles() const { return p_; }
+  const std::vector<TextureSphere>& texture() const { return texture_; }
+  const Scene& scene() const { return scene_; }
+  double time() const { return static_cast<double>(step_) * dt_; }
+  std::int64_t step_count() const { return step_; }
+  double dt() const { return dt_; }
+  double dissipation() const { return a_n_; }
+  const StepCounters& last_counters() const { return counters_; }
+  /// Largest overlap / (smaller diameter of the pair) since the last reset_interval().
+  double interval_max_overlap_ratio() const { return max_overlap_ratio_; }
+  /// Impulse of the wall (cylinder + texture) on the grains along z since the last reset [N s],
+  /// summed exactly as the integrator applies it (dt/2 per half kick).
+  double interval_wall_impulse_z() const { return wall_impulse_z_; }
+  void reset_interval() {
+    max_overlap_ratio_ = 0;
+    wall_impulse_z_ = 0;
+  }
+  std::int64_t neighbor_builds() const;
+
+  /// Bit-exact checkpoint of the full dynamic state (particles, histories, neighbour list).
+  void save(std::ostream& out) const;
+  void restore(std::istream& in);
+
+ protected:
+  Engine(Scene scene, Particles p, std::vector<TextureSphere> texture, double a_n);
+  Scene scene_;
+  Particles p_;
+  std::vector<TextureSphere> texture_;
+  double dt_;
+  double a_n_;
+  std::int64_t step_ = 0;
+  StepCounters counters_;
+  double max_overlap_ratio_ = 0;
+  double wall_impulse_z_ = 0;
+  struct NeighborState;
+  virtual class NeighborList& neighbors() = 0;
+  virtual const class NeighborList& neighbors() const = 0;
+};
+
+/// Builds the engine for a scene from an initial state, choosing the template specialisation
+/// (law, texture, friction, species count) once.
+std::unique_ptr<Engine> make_engine(const Scene& scene, Particles initial,
+                                    std::vector<TextureSphere> texture);
+
+/// Verlet skin used by the neighbour list [m].
+double neighbor_skin(const Scene& scene);
+
+}  // namespace pipeflow

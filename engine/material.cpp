@@ -1,0 +1,81 @@
+#include "engine/material.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "engine/types.hpp"
+
+namespace pipeflow {
+
+double hertz_k(const Material& m, double r_eff) {
+  return 2.0 * m.young_modulus / (3.0 * (1.0 - m.poisson_ratio * m.poisson_ratio)) *
+         std::sqrt(r_eff);
+}
+
+double brilliantov_restitution_of_b(double b) {
+  if (b <= 0) return 1.0;
+  // Dimensionless impact (contact-physics.md §1b): xi = X0 x, t = T0 s. Start slightly inside the
+  // contact with the exact leading-order series x = s, x' = 1 so that sqrt(x) is regular.
+  auto force = [b](double x, double xd) {
+    if (x <= 0) return 0.0;
+    double f = x * std::sqrt(x) + 1.5 * b * std::sqrt(x) * xd;
+    return f > 0 ? f : 0.0;
+  };
+  const double h = 2e-5;
+  double x = 0.0, v = 1.0;
+  for (int i = 0; i < 400000000; ++i) {
+    // Classical RK4 on (x, v).
+    double k1x = v, k1v = -force(x, v);
+    double k2x = v + 0.5 * h * k1v, k2v = -force(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
+    double k3x = v + 0.5 * h * k2v, k3v = -force(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
+    double k4x = v + h * k3v, k4v = -force(x + h * k3x, v + h * k3v);
+    double xn = x + h / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    double vn = v + h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    // Separation: after maximum compression (v < 0) the force reaches zero (delayed recovery:
+    // the grains then fly apart force-free) or the overlap closes.
+    if (vn < 0 && (xn <= 0 || xn * std::sqrt(std::max(xn, 0.0)) + 1.5 * b * std::sqrt(std::max(xn, 0.0)) * vn <= 0)) {
+      // Locate the zero of g = x^{3/2} + 1.5 b sqrt(x) v (or of x) linearly within the step;
+      // v is nearly constant there because the force is small, so the error is O(h^2).
+      auto g = [b](double xx, double vv) {
+        if (xx <= 0) return xx;
+        return std::sqrt(xx) * (xx + 1.5 * b * vv);
+      };
+      double g0 = g(x, v), g1 = g(xn, vn);
+      double w = g0 / (g0 - g1);
+      return -(v + w * (vn - v));
+    }
+    x = xn;
+    v = vn;
+  }
+  throw std::runtime_error("brilliantov_restitution_of_b: no separation");
+}
+
+double brilliantov_b_for_restitution(double e) {
+  if (e >= 1.0) return 0.0;
+  double lo = 0.0, hi = 1.0;
+  while (brilliantov_restitution_of_b(hi) > e) hi *= 2.0;
+  for (int it = 0; it < 60 && hi - lo > 1e-12; ++it) {
+    double mid = 0.5 * (lo + hi);
+    (brilliantov_restitution_of_b(mid) > e ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+double brilliantov_dissipation(const Material& m, double diameter, double density) {
+  const double r = 0.5 * diameter;
+  const double mass = density * 4.0 / 3.0 * kPi * r * r * r;
+  const double r_eff = 0.5 * r, m_eff = 0.5 * mass;
+  const double k = hertz_k(m, r_eff);
+  const double b = brilliantov_b_for_restitution(m.restitution);
+  // b = A_n (k/m_eff)^{2/5} v^{1/5}  =>  A_n = b / ((k/m_eff)^{2/5} v^{1/5})  [s]
+  return b / (std::pow(k / m_eff, 0.4) * std::pow(m.restitution_speed, 0.2));
+}
+
+double scene_dissipation(const Scene& s) {
+  const Species* ref = &s.species[0];
+  for (const auto& x : s.species)
+    if (x.diameter > ref->diameter) ref = &x;
+  return brilliantov_dissipation(s.material, ref->diameter, ref->density);
+}
+
+}  // namespace pipeflow

@@ -1,0 +1,194 @@
+#include "engine/neighbors.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace pipeflow {
+
+void NeighborList::configure(const NeighborSettings& s, const std::vector<TextureSphere>& tex) {
+  s_ = s;
+  const double cut = 2 * s.max_radius + s.skin;  // largest pair cut-off [m]
+  ncx_ = std::max(1, static_cast<int>(std::floor(2 * s.pipe_radius / cut)));
+  cell_x_ = 2 * s.pipe_radius / ncx_;
+  ncz_ = static_cast<int>(std::floor(s.length / cut));
+  if (ncz_ < 3) ncz_ = 1;  // short pipe: one z cell, minimum image handles the period
+  cell_z_ = s.length / ncz_;
+
+  // Texture spheres, sorted once into z bins at least one texture cut-off wide.
+  double rg = 0;
+  for (const auto& t : tex) rg = std::max(rg, t.radius);
+  const double tcut = s.max_radius + rg + s.skin;
+  tbins_ = static_cast<int>(std::floor(s.length / tcut));
+  if (tbins_ < 3) tbins_ = 1;
+  tbin_width_ = s.length / tbins_;
+  std::vector<std::vector<TextureSphere>> bins(tbins_);
+  for (const auto& t : tex) {
+    int b = std::clamp(static_cast<int>(t.x.z() / tbin_width_), 0, tbins_ - 1);
+    bins[b].push_back(t);
+  }
+  texture_.clear();
+  tbin_start_.assign(tbins_ + 1, 0);
+  for (int b = 0; b < tbins_; ++b) {
+    tbin_start_[b] = static_cast<std::uint32_t>(texture_.size());
+    texture_.insert(texture_.end(), bins[b].begin(), bins[b].end());
+  }
+  tbin_start_[tbins_] = static_cast<std::uint32_t>(texture_.size());
+}
+
+void NeighborList::collect_history(const Particles& p) {
+  // Gather the active histories of the old list, keyed by permanent id.
+  const std::size_t n = p.size();
+  hist_start_.assign(n + 1, 0);
+  thist_start_.assign(n + 1, 0);
+  if (start.size() != n + 1) {
+    hist_.clear();
+    thist_.clear();
+    return;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
+      if (spring[k].squaredNorm() > 0) ++hist_start_[std::min(p.id[i], p.id[partner[k]]) + 1];
+    for (std::uint32_t k = tstart[i]; k < tstart[i + 1]; ++k)
+      if (tspring[k].squaredNorm() > 0) ++thist_start_[p.id[i] + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    hist_start_[i + 1] += hist_start_[i];
+    thist_start_[i + 1] += thist_start_[i];
+  }
+  hist_.resize(hist_start_[n]);
+  thist_.resize(thist_start_[n]);
+  std::vector<std::uint32_t> fill(hist_start_.begin(), hist_start_.end() - 1);
+  std::vector<std::uint32_t> tfill(thist_start_.begin(), thist_start_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
+      if (spring[k].squaredNorm() == 0) continue;
+      const std::uint32_t a = p.id[i], b = p.id[partner[k]];
+      if (a < b) hist_[fill[a]++] = {b, spring[k]};
+      else hist_[fill[b]++] = {a, -spring[k]};
+    }
+    for (std::uint32_t k = tstart[i]; k < tstart[i + 1]; ++k)
+      if (tspring[k].squaredNorm() > 0) thist_[tfill[p.id[i]]++] = {tpartner[k], tspring[k]};
+  }
+}
+
+void NeighborList::build(Particles& p) {
+  collect_history(p);
+  const std::size_t n = p.size();
+  const double R = s_.pipe_radius, L = s_.length, halfL = 0.5 * L;
+  const int ncells = ncx_ * ncx_ * ncz_;
+
+  // Counting sort of the particles by cell, then reorder all particle arrays.
+  cell_of_.resize(n);
+  count_.assign(ncells + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& x = p.x[i];
+    int cx = std::clamp(static_cast<int>((x.x() + R) / cell_x_), 0, ncx_ - 1);
+    int cy = std::clamp(static_cast<int>((x.y() + R) / cell_x_), 0, ncx_ - 1);
+    int cz = std::clamp(static_cast<int>(x.z() / cell_z_), 0, ncz_ - 1);
+    cell_of_[i] = static_cast<std::uint32_t>((cz * ncx_ + cy) * ncx_ + cx);
+    ++count_[cell_of_[i] + 1];
+  }
+  for (int c = 0; c < ncells; ++c) count_[c + 1] += count_[c];
+  cell_start_ = count_;
+  order_.resize(n);
+  {
+    std::vector<std::uint32_t> fill(count_.begin(), count_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) order_[fill[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
+  }
+  p.permute(order_);
+
+  // Pair list over the 27-cell stencil (x, y bounded; z periodic), j > i by slot.
+  start.assign(n + 1, 0);
+  partner.clear();
+  spring.clear();
+  const int zr = ncz_ >= 3 ? 1 : 0;
+  for (int cz = 0; cz < ncz_; ++cz)
+    for (int cy = 0; cy < ncx_; ++cy)
+      for (int cx = 0; cx < ncx_; ++cx) {
+        const int c = (cz * ncx_ + cy) * ncx_ + cx;
+        for (std::uint32_t i = cell_start_[c]; i < cell_start_[c + 1]; ++i) {
+          start[i] = static_cast<std::uint32_t>(partner.size());
+          const Vec3 xi = p.x[i];
+          const double ri = p.radius[i];
+          for (int dz = -zr; dz <= zr; ++dz) {
+            const int z2 = ((cz + dz) % ncz_ + ncz_) % ncz_;
+            for (int dy = -1; dy <= 1; ++dy) {
+              const int y2 = cy + dy;
+              if (y2 < 0 || y2 >= ncx_) continue;
+              for (int dx = -1; dx <= 1; ++dx) {
+                const int x2 = cx + dx;
+                if (x2 < 0 || x2 >= ncx_) continue;
+                const int c2 = (z2 * ncx_ + y2) * ncx_ + x2;
+                for (std::uint32_t j = cell_start_[c2]; j < cell_start_[c2 + 1]; ++j) {
+                  if (j <= i) continue;
+                  Vec3 d = xi - p.x[j];
+                  if (d.z() > halfL) d.z() -= L;
+                  else if (d.z() < -halfL) d.z() += L;
+                  const double rc = ri + p.radius[j] + s_.skin;
+                  if (d.squaredNorm() < rc * rc) partner.push_back(j);
+                }
+              }
+            }
+          }
+          // Keep each particle's partners in slot order, so the force sum order depends only
+          // on the state (bit-identical runs).
+          std::sort(partner.begin() + start[i], partner.end());
+        }
+      }
+  start[n] = static_cast<std::uint32_t>(partner.size());
+  spring.assign(partner.size(), Vec3::Zero());
+
+  // Grain-texture list: only grains within reach of the wall look at the texture bins.
+  tstart.assign(n + 1, 0);
+  tpartner.clear();
+  const int br = tbins_ >= 3 ? 1 : 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    tstart[i] = static_cast<std::uint32_t>(tpartner.size());
+    if (texture_.empty()) continue;
+    const Vec3 xi = p.x[i];
+    const double rho = std::hypot(xi.x(), xi.y());
+    const double reach = p.radius[i] + s_.skin + texture_.front().radius;
+    if (R - rho >= reach + 1e-12) continue;
+    const int b = std::clamp(static_cast<int>(xi.z() / tbin_width_), 0, tbins_ - 1);
+    for (int db = -br; db <= br; ++db) {
+      const int b2 = ((b + db) % tbins_ + tbins_) % tbins_;
+      for (std::uint32_t t = tbin_start_[b2]; t < tbin_start_[b2 + 1]; ++t) {
+        Vec3 d = xi - texture_[t].x;
+        if (d.z() > halfL) d.z() -= L;
+        else if (d.z() < -halfL) d.z() += L;
+        const double rc = p.radius[i] + texture_[t].radius + s_.skin;
+        if (d.squaredNorm() < rc * rc) tpartner.push_back(t);
+      }
+    }
+    std::sort(tpartner.begin() + tstart[i], tpartner.end());
+  }
+  tstart[n] = static_cast<std::uint32_t>(tpartner.size());
+  tspring.assign(tpartner.size(), Vec3::Zero());
+
+  // Carry the histories over.
+  if (!hist_.empty())
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
+        const std::uint32_t a = p.id[i], b = p.id[partner[k]];
+        const std::uint32_t lo = std::min(a, b), hi = std::max(a, b);
+        for (std::uint32_t h = hist_start_[lo]; h < hist_start_[lo + 1]; ++h)
+          if (hist_[h].other == hi) {
+            spring[k] = a == lo ? hist_[h].value : Vec3(-hist_[h].value);
+            break;
+          }
+      }
+  if (!thist_.empty())
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::uint32_t k = tstart[i]; k < tstart[i + 1]; ++k) {
+        const std::uint32_t a = p.id[i];
+        for (std::uint32_t h = thist_start_[a]; h < thist_start_[a + 1]; ++h)
+          if (thist_[h].other == tpartner[k]) {
+            tspring[k] = thist_[h].value;
+            break;
+          }
+      }
+  x_at_build = p.x;
+  ++builds;
+}
+
+}  // namespace pipeflow

@@ -1,0 +1,48 @@
+#include "engine/particles.hpp"
+
+namespace pipeflow {
+
+void Particles::add(const Vec3& pos, const Vec3& vel, double r, double density,
+                    std::uint16_t sp) {
+  const double m = density * 4.0 / 3.0 * kPi * r * r * r;  // [kg]
+  x.push_back(pos);
+  v.push_back(vel);
+  omega.push_back(Vec3::Zero());
+  f.push_back(Vec3::Zero());
+  tau.push_back(Vec3::Zero());
+  wall_spring.push_back(Vec3::Zero());
+  radius.push_back(r);
+  mass.push_back(m);
+  inv_mass.push_back(1.0 / m);
+  inv_inertia.push_back(1.0 / (0.4 * m * r * r));  // I = 2/5 m r^2
+  species.push_back(sp);
+  id.push_back(static_cast<std::uint32_t>(id.size()));
+}
+
+template <class T>
+static void apply(std::vector<T>& a, const std::vector<std::uint32_t>& order, std::vector<T>& tmp) {
+  tmp.resize(a.size());
+  for (std::size_t k = 0; k < order.size(); ++k) tmp[k] = a[order[k]];
+  a.swap(tmp);
+}
+
+void Particles::permute(const std::vector<std::uint32_t>& order) {
+  std::vector<Vec3> t3;
+  std::vector<double> t1;
+  apply(x, order, t3);
+  apply(v, order, t3);
+  apply(omega, order, t3);
+  apply(f, order, t3);
+  apply(tau, order, t3);
+  apply(wall_spring, order, t3);
+  apply(radius, order, t1);
+  apply(mass, order, t1);
+  apply(inv_mass, order, t1);
+  apply(inv_inertia, order, t1);
+  std::vector<std::uint16_t> ts;
+  apply(species, order, ts);
+  std::vector<std::uint32_t> ti;
+  apply(id, order, ti);
+}
+
+}  // namespace pipeflow

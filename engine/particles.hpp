@@ -1,0 +1,37 @@
+// Structure-of-arrays particle state: one array per quantity, indexed by the particle's current
+// slot (slots are reordered for locality; `id` is the permanent identity).
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "engine/types.hpp"
+
+namespace pipeflow {
+
+struct Particles {
+  std::vector<Vec3> x;        ///< position [m]; z wrapped into [0, L)
+  std::vector<Vec3> v;        ///< velocity [m/s]
+  std::vector<Vec3> omega;    ///< angular velocity [rad/s]
+  std::vector<Vec3> f;        ///< force [N]
+  std::vector<Vec3> tau;      ///< torque [N m]
+  std::vector<Vec3> wall_spring;  ///< tangential history of the cylinder-wall contact
+  std::vector<double> radius;     ///< [m]
+  std::vector<double> mass;       ///< [kg]
+  std::vector<double> inv_mass;   ///< [1/kg]
+  std::vector<double> inv_inertia;///< 1 / (2/5 m r^2) [1/(kg m^2)]
+  std::vector<std::uint16_t> species;
+  std::vector<std::uint32_t> id;
+
+  std::size_t size() const { return x.size(); }
+  void add(const Vec3& pos, const Vec3& vel, double r, double density, std::uint16_t sp);
+  /// Reorders every array so that new slot k holds old slot order[k].
+  void permute(const std::vector<std::uint32_t>& order);
+};
+
+/// A fixed sphere of the wall texture.
+struct TextureSphere {
+  Vec3 x;
+  double radius;
+};
+
+}  // namespace pipeflow

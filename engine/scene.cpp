@@ -1,0 +1,324 @@
+#include "engine/scene.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "engine/types.hpp"
+
+namespace pipeflow {
+
+std::string to_string(ContactModel m) {
+  return m == ContactModel::Brilliantov ? "brilliantov" : "liggghts-hertz";
+}
+
+std::string to_string(TextureKind k) {
+  switch (k) {
+    case TextureKind::None: return "none";
+    case TextureKind::Helix: return "helix";
+    case TextureKind::Rings: return "rings";
+    case TextureKind::Random: return "random";
+  }
+  return "none";
+}
+
+double Scene::d_ref() const {
+  double d = 0;
+  for (const auto& s : species) d = std::max(d, s.diameter);
+  return d;
+}
+
+double Scene::d_min() const {
+  double d = species.empty() ? 0.0 : species[0].diameter;
+  for (const auto& s : species) d = std::min(d, s.diameter);
+  return d;
+}
+
+double Scene::texture_diameter() const {
+  return pipe.texture.grain_diameter > 0 ? pipe.texture.grain_diameter : d_ref();
+}
+
+std::vector<std::int64_t> Scene::grain_counts() const {
+  std::vector<std::int64_t> n;
+  const double R = pipe_radius();
+  const double pipe_volume = kPi * R * R * pipe.length;  // smooth pipe volume [m^3]
+  for (const auto& s : species) {
+    const double grain_volume = kPi * s.diameter * s.diameter * s.diameter / 6.0;
+    n.push_back(std::llround(volume_fraction * s.volume_share * pipe_volume / grain_volume));
+  }
+  return n;
+}
+
+double Scene::rayleigh_time() const {
+  // T_R = pi r sqrt(rho / G) / (0.1631 nu + 0.8766)  [s], smallest over species.
+  const double G = material.shear_modulus();
+  const double nu = material.poisson_ratio;
+  double t = 1e300;
+  for (const auto& s : species)
+    t = std::min(t, kPi * 0.5 * s.diameter * std::sqrt(s.density / G) / (0.1631 * nu + 0.8766));
+  return t;
+}
+
+std::int64_t Scene::total_steps() const { return std::llround(time.duration / time.dt); }
+std::int64_t Scene::sample_every_steps() const {
+  return std::max<std::int64_t>(1, std::llround(time.sample_interval / time.dt));
+}
+
+namespace {
+
+std::string num(double x) {
+  std::ostringstream s;
+  s.precision(6);
+  s << x;
+  return s.str();
+}
+
+Texture parse_texture(ObjectReader& r) {
+  Texture t;
+  std::string kind = r.string("kind", "none");
+  if (kind == "none") t.kind = TextureKind::None;
+  else if (kind == "helix") t.kind = TextureKind::Helix;
+  else if (kind == "rings") t.kind = TextureKind::Rings;
+  else if (kind == "random") t.kind = TextureKind::Random;
+  else r.issue("kind", "unknown texture kind (expected none, helix, rings or random)");
+
+  // Only the keys meaningful for the kind are accepted, so a misplaced key is reported.
+  if (t.kind == TextureKind::Helix || t.kind == TextureKind::Rings)
+    t.pitch = r.number("pitch", t.pitch);
+  if (t.kind == TextureKind::Helix) t.starts = static_cast<int>(r.integer("starts", 1));
+  if (t.kind != TextureKind::None) t.grain_diameter = r.number("grain_diameter", 0.0);
+  if (t.kind == TextureKind::Random) {
+    t.count = r.integer("count", 0);
+    t.coverage = r.number("coverage", 0.0);
+    t.seed = static_cast<std::uint64_t>(r.integer("seed", 1));
+    if (r.has("count") == r.has("coverage"))
+      r.issue(r.has("count") ? "coverage" : "count",
+              "a random texture needs exactly one of \"count\" and \"coverage\"");
+  }
+  r.finish();
+  return t;
+}
+
+}  // namespace
+
+Scene scene_from_json(const Json& j, const std::string& prefix) {
+  std::vector<InputIssue> issues;
+  Scene s;
+  ObjectReader top(&j, prefix, issues);
+
+  std::string model = top.string("contact_model", "brilliantov");
+  if (model == "brilliantov") s.contact_model = ContactModel::Brilliantov;
+  else if (model == "liggghts-hertz") s.contact_model = ContactModel::LiggghtsHertz;
+  else top.issue("contact_model", "unknown contact model (expected brilliantov or liggghts-hertz)");
+
+  {
+    ObjectReader r(top.raw("material"), top.child_path("material"), issues);
+    auto& m = s.material;
+    m.young_modulus = r.number("young_modulus", m.young_modulus);
+    m.poisson_ratio = r.number("poisson_ratio", m.poisson_ratio);
+    m.friction = r.number("friction", m.friction);
+    m.restitution = r.number("restitution", m.restitution);
+    m.restitution_speed = r.number("restitution_speed", m.restitution_speed);
+    r.finish();
+  }
+  if (const Json* sp = top.raw("species")) {
+    if (!sp->is_array()) {
+      top.issue("species", "must be an array of species objects");
+    } else {
+      s.species.clear();
+      for (std::size_t i = 0; i < sp->size(); ++i) {
+        ObjectReader r(&(*sp)[i], top.child_path("species") + "[" + std::to_string(i) + "]",
+                       issues);
+        Species x;
+        x.diameter = r.number("diameter", x.diameter);
+        x.density = r.number("density", x.density);
+        x.volume_share = r.number("volume_share", sp->size() == 1 ? 1.0 : -1.0);
+        if (!r.has("volume_share") && sp->size() > 1)
+          r.issue("volume_share", "required when there is more than one species");
+        r.finish();
+        s.species.push_back(x);
+      }
+    }
+  }
+  s.volume_fraction = top.number("volume_fraction", s.volume_fraction);
+  {
+    ObjectReader r(top.raw("pipe"), top.child_path("pipe"), issues);
+    s.pipe.length = r.number("length", s.pipe.length);
+    s.pipe.aspect_ratio = r.number("aspect_ratio", s.pipe.aspect_ratio);
+    ObjectReader t(r.raw("texture"), r.child_path("texture"), issues);
+    s.pipe.texture = parse_texture(t);
+    r.finish();
+  }
+  {
+    ObjectReader r(top.raw("initial"), top.child_path("initial"), issues);
+    s.initial.radial_speed = r.number("radial_speed", s.initial.radial_speed);
+    std::int64_t seed = r.integer("seed", 1);
+    if (seed < 0) r.issue("seed", "must be a non-negative integer");
+    s.initial.seed = static_cast<std::uint64_t>(seed);
+    r.finish();
+  }
+  {
+    ObjectReader r(top.raw("time"), top.child_path("time"), issues);
+    auto& t = s.time;
+    t.dt = r.number("dt", t.dt);
+    t.duration = r.number("duration", t.duration);
+    t.transient = r.number("transient", std::min(t.transient, 0.25 * t.duration));
+    t.sample_interval = r.number("sample_interval", t.sample_interval);
+    r.finish();
+  }
+  top.finish();
+  if (issues.empty()) validate_scene(s, issues, prefix);
+  if (!issues.empty()) throw InputError(std::move(issues));
+  return s;
+}
+
+void validate_scene(const Scene& s, std::vector<InputIssue>& issues, const std::string& prefix) {
+  auto at = [&](const std::string& p) { return prefix.empty() ? p : prefix + "." + p; };
+  auto bad = [&](const std::string& p, double v, const std::string& msg) {
+    issues.push_back({at(p), num(v), msg});
+  };
+  const auto& m = s.material;
+  if (!(m.young_modulus > 0)) bad("material.young_modulus", m.young_modulus, "must be > 0 Pa");
+  if (!(m.poisson_ratio > -1 && m.poisson_ratio < 0.5))
+    bad("material.poisson_ratio", m.poisson_ratio, "must lie in (-1, 0.5)");
+  if (!(m.friction >= 0)) bad("material.friction", m.friction, "must be >= 0");
+  if (!(m.restitution > 0 && m.restitution <= 1))
+    bad("material.restitution", m.restitution, "must lie in (0, 1]");
+  if (!(m.restitution_speed > 0))
+    bad("material.restitution_speed", m.restitution_speed, "must be > 0 m/s");
+
+  if (s.species.empty()) issues.push_back({at("species"), "[]", "needs at least one species"});
+  double share_sum = 0;
+  for (std::size_t i = 0; i < s.species.size(); ++i) {
+    const auto& x = s.species[i];
+    const std::string p = "species[" + std::to_string(i) + "].";
+    if (!(x.diameter > 0)) bad(p + "diameter", x.diameter, "must be > 0 m");
+    if (!(x.density > 0)) bad(p + "density", x.density, "must be > 0 kg/m^3");
+    if (!(x.volume_share > 0 && x.volume_share <= 1))
+      bad(p + "volume_share", x.volume_share, "must lie in (0, 1]");
+    share_sum += x.volume_share;
+  }
+  if (!s.species.empty() && std::fabs(share_sum - 1.0) > 1e-9)
+    issues.push_back({at("species"), num(share_sum), "volume shares must sum to 1"});
+  if (!(s.volume_fraction > 0 && s.volume_fraction < 0.64))
+    bad("volume_fraction", s.volume_fraction,
+        "must lie in (0, 0.64): 0.64 is random close packing");
+
+  const auto& p = s.pipe;
+  if (!(p.length > 0)) bad("pipe.length", p.length, "must be > 0 m");
+  if (!(p.aspect_ratio >= 1))
+    bad("pipe.aspect_ratio", p.aspect_ratio, "must be at least 1 (D/d below 1 cannot hold a grain)");
+  if (!issues.empty()) return;  // the checks below need sane sizes
+
+  if (p.length < 4 * s.d_ref())
+    bad("pipe.length", p.length, "must be at least 4 grain diameters for the periodic pipe");
+  const auto& t = p.texture;
+  const double R = s.pipe_radius();
+  if (t.kind != TextureKind::None) {
+    const double dg = s.texture_diameter();
+    if (!(t.grain_diameter >= 0)) bad("pipe.texture.grain_diameter", t.grain_diameter, "must be > 0 m");
+    else if (dg >= R)
+      bad("pipe.texture.grain_diameter", dg,
+          "texture grains too large for the pipe: must be smaller than the pipe radius " + num(R) + " m");
+  }
+  if (t.kind == TextureKind::Helix || t.kind == TextureKind::Rings) {
+    if (!(t.pitch > 0)) {
+      bad("pipe.texture.pitch", t.pitch, "must be > 0 m");
+    } else {
+      const double turns = p.length / t.pitch;
+      if (std::fabs(turns - std::round(turns)) > 1e-9 * std::max(1.0, turns))
+        issues.push_back({at("pipe.texture.pitch"), num(t.pitch),
+                          "the texture must be periodic in the pipe: pipe.length / pitch = " +
+                              num(p.length) + " / " + num(t.pitch) + " = " + num(turns) +
+                              " is not a whole number"});
+      else if (t.kind == TextureKind::Rings && t.pitch < s.texture_diameter())
+        bad("pipe.texture.pitch", t.pitch, "rings closer than one texture grain diameter overlap");
+    }
+  }
+  if (t.kind == TextureKind::Helix && t.starts < 1)
+    bad("pipe.texture.starts", t.starts, "must be at least 1");
+  if (t.kind == TextureKind::Random) {
+    if (t.count < 0) bad("pipe.texture.count", static_cast<double>(t.count), "must be >= 0");
+    if (t.coverage < 0 || t.coverage > 0.5)
+      bad("pipe.texture.coverage", t.coverage, "must lie in [0, 0.5] (random non-overlapping placement)");
+  }
+
+  if (!(s.initial.radial_speed >= 0))
+    bad("initial.radial_speed", s.initial.radial_speed, "must be >= 0 m/s");
+
+  const auto& ti = s.time;
+  const double tr = s.rayleigh_time();
+  if (!(ti.dt > 0)) {
+    bad("time.dt", ti.dt, "must be > 0 s");
+  } else if (ti.dt > kMaxDtOverRayleigh * tr) {
+    bad("time.dt", ti.dt,
+        "time step too large for this stiffness: the stability limit is " + num(kMaxDtOverRayleigh) +
+            " x the Rayleigh time T_R = " + num(tr) + " s, i.e. dt <= " + num(kMaxDtOverRayleigh * tr) +
+            " s (dt / T_R = " + num(ti.dt / tr) + ")");
+  }
+  if (!(ti.duration > 0)) bad("time.duration", ti.duration, "must be > 0 s");
+  else if (ti.dt > 0 && ti.duration / ti.dt > 1e11)
+    bad("time.duration", ti.duration, "absurd: more than 1e11 time steps");
+  if (!(ti.transient >= 0 && ti.transient < ti.duration))
+    bad("time.transient", ti.transient, "must lie in [0, duration)");
+  if (!(ti.sample_interval >= ti.dt && ti.sample_interval <= ti.duration))
+    bad("time.sample_interval", ti.sample_interval, "must lie in [dt, duration]");
+}
+
+Json scene_to_json(const Scene& s) {
+  Json j;
+  j["contact_model"] = to_string(s.contact_model);
+  const auto& m = s.material;
+  j["material"] = {{"young_modulus", m.young_modulus}, {"poisson_ratio", m.poisson_ratio},
+                   {"friction", m.friction}, {"restitution", m.restitution},
+                   {"restitution_speed", m.restitution_speed}};
+  j["species"] = Json::array();
+  for (const auto& x : s.species)
+    j["species"].push_back(
+        {{"diameter", x.diameter}, {"density", x.density}, {"volume_share", x.volume_share}});
+  j["volume_fraction"] = s.volume_fraction;
+  Json tex = {{"kind", to_string(s.pipe.texture.kind)}};
+  const auto& t = s.pipe.texture;
+  if (t.kind == TextureKind::Helix || t.kind == TextureKind::Rings) tex["pitch"] = t.pitch;
+  if (t.kind == TextureKind::Helix) tex["starts"] = t.starts;
+  if (t.kind != TextureKind::None) tex["grain_diameter"] = s.texture_diameter();
+  if (t.kind == TextureKind::Random) {
+    if (t.count > 0) tex["count"] = t.count;
+    else tex["coverage"] = t.coverage;
+    tex["seed"] = t.seed;
+  }
+  j["pipe"] = {{"length", s.pipe.length}, {"aspect_ratio", s.pipe.aspect_ratio}, {"texture", tex}};
+  j["initial"] = {{"radial_speed", s.initial.radial_speed}, {"seed", s.initial.seed}};
+  j["time"] = {{"dt", s.time.dt}, {"duration", s.time.duration}, {"transient", s.time.transient},
+               {"sample_interval", s.time.sample_interval}};
+  return j;
+}
+
+void apply_assignment(Json& doc, const std::string& assignment) {
+  auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError({{"--set", assignment, "expected KEY=VALUE with a dotted key"}});
+  std::string key = assignment.substr(0, eq), text = assignment.substr(eq + 1);
+  Json value;
+  try {
+    value = Json::parse(text);
+  } catch (const Json::parse_error&) {
+    value = text;
+  }
+  Json* node = &doc;
+  std::size_t start = 0;
+  while (true) {
+    auto dot = key.find('.', start);
+    std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (part.empty()) throw InputError({{"--set", assignment, "empty component in key"}});
+    if (!node->is_object()) *node = Json::object();
+    if (dot == std::string::npos) {
+      (*node)[part] = value;
+      return;
+    }
+    node = &(*node)[part];
+    start = dot + 1;
+  }
+}
+
+}  // namespace pipeflow

@@ -1,0 +1,223 @@
+// Simulation<Law, Features>: the one shared loop over contacts (grain pairs, cylinder wall,
+// texture spheres) and the velocity-Verlet integrator. Features a scene does not use are
+// compiled out: the template is chosen once per run by make_engine(), never branched per pair.
+#pragma once
+#include <algorithm>
+#include <cmath>
+
+#include "engine/contact/kinematics.hpp"
+#include "engine/engine.hpp"
+#include "engine/material.hpp"
+#include "engine/neighbors.hpp"
+
+namespace pipeflow {
+
+template <bool Texture, bool Friction, bool Polydisperse>
+struct Features {
+  static constexpr bool texture = Texture;    ///< wall texture spheres present
+  static constexpr bool friction = Friction;  ///< mu > 0: tangential force, torque, rotation
+  static constexpr bool poly = Polydisperse;  ///< more than one species: per-pair parameters
+};
+
+template <class Law, class F>
+class Simulation final : public Engine {
+ public:
+  using Params = typename Law::Params;
+
+  Simulation(const Scene& scene, Particles p, std::vector<TextureSphere> texture, double a_n)
+      : Engine(scene, std::move(p), std::move(texture), a_n) {
+    const std::size_t ns = scene_.species.size();
+    auto mass_of = [&](std::size_t s) {
+      const double r = 0.5 * scene_.species[s].diameter;
+      return scene_.species[s].density * 4.0 / 3.0 * kPi * r * r * r;
+    };
+    const double rg = 0.5 * scene_.texture_diameter();
+    for (std::size_t a = 0; a < ns; ++a) {
+      const double ra = 0.5 * scene_.species[a].diameter, ma = mass_of(a);
+      for (std::size_t b = 0; b < ns; ++b) {
+        const double rb = 0.5 * scene_.species[b].diameter, mb = mass_of(b);
+        pair_.push_back(Law::params(scene_.material, {ra * rb / (ra + rb), ma * mb / (ma + mb)}, a_n_));
+      }
+      // Flat-wall approximation for the cylinder: R_eff = r; the wall has infinite mass.
+      wall_.push_back(Law::params(scene_.material, {ra, ma}, a_n_));
+      texture_params_.push_back(Law::params(scene_.material, {ra * rg / (ra + rg), ma}, a_n_));
+    }
+    double rmax = 0;
+    for (const auto& s : scene_.species) rmax = std::max(rmax, 0.5 * s.diameter);
+    nl_.configure({scene_.pipe_radius(), scene_.pipe.length, rmax, neighbor_skin(scene_)}, texture_);
+    nl_.build(p_);
+    compute_forces();
+  }
+
+  void advance(std::int64_t steps) override {
+    for (std::int64_t s = 0; s < steps; ++s) step();
+  }
+
+  EngineVariant variant() const override {
+    return {scene_.contact_model, F::texture, F::friction, F::poly};
+  }
+
+ private:
+  NeighborList& neighbors() override { return nl_; }
+  const NeighborList& neighbors() const override { return nl_; }
+
+  void step() {
+    const std::size_t n = p_.size();
+    const double h = 0.5 * dt_, L = scene_.pipe.length, halfL = 0.5 * L;
+    const double limit2 = 0.25 * nl_.skin() * nl_.skin();
+    bool rebuild = false;
+    // Kick (dt/2) and drift (dt); wrap z into [0, L); watch the displacement since the build.
+    for (std::size_t i = 0; i < n; ++i) {
+      p_.v[i] += (h * p_.inv_mass[i]) * p_.f[i];
+      if constexpr (F::friction) p_.omega[i] += (h * p_.inv_inertia[i]) * p_.tau[i];
+      Vec3& x = p_.x[i];
+      x += dt_ * p_.v[i];
+      if (x.z() >= L) x.z() -= L;
+      else if (x.z() < 0) x.z() += L;
+      Vec3 d = x - nl_.x_at_build[i];
+      if (d.z() > halfL) d.z() -= L;
+      else if (d.z() < -halfL) d.z() += L;
+      rebuild |= d.squaredNorm() > limit2;
+    }
+    if (rebuild) nl_.build(p_);
+    const double fw_old = counters_.wall_force_z;
+    compute_forces();
+    wall_impulse_z_ += h * (fw_old + counters_.wall_force_z);
+    for (std::size_t i = 0; i < n; ++i) {
+      p_.v[i] += (h * p_.inv_mass[i]) * p_.f[i];
+      if constexpr (F::friction) p_.omega[i] += (h * p_.inv_inertia[i]) * p_.tau[i];
+    }
+    ++step_;
+  }
+
+  const Params& pair_params(std::size_t i, std::size_t j) const {
+    if constexpr (F::poly) return pair_[p_.species[i] * scene_.species.size() + p_.species[j]];
+    else return pair_[0];
+  }
+  const Params& wall_params(std::size_t i) const {
+    if constexpr (F::poly) return wall_[p_.species[i]];
+    else return wall_[0];
+  }
+  const Params& texture_params(std::size_t i) const {
+    if constexpr (F::poly) return texture_params_[p_.species[i]];
+    else return texture_params_[0];
+  }
+
+  /// Relative velocity of the contact points of i and j (n from j to i, radii r_i, r_j).
+  static Vec3 contact_velocity(const Vec3& vi, const Vec3& vj, const Vec3& wi, const Vec3& wj,
+                               double ri, double rj, const Vec3& n) {
+    Vec3 v = vi - vj;
+    if constexpr (F::friction) v -= (ri * wi + rj * wj).cross(n);
+    return v;
+  }
+
+  void compute_forces() {
+    const std::size_t n = p_.size();
+    const double L = scene_.pipe.length, halfL = 0.5 * L, R = scene_.pipe_radius();
+    StepCounters c;
+    double max_ratio = max_overlap_ratio_;
+    for (std::size_t i = 0; i < n; ++i) {
+      p_.f[i] = Vec3(0, 0, -kGravity * p_.mass[i]);
+      if constexpr (F::friction) p_.tau[i].setZero();
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 xi = p_.x[i], vi = p_.v[i];
+      const Vec3 wi = F::friction ? p_.omega[i] : Vec3::Zero();
+      const double ri = p_.radius[i];
+      Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
+      for (std::uint32_t k = nl_.start[i]; k < nl_.start[i + 1]; ++k) {
+        const std::uint32_t j = nl_.partner[k];
+        Vec3 d = xi - p_.x[j];
+        if (d.z() > halfL) d.z() -= L;
+        else if (d.z() < -halfL) d.z() += L;
+        const double rj = p_.radius[j], rsum = ri + rj, r2 = d.squaredNorm();
+        if (r2 >= rsum * rsum) {
+          if constexpr (F::friction) nl_.spring[k].setZero();
+          continue;
+        }
+        const double dist = std::sqrt(r2);
+        const Vec3 nrm = d / dist;
+        const Vec3 vrel = contact_velocity(vi, p_.v[j], wi, F::friction ? p_.omega[j] : Vec3::Zero(),
+                                           ri, rj, nrm);
+        const double vn = vrel.dot(nrm);
+        const ContactKinematics ck{rsum - dist, -vn, nrm, vrel - vn * nrm};
+        const ContactForce cf =
+            Law::template evaluate<F::friction>(pair_params(i, j), ck, nl_.spring[k], dt_);
+        Vec3 force = cf.fn * nrm;
+        if constexpr (F::friction) {
+          force += cf.ft;
+          // Torque on each body: (contact point - centre) x F_t = -r n x F_t (same sign for both).
+          const Vec3 nxf = nrm.cross(cf.ft);
+          ti -= ri * nxf;
+          p_.tau[j] -= rj * nxf;
+        }
+        fi += force;
+        p_.f[j] -= force;
+        ++c.pair_contacts;
+        max_ratio = std::max(max_ratio, ck.xi / (2 * std::min(ri, rj)));
+      }
+      // Cylinder wall: overlap xi = r - (R - rho), normal pointing into the pipe.
+      const double rho2 = xi.x() * xi.x() + xi.y() * xi.y();
+      const double lim = R - ri;
+      if (rho2 > lim * lim) {
+        const double rho = std::sqrt(rho2);
+        const Vec3 nrm(-xi.x() / rho, -xi.y() / rho, 0.0);
+        const Vec3 vrel = contact_velocity(vi, Vec3::Zero(), wi, Vec3::Zero(), ri, 0.0, nrm);
+        const double vn = vrel.dot(nrm);
+        const ContactKinematics ck{rho - lim, -vn, nrm, vrel - vn * nrm};
+        const ContactForce cf =
+            Law::template evaluate<F::friction>(wall_params(i), ck, p_.wall_spring[i], dt_);
+        Vec3 force = cf.fn * nrm;
+        if constexpr (F::friction) {
+          force += cf.ft;
+          ti -= ri * nrm.cross(cf.ft);
+        }
+        fi += force;
+        c.wall_force_z += force.z();
+        ++c.wall_contacts;
+        max_ratio = std::max(max_ratio, ck.xi / (2 * ri));
+      } else if constexpr (F::friction) {
+        p_.wall_spring[i].setZero();
+      }
+      if constexpr (F::texture) {
+        const auto& tex = nl_.texture();
+        for (std::uint32_t k = nl_.tstart[i]; k < nl_.tstart[i + 1]; ++k) {
+          const TextureSphere& t = tex[nl_.tpartner[k]];
+          Vec3 d = xi - t.x;
+          if (d.z() > halfL) d.z() -= L;
+          else if (d.z() < -halfL) d.z() += L;
+          const double rsum = ri + t.radius, r2 = d.squaredNorm();
+          if (r2 >= rsum * rsum) {
+            if constexpr (F::friction) nl_.tspring[k].setZero();
+            continue;
+          }
+          const double dist = std::sqrt(r2);
+          const Vec3 nrm = d / dist;
+          const Vec3 vrel = contact_velocity(vi, Vec3::Zero(), wi, Vec3::Zero(), ri, t.radius, nrm);
+          const double vn = vrel.dot(nrm);
+          const ContactKinematics ck{rsum - dist, -vn, nrm, vrel - vn * nrm};
+          const ContactForce cf =
+              Law::template evaluate<F::friction>(texture_params(i), ck, nl_.tspring[k], dt_);
+          Vec3 force = cf.fn * nrm;
+          if constexpr (F::friction) {
+            force += cf.ft;
+            ti -= ri * nrm.cross(cf.ft);
+          }
+          fi += force;
+          c.wall_force_z += force.z();
+          ++c.texture_contacts;
+          max_ratio = std::max(max_ratio, ck.xi / (2 * std::min(ri, t.radius)));
+        }
+      }
+      p_.f[i] += fi;
+      if constexpr (F::friction) p_.tau[i] += ti;
+    }
+    counters_ = c;
+    max_overlap_ratio_ = max_ratio;
+  }
+
+  std::vector<Params> pair_, wall_, texture_params_;
+  NeighborList nl_;
+};
+
+}  // namespace pipeflow

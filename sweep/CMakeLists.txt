@@ -1,0 +1,10 @@
+# pipeflow_sweep: running scenes (and later campaigns) and the CLI subcommands; the binary.
+add_library(pipeflow_sweep scene_run.cpp run_files.cpp cmd_simulate.cpp cmd_impact.cpp)
+target_include_directories(pipeflow_sweep PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pipeflow_sweep PUBLIC pipeflow_engine pipeflow_analysis CLI11::CLI11
+  PRIVATE pipeflow_warnings)
+
+add_executable(pipeflow main.cpp)
+target_link_libraries(pipeflow PRIVATE pipeflow_sweep pipeflow_warnings)
+# The binary lives at build/pipeflow, as the README says.
+set_target_properties(pipeflow PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

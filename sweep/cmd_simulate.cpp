@@ -1,0 +1,73 @@
+#include <cstdio>
+#include <iostream>
+#include <filesystem>
+
+#include "engine/texture.hpp"
+#include "sweep/commands.hpp"
+#include "sweep/run_files.hpp"
+#include "sweep/scene_run.hpp"
+
+namespace pipeflow {
+
+Scene load_scene(const std::string& path, const std::vector<std::string>& assignments) {
+  Json doc = path.empty() ? Json::object() : parse_json_file(path);
+  for (const auto& a : assignments) apply_assignment(doc, a);
+  return scene_from_json(doc);
+}
+
+void add_simulate_command(CLI::App& app) {
+  struct Opts {
+    std::string scene, out;
+    std::vector<std::string> set;
+    bool json = false, quiet = false;
+    std::int64_t vtk_every = 0;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* cmd = app.add_subcommand("simulate", "Run one scene and print its summary");
+  cmd->add_option("scene", o->scene, "Scene file (JSON, SI units; see docs/scene.md)")->required();
+  cmd->add_option("--set", o->set, "Override a scene key, e.g. --set volume_fraction=0.3");
+  cmd->add_flag("--json", o->json, "Print the summary as JSON on stdout");
+  cmd->add_option("--out", o->out, "Write time series, density maps and the scene to this folder");
+  cmd->add_option("--vtk-every", o->vtk_every, "Write a VTK particle snapshot every N steps (needs --out)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--quiet", o->quiet, "No progress lines on stderr");
+  cmd->callback([o]() {
+    const Scene scene = load_scene(o->scene, o->set);
+    if (o->vtk_every > 0 && o->out.empty())
+      throw InputError({{"--vtk-every", std::to_string(o->vtk_every), "needs --out DIR for the snapshots"}});
+    RunHooks hooks;
+    hooks.progress_seconds = o->quiet ? 0 : 10;
+    if (o->vtk_every > 0) {
+      std::filesystem::create_directories(o->out + "/vtk");
+      hooks.every_steps = o->vtk_every;
+      hooks.on_every = [o](const Engine& e) {
+        char name[64];
+        std::snprintf(name, sizeof name, "/vtk/grains_%012lld.vtk", static_cast<long long>(e.step_count()));
+        write_vtk_snapshot(o->out + name, e);
+      };
+    }
+    RunOutcome run = run_scene(scene, hooks);
+    if (!o->out.empty()) {
+      write_run_files(o->out, scene, run);
+      if (o->vtk_every > 0) write_vtk_texture(o->out + "/vtk/texture.vtk", run.texture);
+    }
+    const Json j = summary_to_json(run.summary);
+    if (o->json) {
+      std::cout << j.dump(2) << std::endl;
+    } else {
+      const auto& s = run.summary;
+      std::printf("particles %lld (+%lld texture spheres), phi = %.4f, variant %s\n",
+                  static_cast<long long>(s.particles), static_cast<long long>(s.texture_spheres),
+                  s.achieved_volume_fraction, s.engine_variant.c_str());
+      std::printf("%lld steps, %.4g s simulated in %.3g s (%.3g particle-steps/s)\n",
+                  static_cast<long long>(s.steps), s.sim_time, s.wall_seconds, s.particle_steps_per_second);
+      std::printf("mass flux: mean %.6g +- %.2g kg/s over [%.3g, %.3g] s (%d batches), final %.6g kg/s\n",
+                  s.mass_flux.mean, s.mass_flux.stderr_, scene.time.transient, scene.time.duration,
+                  s.mass_flux.batches, s.mass_flux_final);
+      std::printf("largest overlap %.3g of a diameter; total mass %.6g kg\n", s.max_overlap_ratio, s.total_mass);
+      if (!o->out.empty()) std::printf("files written to %s\n", o->out.c_str());
+    }
+  });
+}
+
+}  // namespace pipeflow

@@ -1,0 +1,17 @@
+// The subcommands of the `pipeflow` binary. Each is thin: parse arguments, call a library
+// function, print (text for people, --json for programs).
+#pragma once
+#include <CLI/CLI.hpp>
+
+namespace pipeflow {
+
+void add_simulate_command(CLI::App& app);
+void add_collide_command(CLI::App& app);
+void add_calibrate_command(CLI::App& app);
+
+/// Loads a scene file (or the defaults when `path` is empty), applies --set assignments, and
+/// validates it.
+struct Scene;
+Scene load_scene(const std::string& path, const std::vector<std::string>& assignments);
+
+}  // namespace pipeflow

@@ -1,0 +1,28 @@
+// pipeflow: DEM parameter sweeps of granular pipe flow. See README.md.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+
+#include "engine/scene_error.hpp"
+#include "sweep/commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"pipeflow: DEM simulations of granular flow in textured periodic pipes"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "pipeflow 0.1.0");
+  pipeflow::add_simulate_command(app);
+  pipeflow::add_collide_command(app);
+  pipeflow::add_calibrate_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const pipeflow::InputError& e) {
+    for (const auto& i : e.issues()) std::fprintf(stderr, "error: %s\n", i.text().c_str());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
