@@ -58,7 +58,13 @@ std::unique_ptr<Engine> pick_texture(const Scene& s, Particles p, std::vector<Te
 }  // namespace
 
 std::unique_ptr<Engine> make_engine(const Scene& scene, Particles initial,
-                                    std::vector<TextureSphere> texture) {
+                                    std::vector<TextureSphere> texture, EngineChoice choice) {
+  if (choice == EngineChoice::General) {
+    if (scene.contact_model == ContactModel::Brilliantov)
+      return build<BrilliantovLaw, true, true, true>(scene, std::move(initial), std::move(texture),
+                                                     scene_dissipation(scene));
+    return build<LiggghtsHertzLaw, true, true, true>(scene, std::move(initial), std::move(texture), 0.0);
+  }
   if (scene.contact_model == ContactModel::Brilliantov)
     return pick_texture<BrilliantovLaw>(scene, std::move(initial), std::move(texture),
                                         scene_dissipation(scene));

@@ -72,10 +72,15 @@ class Engine {
   virtual const class NeighborList& neighbors() const = 0;
 };
 
+/// Specialised: features the scene does not use are compiled out. General: every feature on
+/// (the same results, slower) - the baseline the specialisations are tested against.
+enum class EngineChoice { Specialized, General };
+
 /// Builds the engine for a scene from an initial state, choosing the template specialisation
 /// (law, texture, friction, species count) once.
 std::unique_ptr<Engine> make_engine(const Scene& scene, Particles initial,
-                                    std::vector<TextureSphere> texture);
+                                    std::vector<TextureSphere> texture,
+                                    EngineChoice choice = EngineChoice::Specialized);
 
 /// Verlet skin used by the neighbour list [m].
 double neighbor_skin(const Scene& scene);

@@ -10,9 +10,10 @@ namespace pipeflow {
 
 namespace {
 
-/// One Gauss-Seidel sweep of overlap removal; returns the largest overlap ratio seen.
+/// One Gauss-Seidel sweep of overlap removal with every grain radius scaled by `inflate`;
+/// returns the largest overlap ratio seen (before the moves). With move = false it only measures.
 double relax_sweep(Particles& p, const std::vector<TextureSphere>& tex, double R, double L,
-                   double cell, Rng& rng) {
+                   double cell, Rng& rng, double inflate, bool move) {
   const std::size_t n = p.size();
   const double halfL = 0.5 * L;
   const int ncx = std::max(1, static_cast<int>(2 * R / cell));
@@ -51,7 +52,7 @@ double relax_sweep(Particles& p, const std::vector<TextureSphere>& tex, double R
             Vec3 d = p.x[i] - p.x[j];
             if (d.z() > halfL) d.z() -= L;
             else if (d.z() < -halfL) d.z() += L;
-            const double rs = p.radius[i] + p.radius[j], r2 = d.squaredNorm();
+            const double rs = inflate * (p.radius[i] + p.radius[j]), r2 = d.squaredNorm();
             if (r2 >= rs * rs) continue;
             double dist = std::sqrt(r2);
             Vec3 nrm;
@@ -63,6 +64,7 @@ double relax_sweep(Particles& p, const std::vector<TextureSphere>& tex, double R
             }
             const double delta = rs - dist;
             worst = std::max(worst, delta / (2 * std::min(p.radius[i], p.radius[j])));
+            if (!move) continue;
             // Move the two apart, each inversely to its mass share of the pair's volume.
             const double wi = std::pow(p.radius[j], 3) / (std::pow(p.radius[i], 3) + std::pow(p.radius[j], 3));
             p.x[i] += (over * delta * wi) * nrm;
@@ -72,7 +74,7 @@ double relax_sweep(Particles& p, const std::vector<TextureSphere>& tex, double R
   }
   for (std::size_t i = 0; i < n; ++i) {
     Vec3& x = p.x[i];
-    const double ri = p.radius[i];
+    const double ri = inflate * p.radius[i];
     // Texture obstacles, sorted by z: only grains near the wall, only spheres within reach in z.
     const double rg = tex.empty() ? 0.0 : tex.front().radius;
     if (!tex.empty() && R - std::hypot(x.x(), x.y()) < ri + rg) {
@@ -88,7 +90,7 @@ double relax_sweep(Particles& p, const std::vector<TextureSphere>& tex, double R
           const double dist = std::sqrt(r2);
           const double delta = rs - dist;
           worst = std::max(worst, delta / (2 * std::min(ri, it->radius)));
-          x += (over * delta / std::max(dist, 1e-300)) * d;
+          if (move) x += (over * delta / std::max(dist, 1e-300)) * d;
         }
       };
       const double reach = ri + rg;
@@ -99,8 +101,10 @@ double relax_sweep(Particles& p, const std::vector<TextureSphere>& tex, double R
     const double lim = R - ri, rho = std::hypot(x.x(), x.y());
     if (rho > lim) {
       worst = std::max(worst, (rho - lim) / (2 * ri));
-      x.x() *= lim / rho;
-      x.y() *= lim / rho;
+      if (move) {
+        x.x() *= lim / rho;
+        x.y() *= lim / rho;
+      }
     }
     x.z() -= L * std::floor(x.z() / L);
     if (x.z() >= L) x.z() = 0;
@@ -146,11 +150,18 @@ InitialState make_initial_state(const Scene& s, const std::vector<TextureSphere>
   const int max_sweeps = 20000;
   double worst = 1;
   int sweep = 0;
-  for (; sweep < max_sweeps && worst > kInitialOverlapTolerance; ++sweep)
-    worst = relax_sweep(p, tex, R, L, cell, rng);
+  // Relax with radii inflated by 2 x tolerance: an overlap below the tolerance at the inflated
+  // radii is no overlap at all at the true ones, so the run starts force-free.
+  const double inflate = 1 + 2 * kInitialOverlapTolerance;
+  for (; sweep < max_sweeps; ++sweep) {
+    if (relax_sweep(p, tex, R, L, cell * inflate, rng, inflate, true) <= kInitialOverlapTolerance) {
+      // The last moves were small: measure their result before declaring success.
+      worst = relax_sweep(p, tex, R, L, cell * inflate, rng, inflate, false);
+      if (worst <= kInitialOverlapTolerance) break;
+    }
+  }
   out.relaxation_sweeps = sweep;
-  // The last sweep moved grains after measuring; measure once more without moving much.
-  out.max_overlap_ratio = worst;
+  out.max_overlap_ratio = std::max(0.0, relax_sweep(p, tex, R, L, cell, rng, 1.0, false));
   if (worst > kInitialOverlapTolerance) {
     throw InputError({{"volume_fraction", fmt(s.volume_fraction),
                        "cannot place " + std::to_string(p.size()) + " grains without overlap in a pipe with D/d = " +

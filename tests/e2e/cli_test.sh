@@ -1,0 +1,79 @@
+#!/usr/bin/env bash
+# End-to-end checks of the binary: --help everywhere, JSON output, bad input gives a clear error
+# naming the field, a non-zero exit code, and writes nothing.
+# Usage: cli_test.sh PIPEFLOW_BINARY REPO_ROOT
+set -uo pipefail
+bin="$1"; root="$2"
+tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
+pass=0; fail=0
+ok()   { pass=$((pass + 1)); }
+bad()  { fail=$((fail + 1)); echo "FAIL: $*"; }
+
+# expect_error NAME EXPECTED_TEXT -- ARGS...: non-zero exit, stderr contains the text, no output dir.
+expect_error() {
+  local name="$1" text="$2"; shift 3
+  local out="$tmp/out-$name"
+  "$bin" "$@" --out "$out" >"$tmp/stdout" 2>"$tmp/stderr"; local rc=$?
+  if [ $rc -eq 0 ]; then bad "$name: exit code 0"; return; fi
+  if ! grep -qF -- "$text" "$tmp/stderr"; then bad "$name: stderr lacks '$text': $(cat "$tmp/stderr")"; return; fi
+  if [ -e "$out" ]; then bad "$name: wrote $out"; return; fi
+  ok
+}
+
+for sub in "" simulate collide calibrate; do
+  if "$bin" $sub --help >"$tmp/help" 2>&1 && grep -q -i "usage" "$tmp/help"; then ok; else bad "--help for '$sub'"; fi
+done
+
+# calibrate --json: the e = 0.5 anchor of contact-physics.md §1b (A_n = 2.137032e-5 s at 0.15 m/s).
+"$bin" calibrate --json >"$tmp/cal.json" || bad "calibrate exit"
+python3 -c "import json,sys; j=json.load(open('$tmp/cal.json')); sys.exit(0 if abs(j['dissipation_a_n']-2.137032e-5)<2e-11 and abs(j['b']-0.46536)<1e-5 else 1)" \
+  && ok || bad "calibrate values: $(cat "$tmp/cal.json")"
+
+# collide --json has the documented fields.
+"$bin" collide --json --speed 0.5 --angle 30 --target wall >"$tmp/col.json" || bad "collide exit"
+python3 - "$tmp/col.json" <<'PY' && ok || bad "collide fields"
+import json, sys
+j = json.load(open(sys.argv[1]))
+need = ["normal_restitution", "tangential_restitution", "rebound_angle_deg", "angular_velocity_after",
+        "contact_duration", "max_overlap", "max_normal_force"]
+sys.exit(0 if all(k in j for k in need) and 0.4 < j["normal_restitution"] < 0.7 else 1)
+PY
+
+# A tiny simulate run with --json and --out.
+cat >"$tmp/tiny.json" <<'J'
+{"volume_fraction": 0.2, "pipe": {"length": 0.05, "aspect_ratio": 4},
+ "time": {"duration": 0.002, "transient": 0.001, "sample_interval": 0.0005}}
+J
+"$bin" simulate "$tmp/tiny.json" --json --quiet --out "$tmp/run" --vtk-every 2000 >"$tmp/sim.json" || bad "simulate exit"
+python3 - "$tmp/sim.json" <<'PY' && ok || bad "simulate summary: $(cat "$tmp/sim.json")"
+import json, sys
+j = json.load(open(sys.argv[1]))
+need = ["particles", "texture_spheres", "steps", "sim_time", "wall_seconds", "particle_steps_per_second",
+        "total_mass", "mass_flux_mean", "mass_flux_stderr", "mass_flux_final", "max_overlap_ratio"]
+sys.exit(0 if all(k in j for k in need) and j["steps"] == 4000 else 1)
+PY
+for f in timeseries.csv density_s0.csv texture.csv initial.csv scene.json summary.json vtk/grains_000000002000.vtk; do
+  [ -s "$tmp/run/$f" ] && ok || bad "missing output $f"
+done
+
+# Bad input: each gives a clear error naming the field and value.
+printf '{\n  "volume_fraction": 0.2,\n  "pipe": {"length": }\n}\n' >"$tmp/syntax.json"
+expect_error syntax "line 3, column 22" -- simulate "$tmp/syntax.json"
+echo '{"pipe": {"lenght": 1}}' >"$tmp/unknown.json"
+expect_error unknown "pipe.lenght" -- simulate "$tmp/unknown.json"
+echo '{"volume_fraction": "high"}' >"$tmp/type.json"
+expect_error type "volume_fraction" -- simulate "$tmp/type.json"
+echo '{"volume_fraction": 0.7}' >"$tmp/phi.json"
+expect_error phi "volume_fraction = 0.7" -- simulate "$tmp/phi.json"
+echo '{"pipe": {"aspect_ratio": 0.5}}' >"$tmp/dd.json"
+expect_error aspect "pipe.aspect_ratio = 0.5" -- simulate "$tmp/dd.json"
+echo '{"material": {"restitution": 1.5}}' >"$tmp/e.json"
+expect_error restitution "material.restitution = 1.5" -- simulate "$tmp/e.json"
+echo '{"time": {"dt": 1e-4}}' >"$tmp/dt.json"
+expect_error dt "Rayleigh time" -- simulate "$tmp/dt.json"
+echo '{"pipe": {"texture": {"kind": "helix", "pitch": 0.3}}}' >"$tmp/pitch.json"
+expect_error pitch "is not a whole number" -- simulate "$tmp/pitch.json"
+expect_error missing "cannot open file" -- simulate "$tmp/does-not-exist.json"
+
+echo "$pass passed, $fail failed"
+[ $fail -eq 0 ]

@@ -1,0 +1,59 @@
+// Checkpoint / restore is bit-exact: an interrupted run ends identical to an uninterrupted one.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <sstream>
+
+#include "engine/engine.hpp"
+#include "engine/init.hpp"
+#include "engine/texture.hpp"
+
+using namespace pipeflow;
+
+namespace {
+std::unique_ptr<Engine> fresh(const Scene& s) {
+  auto tex = make_texture(s);
+  auto init = make_initial_state(s, tex);
+  return make_engine(s, std::move(init.particles), std::move(tex));
+}
+void expect_identical(const Particles& a, const Particles& b) {
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(0, std::memcmp(a.x.data(), b.x.data(), a.size() * sizeof(Vec3)));
+  EXPECT_EQ(0, std::memcmp(a.v.data(), b.v.data(), a.size() * sizeof(Vec3)));
+  EXPECT_EQ(0, std::memcmp(a.omega.data(), b.omega.data(), a.size() * sizeof(Vec3)));
+  EXPECT_EQ(a.id, b.id);
+}
+}  // namespace
+
+TEST(Checkpoint, RestoredRunIsBitIdentical) {
+  const Scene s = scene_from_json(Json::parse(
+      R"({"volume_fraction":0.3,"initial":{"radial_speed":0.2},"pipe":{"length":0.08,"texture":{"kind":"helix","pitch":0.02}},
+          "species":[{"diameter":0.0024,"volume_share":0.6},{"diameter":0.0016,"volume_share":0.4}]})"));
+  auto a = fresh(s);
+  a->advance(3000);
+  std::stringstream ckpt;
+  a->save(ckpt);
+  a->advance(4000);
+
+  auto b = fresh(s);  // a new process would build the engine from the scene, then restore
+  b->restore(ckpt);
+  EXPECT_EQ(b->step_count(), 3000);
+  b->advance(4000);
+  expect_identical(a->particles(), b->particles());
+  EXPECT_GT(a->neighbor_builds(), 2);  // the window crossed neighbour rebuilds
+}
+
+TEST(Checkpoint, SameSeedIsBitIdentical) {
+  const Scene s = scene_from_json(Json::parse(R"({"volume_fraction":0.3,"pipe":{"length":0.08}})"));
+  auto a = fresh(s), b = fresh(s);
+  a->advance(5000);
+  b->advance(5000);
+  expect_identical(a->particles(), b->particles());
+}
+
+TEST(Checkpoint, GarbageIsRejected) {
+  const Scene s = scene_from_json(Json::parse(R"({"pipe":{"length":0.05}})"));
+  auto a = fresh(s);
+  std::stringstream junk("definitely not a checkpoint");
+  EXPECT_THROW(a->restore(junk), std::runtime_error);
+}

@@ -1,0 +1,60 @@
+// Derived constants of the contact laws against contact-physics.md's table of k.
+#include <gtest/gtest.h>
+
+#include "engine/contact/brilliantov.hpp"
+#include "engine/contact/liggghts_hertz.hpp"
+#include "engine/material.hpp"
+
+using namespace pipeflow;
+
+TEST(Material, HertzStiffnessMatchesReferenceTable) {
+  // contact-physics.md, header table: k_pp = 1.732803e6, k_pw (same material, R_eff = R) = 2.450553e6 N/m^1.5.
+  Material m;
+  EXPECT_NEAR(hertz_k(m, 0.6e-3), 1.732803e6, 1.0);
+  EXPECT_NEAR(hertz_k(m, 1.2e-3), 2.450553e6, 1.0);
+}
+
+TEST(Material, BothLawsShareTheHertzStiffness) {
+  // LIGGGHTS' 4/3 Y* sqrt(R*) with Y* = Y / (2 (1 - nu^2)) equals the paper's 2Y/(3(1-nu^2)) sqrt(R_eff).
+  Material m;
+  const ContactPair pp{0.6e-3, 9.590654e-6};
+  EXPECT_DOUBLE_EQ(BrilliantovLaw::params(m, pp, 2e-5).k, LiggghtsHertzLaw::params(m, pp, 0).kn_coef);
+}
+
+TEST(Material, CalibratedDissipationOfTheDefaultScene) {
+  // contact-physics.md §1b: A_n(v_ref = 0.15 m/s) = 2.137032e-05 s for e = 0.5, pp pair.
+  Scene s = scene_from_json(Json::object());
+  EXPECT_NEAR(scene_dissipation(s), 2.137032e-05, 2e-11);
+}
+
+TEST(ContactLaw, BrilliantovNormalForceIsRepulsiveOnly) {
+  Material m;
+  const auto p = BrilliantovLaw::params(m, {0.6e-3, 9.6e-6}, 2.137e-5);
+  Vec3 spring = Vec3::Zero();
+  const ContactKinematics separating{1e-6, -10.0, Vec3::UnitX(), Vec3::Zero()};
+  EXPECT_EQ(BrilliantovLaw::evaluate<true>(p, separating, spring, 5e-7).fn, 0.0);
+  const ContactKinematics still{1e-6, 0.0, Vec3::UnitX(), Vec3::Zero()};
+  // F = k xi^{3/2} at rest.
+  EXPECT_NEAR(BrilliantovLaw::evaluate<true>(p, still, spring, 5e-7).fn, p.k * 1e-9, 1e-15);
+}
+
+TEST(ContactLaw, FrictionCapResetsTheSpring) {
+  // A large tangential velocity saturates the spring; the force then equals mu F_n exactly and
+  // the stored spring equals the capped force (Eq. 4, reset rule).
+  Material m;
+  const auto p = BrilliantovLaw::params(m, {0.6e-3, 9.6e-6}, 2.137e-5);
+  Vec3 spring = Vec3::Zero();
+  const ContactKinematics c{2e-6, 0.0, Vec3::UnitX(), Vec3(0, 50.0, 0)};
+  const ContactForce f = BrilliantovLaw::evaluate<true>(p, c, spring, 5e-7);
+  EXPECT_NEAR(f.ft.norm(), m.friction * f.fn, 1e-15);
+  EXPECT_LT(f.ft.y(), 0.0);  // opposes the sliding
+  EXPECT_EQ(spring, f.ft);
+}
+
+TEST(ContactLaw, SpringIsRotatedIntoTheTangentPlane) {
+  Vec3 h(0.3, 0.4, 0.0);
+  const Vec3 n = Vec3(1, 1, 0).normalized();
+  rotate_into_tangent_plane(h, n);
+  EXPECT_NEAR(h.dot(n), 0.0, 1e-15);  // round-off of the projection, amplified by the rescale (x7 here)
+  EXPECT_NEAR(h.norm(), 0.5, 1e-16);
+}
