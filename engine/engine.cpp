@@ -25,9 +25,10 @@ Engine::Engine(Scene scene, Particles p, std::vector<TextureSphere> texture, dou
 std::int64_t Engine::neighbor_builds() const { return neighbors().builds; }
 
 double neighbor_skin(const Scene& scene) {
-  // 0.25 d_min: long enough that a grain falling at ~1 m/s keeps its list for ~600 steps at
-  // dt = 5e-7 s, short enough that the list stays near the true contact count.
-  return 0.25 * scene.d_min();
+  // 0.1 d_min: a grain falling at ~1 m/s keeps its list for ~240 steps at dt = 5e-7 s.
+  // Measured (docs/performance.md): throughput is flat within noise for skins 0.05-0.15 d and
+  // ~8 % lower at 0.25 d, where the list holds more pairs that are not in contact.
+  return 0.1 * scene.d_min();
 }
 
 namespace {

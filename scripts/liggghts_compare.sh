@@ -4,11 +4,13 @@
 # in the output directory for a side-by-side comparison with the pipeflow engine.
 #
 # Usage: scripts/liggghts_compare.sh --scene A|B|C --sim-time T [--data FILE]
-#          [--from-csv FILE] [--grains N] [--seed S] [--out DIR]
+#          [--from-csv FILE] [--texture-csv FILE] [--grains N] [--seed S] [--out DIR]
 #   A: plain pipe D/d=5, phi=0.2      B: helix pitch 0.05 m, D/d=5, phi=0.2
 #   C: plain pipe D/d=8, phi=0.4
 #   --data FILE     ready LIGGGHTS data file (else made by tests/liggghts/make_data.py)
-#   --from-csv FILE grains' x,y,z,radius from a CSV (engine export), passed to make_data.py
+#   --from-csv FILE grains' x,y,z,radius[,vx,vy,vz] from a CSV (engine initial.csv),
+#                   passed to make_data.py
+#   --texture-csv FILE  texture spheres from a CSV (engine texture.csv) instead of the helix
 #   --grains N      override N = round(phi*pi R^2 L/(pi d^3/6))
 #   --out DIR       output directory (default /tmp/liggghts_runs/SCENE)
 # Prints: liggghts scene=A grains=N steps=S loop_seconds=X particle_steps_per_second=Y
@@ -20,7 +22,7 @@ LDIR="$ROOT/tests/liggghts"
 DT=5e-7            # time step (s)
 D_GRAIN=2.4e-3     # grain diameter (m)
 
-scene="" simtime="" data="" csv="" grains="" seed=1 out=""
+scene="" simtime="" data="" csv="" tcsv="" grains="" seed=1 out=""
 while (($#)); do
   case "$1" in
     --scene) scene="$2"; shift 2;;
@@ -30,7 +32,8 @@ while (($#)); do
     --grains) grains="$2"; shift 2;;
     --seed) seed="$2"; shift 2;;
     --out) out="$2"; shift 2;;
-    -h|--help) sed -n '2,17p' "$0"; exit 0;;
+    --texture-csv) tcsv="$2"; shift 2;;
+    -h|--help) sed -n '2,18p' "$0"; exit 0;;
     *) echo "liggghts_compare: unknown argument $1" >&2; exit 2;;
   esac
 done
@@ -53,6 +56,12 @@ PY=""
 for p in python3 /usr/bin/python3; do
   if "$p" -c "import numpy, scipy" 2>/dev/null; then PY="$p"; break; fi
 done
+if [[ -z "$PY" && -z "$data" ]]; then
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive \
+    $SUDO apt-get install -y -qq python3-numpy python3-scipy
+  /usr/bin/python3 -c "import numpy, scipy" 2>/dev/null && PY=/usr/bin/python3
+fi
 
 R=$(awk -v a="$aspect" -v d="$D_GRAIN" 'BEGIN{printf "%.9g", a*d/2}')
 steps=$(awk -v t="$simtime" -v dt="$DT" 'BEGIN{printf "%d", t/dt + 0.5}')
@@ -64,6 +73,7 @@ if [[ -z "$data" ]]; then
   gen=(--aspect "$aspect" --phi "$phi" --helix-pitch "$pitch" --seed "$seed" --out "$data")
   [[ -n "$grains" ]] && gen+=(--n "$grains")
   [[ -n "$csv" ]] && gen+=(--from-csv "$csv")
+  [[ -n "$tcsv" ]] && gen+=(--texture-csv "$tcsv")
   "$PY" "$LDIR/make_data.py" "${gen[@]}" >&2
 fi
 

@@ -14,7 +14,11 @@ without a header the columns are x,y,z,radius).  Velocities: v_x, v_y uniform in
 
 Texture (--helix-pitch LAMBDA > 0): one-start helix of spheres of diameter d
 with centres on the wall (radius R): N_tex = round((L/lambda)*sqrt((2 pi R)^2
-+ lambda^2) / d), sphere k at z_k = L k / N_tex, theta_k = 2 pi z_k / lambda.
++ lambda^2) / d), sphere k at z_k = L k / N_tex, theta_k = 2 pi z_k / lambda
+(the engine's formula; the engine rounds L/lambda to whole turns).  Or read
+the texture from a CSV (--texture-csv FILE, header x,y,z,radius: the engine's
+texture.csv from `pipeflow simulate --out`); this overrides --helix-pitch and
+is what liggghts_side_by_side.sh uses, so both codes see identical spheres.
 
 Needs python3 with numpy and scipy (Debian: python3-numpy python3-scipy).
 
@@ -145,6 +149,8 @@ def main():
     ap.add_argument("--vxy", type=float, default=0.014, help="|v_x|,|v_y| bound (m/s)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--from-csv", metavar="FILE", help="grains from CSV x,y,z,radius")
+    ap.add_argument("--texture-csv", metavar="FILE",
+                    help="texture spheres from CSV x,y,z,radius (overrides --helix-pitch)")
     ap.add_argument("--out", required=True, help="data file to write")
     a = ap.parse_args()
 
@@ -152,6 +158,17 @@ def main():
     r = a.d / 2
     R = a.aspect * a.d / 2
     tex = texture(R, a.L, a.d, a.helix_pitch)
+    tex_d = np.full(len(tex), a.d)
+    if a.texture_csv:
+        with open(a.texture_csv) as f:
+            rows = sum(1 for line in f if line.strip())
+        if rows <= 1:                         # header only (or empty): no texture
+            tex, tex_d = np.zeros((0, 3)), np.zeros(0)
+        else:
+            tpos, trad, _ = read_csv(a.texture_csv)
+            tex = np.asarray(tpos, dtype=float).reshape(-1, 3)
+            tex[:, 2] %= a.L
+            tex_d = 2 * np.asarray(trad, dtype=float).reshape(-1)
 
     if a.from_csv:
         pos, rad, vel = read_csv(a.from_csv)
@@ -170,21 +187,22 @@ def main():
     h = R + a.d                               # box half-width in x,y
     with open(a.out, "w") as f:
         f.write(f"LIGGGHTS data: pipeflow D/d={a.aspect:g} grains={n} texture={len(tex)} "
-                f"pitch={a.helix_pitch:g} seed={a.seed} (SI units)\n\n")
+                f"pitch={a.helix_pitch:g} seed={a.seed}"
+                f"{' texture-csv' if a.texture_csv else ''} (SI units)\n\n")
         f.write(f"{n + len(tex)} atoms\n2 atom types\n\n")
         f.write(f"{-h:.9g} {h:.9g} xlo xhi\n{-h:.9g} {h:.9g} ylo yhi\n"
                 f"0 {a.L:.9g} zlo zhi\n\nAtoms\n\n")
         # atom_style granular: atom-ID atom-type diameter density x y z
         for k in range(n):
             f.write(f"{k + 1} 1 {2 * rad[k]:.9g} {a.rho:.9g} "
-                    f"{pos[k, 0]:.12g} {pos[k, 1]:.12g} {pos[k, 2]:.12g}\n")
+                    f"{pos[k, 0]:.17g} {pos[k, 1]:.17g} {pos[k, 2]:.17g}\n")
         for k in range(len(tex)):
-            f.write(f"{n + k + 1} 2 {a.d:.9g} {a.rho:.9g} "
-                    f"{tex[k, 0]:.12g} {tex[k, 1]:.12g} {tex[k, 2]:.12g}\n")
+            f.write(f"{n + k + 1} 2 {tex_d[k]:.9g} {a.rho:.9g} "
+                    f"{tex[k, 0]:.17g} {tex[k, 1]:.17g} {tex[k, 2]:.17g}\n")
         # Velocities: atom-ID vx vy vz wx wy wz
         f.write("\nVelocities\n\n")
         for k in range(n):
-            f.write(f"{k + 1} {vel[k, 0]:.12g} {vel[k, 1]:.12g} {vel[k, 2]:.12g} 0 0 0\n")
+            f.write(f"{k + 1} {vel[k, 0]:.17g} {vel[k, 1]:.17g} {vel[k, 2]:.17g} 0 0 0\n")
         for k in range(len(tex)):
             f.write(f"{n + k + 1} 0 0 0 0 0 0\n")
     print(f"make_data: wrote {a.out}: grains={n} texture={len(tex)} R={R:g} "

@@ -1,0 +1,112 @@
+#!/usr/bin/env bash
+# Side-by-side speed benchmark: pipeflow vs LIGGGHTS 3.8, both serial (one core), same scene,
+# same contact law (pipeflow contact_model=liggghts-hertz), same dt = 5e-7 s, same initial state.
+#
+# Usage: tests/bench/throughput.sh [--scenes "A B C"] [--sim-time T] [--runs R]
+#          [--brilliantov-runs RB] [--out DIR] [--pipeflow BIN]
+#   --scenes LIST   scene letters (default "A B C"): A plain-D5-phi0.2 (3125 grains),
+#                   B helix50-D5-phi0.2 (3125 grains + 522 texture spheres),
+#                   C plain-D8-phi0.4 (16000 grains)
+#   --sim-time T    simulated seconds per run (default 0.05 = 100000 steps)
+#   --runs R        runs of each code per scene (default 3); the median is reported
+#   --brilliantov-runs RB  pipeflow runs with its default brilliantov law (default 1;
+#                   0 skips them); shown for reference, LIGGGHTS has no such law
+#   --out DIR       work directory (default /tmp/pipeflow_bench/throughput)
+#   --pipeflow BIN  engine binary (default build/pipeflow)
+# Measures particle-steps/s (grains x steps / seconds; texture spheres not counted):
+#   pipeflow: summary.json particle_steps_per_second (stepping only: no setup, no output;
+#             the observable sampling every 1e-3 s is outside the timed stepping too)
+#   LIGGGHTS: grains x steps / "Loop time" of the run (no data reading or setup; it includes
+#             LIGGGHTS' own flux output every 2000 steps, which costs < 0.1 %)
+# LIGGGHTS starts from the engine's initial state (initial.csv and texture.csv of the first
+# pipeflow run -> tests/liggghts/make_data.py --from-csv --texture-csv), run with
+# tests/liggghts/pipe.in through scripts/liggghts_compare.sh --data.
+# Prints a Markdown table on stdout (progress on stderr; also saved as DIR/throughput.md).
+# The first 0.05 s is mostly free fall (few contacts), so the rates are those of a dilute
+# early flow; pass --sim-time for a longer run. Run it on a quiet machine: at the defaults it
+# takes about 10 minutes on a 2-core Xeon (scene C is ~80 % of it).
+# Debian packages: liggghts, python3-numpy, python3-scipy (installed with apt-get if missing).
+set -euo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/bench_common.sh"
+ROOT="$BENCH_ROOT"
+
+scenes="A B C" simtime=0.05 runs=3 bruns=1 out=/tmp/pipeflow_bench/throughput
+pf="$ROOT/build/pipeflow"
+while (($#)); do
+  case "$1" in
+    --scenes) scenes="$2"; shift 2;;
+    --sim-time) simtime="$2"; shift 2;;
+    --runs) runs="$2"; shift 2;;
+    --brilliantov-runs) bruns="$2"; shift 2;;
+    --out) out="$2"; shift 2;;
+    --pipeflow) pf="$2"; shift 2;;
+    -h|--help) sed -n '2,28p' "$0"; exit 0;;
+    *) echo "throughput: unknown argument $1 (see --help)" >&2; exit 2;;
+  esac
+done
+[[ -x "$pf" ]] || { echo "no pipeflow binary at $pf (cmake --build $ROOT/build -j2)" >&2; exit 1; }
+((runs >= 1)) || { echo "--runs must be >= 1" >&2; exit 2; }
+ensure_deps
+mkdir -p "$out"
+
+# pipeflow run: scene letter, contact model, run dir; echoes particle_steps_per_second.
+pf_run() {
+  rm -rf "$3"
+  "$pf" simulate "$(scene_file "$1")" --json --out "$3" --quiet \
+    --set contact_model="$2" --set time.dt=$BENCH_DT --set time.duration="$simtime" \
+    --set time.transient=0 --set initial.seed=1 > "$3.json"
+  json_num "$3/summary.json" particle_steps_per_second
+}
+
+rows=() details=()
+for s in $scenes; do
+  sf="$(scene_file "$s")"
+  pl=() lg=() br=()
+  for ((k = 1; k <= runs; k++)); do
+    v=$(pf_run "$s" liggghts-hertz "$out/$s-pf-lh-$k"); pl+=("$v")
+    echo "$s pipeflow liggghts-hertz run $k: $v particle-steps/s" >&2
+  done
+  grains=$(json_num "$out/$s-pf-lh-1/summary.json" particles)
+  tex=$(json_num "$out/$s-pf-lh-1/summary.json" texture_spheres)
+  steps=$(json_num "$out/$s-pf-lh-1/summary.json" steps)
+  aspect=$("$PY" -c "import json,sys; print(json.load(open(sys.argv[1]))['pipe']['aspect_ratio'])" "$sf")
+  data="$out/$s-liggghts.data"
+  "$PY" "$ROOT/tests/liggghts/make_data.py" --aspect "$aspect" \
+    --from-csv "$out/$s-pf-lh-1/initial.csv" --texture-csv "$out/$s-pf-lh-1/texture.csv" \
+    --out "$data" >&2
+  for ((k = 1; k <= runs; k++)); do
+    line=$("$ROOT/scripts/liggghts_compare.sh" --scene "$s" --sim-time "$simtime" --data "$data" \
+             --out "$out/$s-lg-$k" 2>/dev/null | grep '^liggghts scene=')
+    v=$(sed -n 's/.*particle_steps_per_second=\([^ ]*\).*/\1/p' <<<"$line")
+    lgrains=$(sed -n 's/.*grains=\([0-9]*\).*/\1/p' <<<"$line")
+    [[ "$lgrains" == "$grains" ]] || { echo "grain count differs: $lgrains vs $grains" >&2; exit 1; }
+    lg+=("$v")
+    echo "$s LIGGGHTS run $k: $v particle-steps/s" >&2
+  done
+  for ((k = 1; k <= bruns; k++)); do
+    v=$(pf_run "$s" brilliantov "$out/$s-pf-br-$k"); br+=("$v")
+    echo "$s pipeflow brilliantov run $k: $v particle-steps/s" >&2
+  done
+  mp=$(median "${pl[@]}") ml=$(median "${lg[@]}")
+  mb="—"; ((bruns > 0)) && mb=$(median "${br[@]}")
+  rows+=("$(awk -v s="$s" -v g="$grains" -v t="$tex" -v st="$steps" -v p="$mp" -v l="$ml" -v b="$mb" \
+    'BEGIN{ printf "| %s | %d | %d | %d | %.3g | %.3g | %.2f | %s |", s, g, t, st, p, l, p/l,
+            (b == "—") ? b : sprintf("%.3g", b) }')")
+  details+=("$s: pipeflow liggghts-hertz ${pl[*]}; LIGGGHTS ${lg[*]}; pipeflow brilliantov ${br[*]:-—}")
+done
+
+{
+  echo "### Throughput, particle-steps/s (median of $runs runs; T = $simtime s, dt = $BENCH_DT s, serial)"
+  echo
+  echo "Machine: $(nproc) cores (nproc), $(lscpu | sed -n 's/^Model name: *//p' | head -1);" \
+       "pipeflow $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo '?');" \
+       "$(liggghts -h 2>/dev/null | sed -n 's/^LIGGGHTS (Version \(.*\), compiled.*/LIGGGHTS \1/p' | head -1)"
+  echo
+  echo "| scene | grains | texture spheres | steps | pipeflow liggghts-hertz | LIGGGHTS 3.8 | pipeflow / LIGGGHTS | pipeflow brilliantov ($bruns run(s)) |"
+  echo "|---|---|---|---|---|---|---|---|"
+  printf '%s\n' "${rows[@]}"
+  echo
+  echo "All runs (particle-steps/s):"
+  echo
+  printf -- '- %s\n' "${details[@]}"
+} | tee "$out/throughput.md"
