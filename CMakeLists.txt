@@ -26,9 +26,11 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(SQLite3 REQUIRED)
 
 add_subdirectory(engine)
 add_subdirectory(analysis)
+add_subdirectory(db)
 add_subdirectory(sweep)
 
 if(PIPEFLOW_BUILD_TESTS)

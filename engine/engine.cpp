@@ -7,6 +7,7 @@
 #include "engine/contact/brilliantov.hpp"
 #include "engine/contact/liggghts_hertz.hpp"
 #include "engine/simulation.hpp"
+#include "engine/texture.hpp"
 
 namespace pipeflow {
 
@@ -117,6 +118,29 @@ void Engine::save(std::ostream& o) const {
   put_vec(o, nl.tstart); put_vec(o, nl.tpartner); put_vec(o, nl.tspring);
   put_vec(o, nl.x_at_build);
   put(o, nl.builds);
+}
+
+std::unique_ptr<Engine> restore_engine(const Scene& scene, std::istream& in) {
+  // Read the particle arrays first to construct an engine of the right shape, then restore all.
+  const auto start = in.tellg();
+  std::uint64_t magic = 0;
+  get(in, magic);
+  if (magic != kCheckpointMagic) throw std::runtime_error("not a pipeflow checkpoint");
+  std::int64_t step = 0;
+  double d = 0;
+  StepCounters c;
+  get(in, step);
+  get(in, d);
+  get(in, d);
+  get(in, c);
+  Particles q;
+  get_vec(in, q.x); get_vec(in, q.v); get_vec(in, q.omega); get_vec(in, q.f); get_vec(in, q.tau);
+  get_vec(in, q.wall_spring); get_vec(in, q.radius); get_vec(in, q.mass); get_vec(in, q.inv_mass);
+  get_vec(in, q.inv_inertia); get_vec(in, q.species); get_vec(in, q.id);
+  in.seekg(start);
+  auto e = make_engine(scene, std::move(q), make_texture(scene));
+  e->restore(in);
+  return e;
 }
 
 void Engine::restore(std::istream& i) {

@@ -82,6 +82,9 @@ std::unique_ptr<Engine> make_engine(const Scene& scene, Particles initial,
                                     std::vector<TextureSphere> texture,
                                     EngineChoice choice = EngineChoice::Specialized);
 
+/// Rebuilds an engine from a checkpoint written by Engine::save (bit-exact continuation).
+std::unique_ptr<Engine> restore_engine(const Scene& scene, std::istream& checkpoint);
+
 /// Verlet skin used by the neighbour list [m].
 double neighbor_skin(const Scene& scene);
 

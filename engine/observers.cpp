@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <istream>
+#include <ostream>
+#include <stdexcept>
 
 namespace pipeflow {
 
@@ -51,6 +54,42 @@ void Recorder::record(Engine& e) {
     base[p.species[i] * maps.bins + b] += inv_w;
   }
   e.reset_interval();
+}
+
+}  // namespace pipeflow
+
+namespace pipeflow {
+
+namespace {
+template <class T>
+void put_vector(std::ostream& o, const std::vector<T>& v) {
+  const std::uint64_t n = v.size();
+  o.write(reinterpret_cast<const char*>(&n), sizeof n);
+  o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+}
+template <class T>
+void get_vector(std::istream& i, std::vector<T>& v) {
+  std::uint64_t n = 0;
+  i.read(reinterpret_cast<char*>(&n), sizeof n);
+  if (!i || n > (1ull << 34)) throw std::runtime_error("recorder checkpoint corrupt");
+  v.resize(n);
+  i.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+  if (!i) throw std::runtime_error("recorder checkpoint truncated");
+}
+}  // namespace
+
+void Recorder::save(std::ostream& out) const {
+  put_vector(out, samples);
+  put_vector(out, maps.times);
+  put_vector(out, maps.data);
+}
+
+void Recorder::load(std::istream& in) {
+  get_vector(in, samples);
+  get_vector(in, maps.times);
+  get_vector(in, maps.data);
+  if (maps.data.size() != maps.times.size() * static_cast<std::size_t>(maps.species * maps.bins))
+    throw std::runtime_error("recorder checkpoint does not match the scene");
 }
 
 }  // namespace pipeflow

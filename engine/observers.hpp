@@ -2,6 +2,7 @@
 // overlaps, wall force, and per-species line number densities n_s(z, t).
 #pragma once
 #include <cstdint>
+#include <iosfwd>
 #include <vector>
 
 #include "engine/engine.hpp"
@@ -38,6 +39,9 @@ class Recorder {
   /// Records one sample of the engine's current (synchronised) state, then resets the engine's
   /// interval counters.
   void record(Engine& e);
+  /// Bit-exact serialisation (for run checkpoints).
+  void save(std::ostream& out) const;
+  void load(std::istream& in);
   std::vector<Sample> samples;
   DensityMaps maps;
 };

@@ -166,6 +166,13 @@ Scene scene_from_json(const Json& j, const std::string& prefix) {
     t.sample_interval = r.number("sample_interval", t.sample_interval);
     r.finish();
   }
+  {
+    ObjectReader r(top.raw("stop"), top.child_path("stop"), issues);
+    s.stop.flux_stderr = r.number("flux_stderr", s.stop.flux_stderr);
+    s.stop.jam_time = r.number("jam_time", s.stop.jam_time);
+    s.stop.jam_flux = r.number("jam_flux", s.stop.jam_flux);
+    r.finish();
+  }
   top.finish();
   if (issues.empty()) validate_scene(s, issues, prefix);
   if (!issues.empty()) throw InputError(std::move(issues));
@@ -263,6 +270,9 @@ void validate_scene(const Scene& s, std::vector<InputIssue>& issues, const std::
     bad("time.transient", ti.transient, "must lie in [0, duration)");
   if (!(ti.sample_interval >= ti.dt && ti.sample_interval <= ti.duration))
     bad("time.sample_interval", ti.sample_interval, "must lie in [dt, duration]");
+  if (!(s.stop.flux_stderr >= 0)) bad("stop.flux_stderr", s.stop.flux_stderr, "must be >= 0 kg/s (0: off)");
+  if (!(s.stop.jam_time >= 0)) bad("stop.jam_time", s.stop.jam_time, "must be >= 0 s (0: off)");
+  if (!(s.stop.jam_flux >= 0)) bad("stop.jam_flux", s.stop.jam_flux, "must be >= 0 kg/s");
 }
 
 Json scene_to_json(const Scene& s) {
@@ -291,6 +301,7 @@ Json scene_to_json(const Scene& s) {
   j["initial"] = {{"radial_speed", s.initial.radial_speed}, {"seed", s.initial.seed}};
   j["time"] = {{"dt", s.time.dt}, {"duration", s.time.duration}, {"transient", s.time.transient},
                {"sample_interval", s.time.sample_interval}};
+  j["stop"] = {{"flux_stderr", s.stop.flux_stderr}, {"jam_time", s.stop.jam_time}, {"jam_flux", s.stop.jam_flux}};
   return j;
 }
 

@@ -58,6 +58,14 @@ struct TimeSettings {
   double sample_interval = 1e-3; ///< observable sampling interval [s]
 };
 
+/// Early stop of a run (both off by default): when the mean flux has converged, or the pipe jammed.
+struct StopSettings {
+  double flux_stderr = 0;  ///< stop once the batch-means standard error of the mean flux over
+                           ///< [transient, t] is at most this [kg/s] (0: off)
+  double jam_time = 0;     ///< stop once |q| <= jam_flux for this long [s] (0: off)
+  double jam_flux = 1e-6;  ///< flux below which the pipe counts as jammed [kg/s]
+};
+
 struct Scene {
   ContactModel contact_model = ContactModel::Brilliantov;
   Material material;
@@ -66,6 +74,7 @@ struct Scene {
   Pipe pipe;
   Initial initial;
   TimeSettings time;
+  StopSettings stop;
 
   double d_ref() const;            ///< largest species diameter [m]
   double d_min() const;            ///< smallest species diameter [m]

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <sstream>
+#include <stdexcept>
 
 #include "engine/texture.hpp"
 
@@ -14,77 +16,162 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
+constexpr std::uint64_t kRunnerMagic = 0x31'4e'55'52'57'4f'4c'46ull;  // "FLOWRUN1"
+}  // namespace
+
 std::string eta_text(double s) {
   char buf[64];
+  if (!std::isfinite(s)) return "?";
   if (s < 120) std::snprintf(buf, sizeof buf, "%.0fs", s);
   else if (s < 7200) std::snprintf(buf, sizeof buf, "%.0fm%02.0fs", std::floor(s / 60), std::fmod(s, 60));
   else std::snprintf(buf, sizeof buf, "%.1fh", s / 3600);
   return buf;
 }
-}  // namespace
+
+SceneRunner::SceneRunner(const Scene& scene) : scene_(scene), recorder_(scene) {
+  const auto t0 = Clock::now();
+  auto texture = make_texture(scene_);
+  InitialState init = make_initial_state(scene_, texture);
+  initial_ = init.particles;
+  achieved_fraction_ = init.achieved_fraction;
+  initial_overlap_ = init.max_overlap_ratio;
+  engine_ = make_engine(scene_, std::move(init.particles), std::move(texture));
+  setup_ = seconds_since(t0);
+}
+
+SceneRunner::SceneRunner(const Scene& scene, const std::vector<std::uint8_t>& blob)
+    : scene_(scene), recorder_(scene) {
+  const auto t0 = Clock::now();
+  std::istringstream in(std::string(blob.begin(), blob.end()));
+  std::uint64_t magic = 0;
+  in.read(reinterpret_cast<char*>(&magic), sizeof magic);
+  if (!in || magic != kRunnerMagic) throw std::runtime_error("not a pipeflow run checkpoint");
+  for (double* d : {&stepping_, &max_overlap_, &achieved_fraction_, &initial_overlap_})
+    in.read(reinterpret_cast<char*>(d), sizeof *d);
+  recorder_.load(in);
+  engine_ = restore_engine(scene_, in);
+  setup_ = seconds_since(t0);
+  check_stop();
+}
+
+std::vector<std::uint8_t> SceneRunner::checkpoint() const {
+  std::ostringstream out;
+  out.write(reinterpret_cast<const char*>(&kRunnerMagic), sizeof kRunnerMagic);
+  for (const double* d : {&stepping_, &max_overlap_, &achieved_fraction_, &initial_overlap_})
+    out.write(reinterpret_cast<const char*>(d), sizeof *d);
+  recorder_.save(out);
+  engine_->save(out);
+  const std::string s = out.str();
+  return {s.begin(), s.end()};
+}
+
+double SceneRunner::progress() const {
+  return static_cast<double>(engine_->step_count()) / static_cast<double>(scene_.total_steps());
+}
+
+bool SceneRunner::advance(std::int64_t max_steps) {
+  if (finished()) return false;
+  const std::int64_t total = scene_.total_steps(), every = scene_.sample_every_steps();
+  const std::int64_t now = engine_->step_count();
+  std::int64_t target = std::min(total, (now / every + 1) * every);
+  if (max_steps < target - now) target = now + std::max<std::int64_t>(1, max_steps);
+  const auto t0 = Clock::now();
+  engine_->advance(target - now);
+  stepping_ += seconds_since(t0);
+  if (engine_->step_count() % every == 0 || engine_->step_count() == total) {
+    recorder_.record(*engine_);
+    max_overlap_ = std::max(max_overlap_, recorder_.samples.back().max_overlap_ratio);
+    check_stop();
+  }
+  return !finished();
+}
+
+void SceneRunner::check_stop() {
+  if (recorder_.samples.empty()) return;
+  const Sample& last = recorder_.samples.back();
+  if (engine_->step_count() >= scene_.total_steps()) {
+    stop_reason_ = "duration";
+    return;
+  }
+  if (scene_.stop.jam_time > 0 && last.time >= scene_.stop.jam_time) {
+    // Jammed: |q| <= jam_flux at every sample of the last jam_time seconds.
+    bool jammed = true;
+    for (auto it = recorder_.samples.rbegin(); it != recorder_.samples.rend(); ++it) {
+      if (it->time < last.time - scene_.stop.jam_time - 1e-12) break;
+      if (std::fabs(it->mass_flux) > scene_.stop.jam_flux) {
+        jammed = false;
+        break;
+      }
+    }
+    if (jammed) {
+      stop_reason_ = "jammed";
+      return;
+    }
+  }
+  if (scene_.stop.flux_stderr > 0 && last.time >= scene_.time.transient) {
+    std::vector<double> window;
+    for (const auto& x : recorder_.samples)
+      if (x.time >= scene_.time.transient - 1e-12) window.push_back(x.mass_flux);
+    if (window.size() >= 20) {  // at least 10 batches of 2 samples
+      const MeanEstimate m = batch_means(window);
+      if (m.batches >= 10 && m.stderr_ <= scene_.stop.flux_stderr) stop_reason_ = "converged";
+    }
+  }
+}
+
+RunSummary SceneRunner::summary() const {
+  RunSummary s;
+  s.particles = particles();
+  s.texture_spheres = static_cast<std::int64_t>(engine_->texture().size());
+  s.steps = engine_->step_count();
+  s.sim_time = engine_->time();
+  s.wall_seconds = stepping_;
+  s.setup_seconds = setup_;
+  s.particle_steps_per_second =
+      stepping_ > 0 ? static_cast<double>(s.steps) * static_cast<double>(s.particles) / stepping_ : 0;
+  for (double m : engine_->particles().mass) s.total_mass += m;
+  std::vector<double> window;
+  for (const auto& x : recorder_.samples)
+    if (x.time >= scene_.time.transient - 1e-12) window.push_back(x.mass_flux);
+  s.mass_flux = batch_means(window);
+  s.mass_flux_final = recorder_.samples.empty() ? mass_flux(*engine_) : recorder_.samples.back().mass_flux;
+  s.max_overlap_ratio = max_overlap_;
+  s.achieved_volume_fraction = achieved_fraction_;
+  s.initial_max_overlap_ratio = initial_overlap_;
+  s.dissipation_a_n = engine_->dissipation();
+  s.neighbor_builds = engine_->neighbor_builds();
+  s.engine_variant = engine_->variant().describe();
+  s.stop_reason = stop_reason_.empty() ? "running" : stop_reason_;
+  return s;
+}
 
 RunOutcome run_scene(const Scene& scene, const RunHooks& hooks) {
-  const auto t_setup = Clock::now();
-  RunOutcome out{RunSummary{}, Recorder(scene), make_texture(scene), Particles{}};
-  InitialState init = make_initial_state(scene, out.texture);
-  out.initial = init.particles;
-  auto engine = make_engine(scene, std::move(init.particles), out.texture);
-  RunSummary& s = out.summary;
-  s.setup_seconds = seconds_since(t_setup);
-  s.particles = static_cast<std::int64_t>(engine->particles().size());
-  s.texture_spheres = static_cast<std::int64_t>(out.texture.size());
-  s.achieved_volume_fraction = init.achieved_fraction;
-  s.initial_max_overlap_ratio = init.max_overlap_ratio;
-  s.dissipation_a_n = engine->dissipation();
-  s.engine_variant = engine->variant().describe();
-  for (double m : engine->particles().mass) s.total_mass += m;
-
-  const std::int64_t total = scene.total_steps(), every = scene.sample_every_steps();
-  double stepping = 0, max_overlap = 0;
+  SceneRunner runner(scene);
   auto last_report = Clock::now();
-  std::int64_t next_hook = hooks.every_steps > 0 ? 0 : -1;
-  if (next_hook == 0 && hooks.on_every) {
-    hooks.on_every(*engine);
-    next_hook = hooks.every_steps;
-  }
-  while (engine->step_count() < total) {
-    const std::int64_t now = engine->step_count();
-    std::int64_t target = std::min(total, (now / every + 1) * every);
-    if (next_hook > 0) target = std::min(target, next_hook);
-    const auto t0 = Clock::now();
-    engine->advance(target - now);
-    stepping += seconds_since(t0);
-    if (engine->step_count() % every == 0 || engine->step_count() == total) {
-      out.recorder.record(*engine);
-      max_overlap = std::max(max_overlap, out.recorder.samples.back().max_overlap_ratio);
-      if (hooks.on_sample) hooks.on_sample(*engine, out.recorder);
-    }
-    if (next_hook > 0 && engine->step_count() == next_hook) {
-      if (hooks.on_every) hooks.on_every(*engine);
+  std::int64_t next_hook = 0;
+  auto maybe_hook = [&]() {
+    if (hooks.every_steps > 0 && hooks.on_every && runner.engine().step_count() == next_hook) {
+      hooks.on_every(runner.engine());
       next_hook += hooks.every_steps;
     }
+  };
+  maybe_hook();
+  while (true) {
+    const std::int64_t room = hooks.every_steps > 0 ? next_hook - runner.engine().step_count() : INT64_MAX;
+    const bool more = runner.advance(room);
+    maybe_hook();
     if (hooks.progress_seconds > 0 && seconds_since(last_report) > hooks.progress_seconds) {
       last_report = Clock::now();
-      const double frac = static_cast<double>(engine->step_count()) / static_cast<double>(total);
-      const double rate = static_cast<double>(engine->step_count()) * static_cast<double>(s.particles) / stepping;
+      const double frac = runner.progress();
+      const double rate = static_cast<double>(runner.engine().step_count()) *
+                          static_cast<double>(runner.particles()) / runner.stepping_seconds();
       std::fprintf(stderr, "pipeflow: t = %.4g / %.4g s (%.1f%%), %.3g particle-steps/s, ETA %s\n",
-                   engine->time(), scene.time.duration, 100 * frac, rate,
-                   eta_text(stepping / frac * (1 - frac)).c_str());
+                   runner.engine().time(), scene.time.duration, 100 * frac, rate,
+                   eta_text(runner.stepping_seconds() / frac * (1 - frac)).c_str());
     }
+    if (!more) break;
   }
-  s.steps = engine->step_count();
-  s.sim_time = engine->time();
-  s.wall_seconds = stepping;
-  s.particle_steps_per_second =
-      stepping > 0 ? static_cast<double>(s.steps) * static_cast<double>(s.particles) / stepping : 0;
-  std::vector<double> window;
-  for (const auto& x : out.recorder.samples)
-    if (x.time >= scene.time.transient - 1e-12) window.push_back(x.mass_flux);
-  s.mass_flux = batch_means(window);
-  s.mass_flux_final = out.recorder.samples.empty() ? mass_flux(*engine) : out.recorder.samples.back().mass_flux;
-  s.max_overlap_ratio = max_overlap;
-  s.neighbor_builds = engine->neighbor_builds();
-  return out;
+  return RunOutcome{runner.summary(), runner.recorder(), runner.texture(), runner.initial()};
 }
 
 Json summary_to_json(const RunSummary& s) {
@@ -105,7 +192,8 @@ Json summary_to_json(const RunSummary& s) {
               {"initial_max_overlap_ratio", s.initial_max_overlap_ratio},
               {"dissipation_a_n", s.dissipation_a_n},
               {"neighbor_builds", s.neighbor_builds},
-              {"engine_variant", s.engine_variant}};
+              {"engine_variant", s.engine_variant},
+              {"stop_reason", s.stop_reason}};
 }
 
 }  // namespace pipeflow

@@ -19,7 +19,11 @@ Numbers (all q in kg/s, positive downward):
   mean_rel_diff   = mean over samples of |q_pf - q_lg| / q_lg (t > 0);
   bias            = sum(q_pf) / sum(q_lg) - 1 (the time-averaged flux, signed);
   t_split_1e-3/1e-2: first sample time at which |q_pf - q_lg| / q_lg exceeds 1e-3
-                  or 1e-2 (when the two chaotic trajectories visibly part).
+                  or 1e-2 (when the two chaotic trajectories visibly part);
+  late mean       = mean q over (T/2, T] of each code (after the split, for T = 0.2 s).
+Ensemble (report, >= 2 seeds of a scene): mean +- sample std over seeds of q(T) and of the
+late mean for each code, and the paired difference pipeflow - LIGGGHTS (same seed) as
+mean +- standard error and in units of that standard error.
 Pure Python 3 (no numpy needed).
 """
 import csv
@@ -79,7 +83,7 @@ def pair(a):
     cps = [c for c in CHECKPOINTS if round(c * 1e3) in keys]
     if round(T * 1e3) not in [round(c * 1e3) for c in cps]:
         cps.append(T)
-    tail = [k for k in keys if k * 1e-3 > T - 0.05 + 1e-9]  # last 0.05 s
+    late = [k for k in keys if k * 1e-3 > T / 2 + 1e-9]  # (T/2, T]: after the split
     out = {
         "scene": a.scene, "seed": a.seed, "T": T, "grains": summ["particles"],
         "texture_spheres": summ.get("texture_spheres", 0), "total_mass": M, "L": L,
@@ -89,8 +93,9 @@ def pair(a):
         "mean_rel_diff": sum(rel) / len(rel),
         "bias": sum(qp[k] for k in keys) / sum(ql[k] for k in keys) - 1,
         "t_split_1e-3": split(1e-3), "t_split_1e-2": split(1e-2),
-        "tail_mean_pipeflow": statistics.fmean(qp[k] for k in tail),
-        "tail_mean_liggghts": statistics.fmean(ql[k] for k in tail),
+        "late_window": [T / 2, T],
+        "late_mean_pipeflow": statistics.fmean(qp[k] for k in late),
+        "late_mean_liggghts": statistics.fmean(ql[k] for k in late),
         "pipeflow_particle_steps_per_second": summ.get("particle_steps_per_second"),
         "pipeflow_wall_seconds": summ.get("wall_seconds"),
     }
@@ -115,43 +120,46 @@ def table(runs):
                          f"{c['q_freefall']:.4f} |")
     lines.append("")
     lines.append("| scene | seed | grains | mean abs rel diff | bias sum(q_pf)/sum(q_lg)−1 | "
-                 "split at 1e-3 (s) | split at 1e-2 (s) | last-0.05 s mean q pf / LG |")
+                 "split at 1e-3 (s) | split at 1e-2 (s) | mean q over (T/2, T] pf / LG |")
     lines.append("|---|---|---|---|---|---|---|---|")
     for r in runs:
         lines.append(f"| {r['scene']} | {r['seed']} | {r['grains']} | {r['mean_rel_diff']:.1e} | "
                      f"{r['bias']:+.1e} | {fmt(r['t_split_1e-3'])} | {fmt(r['t_split_1e-2'])} | "
-                     f"{r['tail_mean_pipeflow']:.4f} / {r['tail_mean_liggghts']:.4f} |")
+                     f"{r['late_mean_pipeflow']:.5f} / {r['late_mean_liggghts']:.5f} |")
     return "\n".join(lines)
 
 
 def ensemble(runs):
-    """Per scene with >= 2 seeds: mean +- sample std of q(T) and of the last-0.05 s mean."""
+    """Per scene with >= 2 seeds: mean +- sample std over seeds of q(T) and of the late mean,
+    and the paired (same seed) difference pipeflow - LIGGGHTS."""
     lines = []
-    scenes = sorted({r["scene"] for r in runs})
-    for s in scenes:
+    for s in sorted({r["scene"] for r in runs}):
         rs = [r for r in runs if r["scene"] == s]
         if len(rs) < 2:
             continue
         if not lines:
-            lines = ["| scene | seeds | quantity | pipeflow mean ± std | LIGGGHTS mean ± std | "
-                     "difference / combined std. error |", "|---|---|---|---|---|---|"]
+            lines = ["| scene | seeds | quantity (kg/s) | pipeflow mean ± std | LIGGGHTS mean ± std | "
+                     "paired diff. pf − LG ± s.e. | relative | diff. / s.e. |",
+                     "|---|---|---|---|---|---|---|---|"]
         T = min(r["T"] for r in rs)
-        for name, get in ((f"q(t={T:g} s) (kg/s)",
-                           lambda r: [c for c in r["checkpoints"] if abs(c["t"] - T) < 1e-9][0]),
-                          ("mean q over the last 0.05 s (kg/s)", None)):
-            if get:
-                p = [get(r)["q_pipeflow"] for r in rs]
-                g = [get(r)["q_liggghts"] for r in rs]
-            else:
-                p = [r["tail_mean_pipeflow"] for r in rs]
-                g = [r["tail_mean_liggghts"] for r in rs]
+
+        def at_T(r, code):
+            return [c for c in r["checkpoints"] if abs(c["t"] - T) < 1e-9][0][f"q_{code}"]
+
+        for name, get in ((f"q(t = {T:g} s)", at_T),
+                          (f"mean q over ({T / 2:g}, {T:g}] s",
+                           lambda r, code: r[f"late_mean_{code}"])):
+            p = [get(r, "pipeflow") for r in rs]
+            g = [get(r, "liggghts") for r in rs]
+            d = [x - y for x, y in zip(p, g)]
             n = len(rs)
-            mp, ml = statistics.fmean(p), statistics.fmean(g)
-            sp, sl = statistics.stdev(p), statistics.stdev(g)
-            se = math.sqrt((sp * sp + sl * sl) / n)
-            z = (mp - ml) / se if se > 0 else float("nan")
+            md, se = statistics.fmean(d), statistics.stdev(d) / math.sqrt(n)
+            ml = statistics.fmean(g)
+            z = md / se if se > 0 else float("nan")
             lines.append(f"| {s} | {' '.join(str(r['seed']) for r in rs)} | {name} | "
-                         f"{mp:.4f} ± {sp:.4f} | {ml:.4f} ± {sl:.4f} | {z:+.2f} |")
+                         f"{statistics.fmean(p):.5f} ± {statistics.stdev(p):.5f} | "
+                         f"{ml:.5f} ± {statistics.stdev(g):.5f} | {md:+.2e} ± {se:.1e} | "
+                         f"{md / ml:+.2e} | {z:+.2f} |")
     return "\n".join(lines)
 
 

@@ -11,7 +11,7 @@
 #                   ensemble spread of q(T) for both codes (the fair test of a chaotic flow)
 #   --out DIR       output directory (default /tmp/pipeflow_bench/side_by_side)
 #   --pipeflow BIN  engine binary (default build/pipeflow)
-#   --reuse         keep finished runs found in DIR (only redo the report)
+#   --reuse         keep finished runs found in DIR (redo only the comparison and report)
 # For every scene and seed:
 #   1. pipeflow simulate SCENE --set contact_model=liggghts-hertz --set time.dt=5e-7
 #      --set time.duration=T --set time.transient=0 --set initial.seed=N --out DIR/S-seedN/pipeflow
@@ -52,29 +52,34 @@ done
 ensure_deps
 mkdir -p "$out"
 
+run_pair() {  # scene letter, scene file, seed, run dir
+  local s="$1" sf="$2" seed="$3" run="$4"
+  echo "== $s seed $seed: pipeflow (liggghts-hertz, dt $BENCH_DT, T $simtime s)" >&2
+  rm -rf "$run/pipeflow" "$run/liggghts"
+  "$pf" simulate "$sf" --json --out "$run/pipeflow" --quiet \
+    --set contact_model=liggghts-hertz --set time.dt=$BENCH_DT \
+    --set time.duration="$simtime" --set time.transient=0 \
+    --set time.sample_interval=0.001 --set initial.seed="$seed" > "$run/pipeflow.json"
+  echo "   pipeflow: $(json_num "$run/pipeflow/summary.json" wall_seconds) s stepping," \
+       "$(json_num "$run/pipeflow/summary.json" particle_steps_per_second) particle-steps/s" >&2
+  echo "== $s seed $seed: LIGGGHTS from the engine's initial state" >&2
+  "$ROOT/scripts/liggghts_compare.sh" --scene "$s" --sim-time "$simtime" --seed "$seed" \
+    --from-csv "$run/pipeflow/initial.csv" --texture-csv "$run/pipeflow/texture.csv" \
+    --out "$run/liggghts" > "$run/liggghts.txt"
+  cat "$run/liggghts.txt" >&2
+}
+
 jsons=()
 for s in $scenes; do
   sf="$(scene_file "$s")"
   for seed in $seeds; do
     run="$out/$s-seed$seed"
     mkdir -p "$run"
-    if ((reuse)) && [[ -f "$run/compare.json" ]]; then
-      echo "== $s seed $seed: reusing $run" >&2
-      jsons+=("$run/compare.json"); continue
+    if ((reuse)) && [[ -f "$run/pipeflow/summary.json" && -f "$run/liggghts/flux_$s.txt" ]]; then
+      echo "== $s seed $seed: reusing the runs in $run" >&2
+    else
+      run_pair "$s" "$sf" "$seed" "$run"
     fi
-    echo "== $s seed $seed: pipeflow (liggghts-hertz, dt $BENCH_DT, T $simtime s)" >&2
-    rm -rf "$run/pipeflow"
-    "$pf" simulate "$sf" --json --out "$run/pipeflow" --quiet \
-      --set contact_model=liggghts-hertz --set time.dt=$BENCH_DT \
-      --set time.duration="$simtime" --set time.transient=0 \
-      --set time.sample_interval=0.001 --set initial.seed="$seed" > "$run/pipeflow.json"
-    echo "   pipeflow: $(json_num "$run/pipeflow/summary.json" wall_seconds) s stepping," \
-         "$(json_num "$run/pipeflow/summary.json" particle_steps_per_second) particle-steps/s" >&2
-    echo "== $s seed $seed: LIGGGHTS from the engine's initial state" >&2
-    "$ROOT/scripts/liggghts_compare.sh" --scene "$s" --sim-time "$simtime" --seed "$seed" \
-      --from-csv "$run/pipeflow/initial.csv" --texture-csv "$run/pipeflow/texture.csv" \
-      --out "$run/liggghts" > "$run/liggghts.txt"
-    cat "$run/liggghts.txt" >&2
     "$PY" "$ROOT/tests/bench/flux_compare.py" pair --pipeflow-dir "$run/pipeflow" \
       --liggghts-flux "$run/liggghts/flux_$s.txt" --scene "$s" --seed "$seed" \
       --csv "$run/q.csv" --json "$run/compare.json" >&2
@@ -86,7 +91,8 @@ done
   echo "# pipeflow vs LIGGGHTS 3.8, same initial state (contact_model=liggghts-hertz, dt $BENCH_DT s)"
   echo
   echo "Machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p' | head -1);" \
-       "pipeflow $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo '?');" \
+       "pipeflow $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo '?')" \
+       "(binary $(date -r "$pf" '+%F %T'), md5 $(md5sum < "$pf" | cut -c1-12));" \
        "$(liggghts -h 2>/dev/null | sed -n 's/^LIGGGHTS (Version \(.*\), compiled.*/LIGGGHTS \1/p' | head -1)"
   echo
   "$PY" "$ROOT/tests/bench/flux_compare.py" report "${jsons[@]}"
