@@ -129,10 +129,14 @@ class Store {
   std::vector<SeriesColumn> series(const std::string& run_id) const;
   std::vector<SpaceTimeMap> maps(const std::string& run_id) const;
 
-  /// Runs a read-only SQL statement (SELECT / WITH / PRAGMA) and returns its rows.
+  /// Runs a read-only SQL statement (SELECT / WITH / PRAGMA) and returns its rows. Anything that
+  /// could write or change the connection (sqlite3_stmt_readonly false, BEGIN, ATTACH, setting a
+  /// pragma, several statements) is refused with StoreError. BLOBs come back as "<blob N bytes>".
   Table query(const std::string& sql) const;
   /// One row per run of a campaign: run_id, every grid parameter (named by its path), state,
   /// and every scalar result (one column per distinct result name).
+  /// Grid values: numbers as double, strings as text, booleans as 0/1, objects/arrays as JSON
+  /// text; results sorted by name, NULL where missing. Throws for an unknown campaign.
   Table campaign_table(const std::string& campaign) const;
 
   const std::string& path() const;

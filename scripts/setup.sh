@@ -7,7 +7,7 @@ PIPEFLOW_BUILD="${PIPEFLOW_BUILD:-$PIPEFLOW_ROOT/build}"
 
 # Debian packages the build and the tests need (by name; nothing is downloaded at build time).
 PIPEFLOW_PACKAGES=(g++ cmake make libeigen3-dev libtbb-dev nlohmann-json3-dev libsqlite3-dev
-                   libgtest-dev libgmock-dev libcli11-dev libbenchmark-dev python3)
+                   libgtest-dev libgmock-dev libcli11-dev libbenchmark-dev libssl-dev python3)
 
 missing=()
 for p in "${PIPEFLOW_PACKAGES[@]}"; do

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   pipeflow::add_simulate_command(app);
   pipeflow::add_collide_command(app);
   pipeflow::add_calibrate_command(app);
+  pipeflow::add_campaign_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

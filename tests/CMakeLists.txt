@@ -20,3 +20,8 @@ target_link_libraries(db_unit_tests PRIVATE pipeflow_db)
 add_test(NAME e2e_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/cli_test.sh $<TARGET_FILE:pipeflow>
          ${PROJECT_SOURCE_DIR})
 set_tests_properties(e2e_cli PROPERTIES LABELS unit)
+pipeflow_test(sweep_unit_tests unit sweep/spec_test.cpp sweep/scene_run_test.cpp)
+
+# End-to-end: a campaign killed with SIGKILL and resumed equals an uninterrupted one.
+add_test(NAME e2e_campaign COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/campaign_test.sh $<TARGET_FILE:pipeflow>)
+set_tests_properties(e2e_campaign PROPERTIES LABELS unit TIMEOUT 600)

@@ -94,9 +94,15 @@ TEST(Schema, FreshFileIsAtTheLatestVersionAndReopeningAppliesNothing) {
     ASSERT_TRUE(app.step());
     EXPECT_EQ(app.column_int64(0), kApplicationId);
   }
-  Store again = Store::open(file.path(), false);
-  EXPECT_EQ(again.schema_version(), 1);
-  EXPECT_EQ(again.campaigns(), std::vector<std::string>{"c"});
+  {
+    Store again = Store::open(file.path(), false);
+    EXPECT_EQ(again.schema_version(), 1);
+    EXPECT_EQ(again.campaigns(), std::vector<std::string>{"c"});
+  }
+  // Read-only with no other connection open (the WAL may have been checkpointed away).
+  Store reader = Store::open(file.path(), false, true);
+  EXPECT_EQ(reader.schema_version(), 1);
+  EXPECT_EQ(reader.runs().size(), 1u);
 }
 
 TEST(Schema, FutureVersionIsRefused) {

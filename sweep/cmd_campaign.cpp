@@ -1,0 +1,355 @@
+// `pipeflow plan | run | resume | status | query | export`: campaigns over the results database.
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+#include "db/store.hpp"
+#include "sweep/commands.hpp"
+#include "sweep/scene_run.hpp"
+#include "sweep/scheduler.hpp"
+#include "sweep/spec.hpp"
+
+namespace pipeflow {
+
+namespace {
+
+/// Measured single-core throughput used for estimates when the database has no finished runs
+/// (docs/performance.md: 3.8e7-5e7 particle-steps/s on this machine's scenes; take the lower end).
+constexpr double kDefaultThroughput = 3.5e7;
+
+std::string default_db(const Campaign& c) { return "results/" + c.name + ".sqlite"; }
+
+std::vector<db::Store::NewRun> new_runs(const Campaign& c) {
+  std::vector<db::Store::NewRun> out;
+  for (const auto& r : c.runs) {
+    db::Store::NewRun n{r.run_id, r.params.dump(), {}};
+    for (const auto& [path, value] : r.grid_values) n.grid_values[path] = value.dump();
+    out.push_back(std::move(n));
+  }
+  return out;
+}
+
+std::vector<std::string> axis_paths(const Campaign& c) {
+  std::vector<std::string> a;
+  for (const auto& x : c.axes) a.push_back(x.path);
+  return a;
+}
+
+/// Measured throughput of the finished runs in a database (particle-steps per wall second).
+double measured_throughput(const db::Store& store) {
+  double work = 0, secs = 0;
+  for (const auto& r : store.runs("", db::kDone)) {
+    auto s = store.scalars(r.run_id);
+    if (r.wall_seconds > 0 && s.count("particles") && s.count("steps")) {
+      work += s["particles"] * s["steps"];
+      secs += r.wall_seconds;
+    }
+  }
+  return secs > 0 ? work / secs : 0;
+}
+
+std::string text_of(const db::Value& v) {
+  if (std::holds_alternative<std::nullptr_t>(v)) return "";
+  if (auto* i = std::get_if<std::int64_t>(&v)) return std::to_string(*i);
+  if (auto* d = std::get_if<double>(&v)) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.10g", *d);
+    return buf;
+  }
+  return std::get<std::string>(v);
+}
+
+Json json_of(const db::Value& v) {
+  if (std::holds_alternative<std::nullptr_t>(v)) return nullptr;
+  if (auto* i = std::get_if<std::int64_t>(&v)) return *i;
+  if (auto* d = std::get_if<double>(&v)) return *d;
+  return std::get<std::string>(v);
+}
+
+std::string csv_cell(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+void print_table(const db::Table& t, const std::string& format) {
+  if (format == "json") {
+    Json arr = Json::array();
+    for (const auto& row : t.rows) {
+      Json o = Json::object();
+      for (std::size_t c = 0; c < t.columns.size(); ++c) o[t.columns[c]] = json_of(row[c]);
+      arr.push_back(o);
+    }
+    std::cout << arr.dump(2) << std::endl;
+    return;
+  }
+  if (format == "csv") {
+    for (std::size_t c = 0; c < t.columns.size(); ++c) std::cout << (c ? "," : "") << csv_cell(t.columns[c]);
+    std::cout << "\n";
+    for (const auto& row : t.rows) {
+      for (std::size_t c = 0; c < row.size(); ++c) std::cout << (c ? "," : "") << csv_cell(text_of(row[c]));
+      std::cout << "\n";
+    }
+    return;
+  }
+  std::vector<std::size_t> w(t.columns.size());
+  for (std::size_t c = 0; c < t.columns.size(); ++c) w[c] = t.columns[c].size();
+  for (const auto& row : t.rows)
+    for (std::size_t c = 0; c < row.size(); ++c) w[c] = std::max(w[c], std::min<std::size_t>(40, text_of(row[c]).size()));
+  auto cell = [&](const std::string& s, std::size_t c) {
+    std::string x = s.size() > 40 ? s.substr(0, 37) + "..." : s;
+    std::cout << x << std::string(w[c] - x.size() + 2, ' ');
+  };
+  for (std::size_t c = 0; c < t.columns.size(); ++c) cell(t.columns[c], c);
+  std::cout << "\n";
+  for (const auto& row : t.rows) {
+    for (std::size_t c = 0; c < row.size(); ++c) cell(text_of(row[c]), c);
+    std::cout << "\n";
+  }
+}
+
+void require_db(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw InputError({{"--db", path, "no such results database"}});
+}
+
+SchedulerOptions scheduler_options(int threads, long max_runs, double ck) {
+  SchedulerOptions o;
+  o.threads = threads;
+  o.max_runs = max_runs;
+  o.checkpoint_every = ck;
+  o.live = isatty(2) != 0;
+  return o;
+}
+
+int finish_report(const SchedulerReport& r, const std::string& db_path) {
+  std::fprintf(stderr, "pipeflow: %ld done, %ld failed, %ld interrupted (checkpointed) in this session; database %s\n",
+               r.done, r.failed, r.interrupted, db_path.c_str());
+  if (r.interrupted > 0) std::fprintf(stderr, "pipeflow: continue with: pipeflow resume --db %s\n", db_path.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void add_campaign_commands(CLI::App& app) {
+  // ---------------------------------------------------------------- plan
+  {
+    struct O { std::string spec, db; bool json = false; };
+    auto o = std::make_shared<O>();
+    auto* cmd = app.add_subcommand("plan", "Show a campaign's runs, what is already done, and an estimate of its cost");
+    cmd->add_option("spec", o->spec, "Campaign spec (JSON; see docs/campaigns.md)")->required();
+    cmd->add_option("--db", o->db, "Results database (default results/<name>.sqlite)");
+    cmd->add_flag("--json", o->json, "Machine-readable output");
+    cmd->callback([o]() {
+      const Campaign c = load_campaign(o->spec);
+      const std::string path = o->db.empty() ? default_db(c) : o->db;
+      long already = 0;
+      double throughput = 0;
+      if (std::filesystem::exists(path)) {
+        db::Store store = db::Store::open(path, false, true);
+        for (const auto& r : c.runs) {
+          auto info = store.run(r.run_id);
+          if (info && info->state == db::kDone) ++already;
+        }
+        throughput = measured_throughput(store);
+      }
+      const bool measured = throughput > 0;
+      if (!measured) throughput = kDefaultThroughput;
+      double work = 0, todo_work = 0;
+      for (const auto& r : c.runs) {
+        double n = 0;
+        for (auto k : r.scene.grain_counts()) n += static_cast<double>(k);
+        work += n * static_cast<double>(r.scene.total_steps());
+      }
+      todo_work = c.runs.empty() ? 0 : work * static_cast<double>(static_cast<long>(c.runs.size()) - already) / static_cast<double>(c.runs.size());
+      const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+      const double wall = todo_work / throughput / cores;
+      Json axes = Json::array();
+      for (const auto& a : c.axes) axes.push_back({{"path", a.path}, {"values", a.values.size()}, {"zip", a.zip_group >= 0}});
+      Json j{{"campaign", c.name}, {"runs", c.runs.size()}, {"excluded", c.excluded}, {"axes", axes},
+             {"already_done", already}, {"database", path}, {"particle_steps", work},
+             {"particle_steps_to_do", todo_work}, {"throughput_per_core", throughput},
+             {"throughput_measured", measured}, {"cores", cores}, {"estimated_wall_seconds", wall}};
+      if (o->json) {
+        std::cout << j.dump(2) << std::endl;
+        return;
+      }
+      std::printf("campaign %s: %zu runs (%zu excluded)\n", c.name.c_str(), c.runs.size(), c.excluded);
+      for (const auto& a : c.axes)
+        std::printf("  %-28s %3zu values%s\n", a.path.c_str(), a.values.size(), a.zip_group >= 0 ? " (zip)" : "");
+      std::printf("already done in %s: %ld\n", path.c_str(), already);
+      std::printf("work: %.3g particle-steps in all, %.3g to do\n", work, todo_work);
+      std::printf("estimate: %s on %u cores at %.3g particle-steps/s per core (%s)\n", eta_text(wall).c_str(), cores,
+                  throughput, measured ? "measured on this database's finished runs" : "default from docs/performance.md");
+    });
+  }
+  // ---------------------------------------------------------------- run
+  {
+    struct O { std::string spec, db; int threads = 0; long max_runs = -1; double ck = 60; };
+    auto o = std::make_shared<O>();
+    auto* cmd = app.add_subcommand("run", "Register a campaign and run every run not yet done");
+    cmd->add_option("spec", o->spec, "Campaign spec (JSON; see docs/campaigns.md)")->required();
+    cmd->add_option("--db", o->db, "Results database (default results/<name>.sqlite)");
+    cmd->add_option("--threads", o->threads, "Engines at once (default: all cores)")->check(CLI::NonNegativeNumber);
+    cmd->add_option("--max-runs", o->max_runs, "Run at most this many runs now")->check(CLI::NonNegativeNumber);
+    cmd->add_option("--checkpoint-every", o->ck, "Wall seconds between checkpoints of a run")->check(CLI::PositiveNumber);
+    cmd->callback([o]() {
+      const Campaign c = load_campaign(o->spec);  // validated before anything is written
+      const std::string path = o->db.empty() ? default_db(c) : o->db;
+      const auto parent = std::filesystem::path(path).parent_path();
+      if (!parent.empty()) std::filesystem::create_directories(parent);
+      RunLock lock(path);
+      {
+        db::Store store = db::Store::open(path, true);
+        store.register_campaign(c.name, c.spec.dump(), axis_paths(c), new_runs(c));
+      }
+      install_stop_handlers();
+      SchedulerReport r = run_campaign(path, c.name, scheduler_options(o->threads, o->max_runs, o->ck));
+      finish_report(r, path);
+    });
+  }
+  // ---------------------------------------------------------------- resume
+  {
+    struct O { std::string db, campaign; int threads = 0; long max_runs = -1; double ck = 60; };
+    auto o = std::make_shared<O>();
+    auto* cmd = app.add_subcommand("resume", "Continue whatever is unfinished in a results database");
+    cmd->add_option("--db", o->db, "Results database")->required();
+    cmd->add_option("--campaign", o->campaign, "Only this campaign (default: all)");
+    cmd->add_option("--threads", o->threads, "Engines at once (default: all cores)")->check(CLI::NonNegativeNumber);
+    cmd->add_option("--max-runs", o->max_runs, "Run at most this many runs now")->check(CLI::NonNegativeNumber);
+    cmd->add_option("--checkpoint-every", o->ck, "Wall seconds between checkpoints of a run")->check(CLI::PositiveNumber);
+    cmd->callback([o]() {
+      require_db(o->db);
+      RunLock lock(o->db);
+      if (!o->campaign.empty()) {
+        db::Store store = db::Store::open(o->db, false);
+        auto names = store.campaigns();
+        if (std::find(names.begin(), names.end(), o->campaign) == names.end())
+          throw InputError({{"--campaign", o->campaign, "no such campaign in " + o->db}});
+      }
+      install_stop_handlers();
+      SchedulerReport r = run_campaign(o->db, o->campaign, scheduler_options(o->threads, o->max_runs, o->ck));
+      finish_report(r, o->db);
+    });
+  }
+  // ---------------------------------------------------------------- status
+  {
+    struct O { std::string db; bool json = false; };
+    auto o = std::make_shared<O>();
+    auto* cmd = app.add_subcommand("status", "Counts of pending, running, done and failed runs per campaign");
+    cmd->add_option("--db", o->db, "Results database")->required();
+    cmd->add_flag("--json", o->json, "Machine-readable output");
+    cmd->callback([o]() {
+      require_db(o->db);
+      db::Store store = db::Store::open(o->db, false, true);
+      Json j = Json::array();
+      for (const auto& c : store.counts()) {
+        Json running = Json::array();
+        for (const auto& r : store.runs(c.campaign, db::kRunning))
+          running.push_back({{"run_id", r.run_id}, {"progress", r.progress}, {"attempts", r.attempts}});
+        Json failed = Json::array();
+        for (const auto& r : store.runs(c.campaign, db::kFailed))
+          failed.push_back({{"run_id", r.run_id}, {"attempts", r.attempts}, {"error", r.error}});
+        j.push_back({{"campaign", c.campaign}, {"pending", c.pending}, {"running", c.running}, {"done", c.done},
+                     {"failed", c.failed}, {"running_runs", running}, {"failed_runs", failed}});
+      }
+      if (o->json) {
+        std::cout << j.dump(2) << std::endl;
+        return;
+      }
+      for (const auto& c : j) {
+        std::printf("%s: %lld pending, %lld running, %lld done, %lld failed\n", c["campaign"].get<std::string>().c_str(),
+                    c["pending"].get<long long>(), c["running"].get<long long>(), c["done"].get<long long>(),
+                    c["failed"].get<long long>());
+        for (const auto& r : c["running_runs"])
+          std::printf("  running %s  %5.1f%%\n", r["run_id"].get<std::string>().c_str(), 100 * r["progress"].get<double>());
+        for (const auto& r : c["failed_runs"])
+          std::printf("  failed  %s  (%d attempts): %s\n", r["run_id"].get<std::string>().c_str(), r["attempts"].get<int>(),
+                      r["error"].get<std::string>().c_str());
+      }
+    });
+  }
+  // ---------------------------------------------------------------- query
+  {
+    struct O { std::string db, campaign, sql, format = "table"; };
+    auto o = std::make_shared<O>();
+    auto* cmd = app.add_subcommand("query", "One row per run (grid parameters, state, scalar results), or any SELECT");
+    cmd->add_option("--db", o->db, "Results database")->required();
+    cmd->add_option("--campaign", o->campaign, "Campaign (default: the only one)");
+    cmd->add_option("--sql", o->sql, "A read-only SQL statement (see docs/schema.md)");
+    cmd->add_option("--format", o->format, "table, csv or json")->check(CLI::IsMember({"table", "csv", "json"}));
+    cmd->callback([o]() {
+      require_db(o->db);
+      db::Store store = db::Store::open(o->db, false, true);
+      if (!o->sql.empty()) {
+        print_table(store.query(o->sql), o->format);
+        return;
+      }
+      std::string name = o->campaign;
+      const auto names = store.campaigns();
+      if (name.empty()) {
+        if (names.size() != 1)
+          throw InputError({{"--campaign", "", "the database holds " + std::to_string(names.size()) +
+                                                   " campaigns; name one with --campaign"}});
+        name = names[0];
+      } else if (std::find(names.begin(), names.end(), name) == names.end()) {
+        throw InputError({{"--campaign", name, "no such campaign in " + o->db}});
+      }
+      print_table(store.campaign_table(name), o->format);
+    });
+  }
+  // ---------------------------------------------------------------- export
+  {
+    struct O { std::string db, run, out; };
+    auto o = std::make_shared<O>();
+    auto* cmd = app.add_subcommand("export", "Write a run's time series and space-time maps as CSV files");
+    cmd->add_option("--db", o->db, "Results database")->required();
+    cmd->add_option("--run", o->run, "Run id")->required();
+    cmd->add_option("--out", o->out, "Output folder")->required();
+    cmd->callback([o]() {
+      require_db(o->db);
+      db::Store store = db::Store::open(o->db, false, true);
+      auto info = store.run(o->run);
+      if (!info) throw InputError({{"--run", o->run, "no such run in " + o->db}});
+      if (info->state != db::kDone) throw InputError({{"--run", o->run, "run is " + info->state + ", not done"}});
+      std::filesystem::create_directories(o->out);
+      auto series = store.series(o->run);
+      {
+        std::ofstream f(o->out + "/timeseries.csv");
+        f.precision(17);
+        for (std::size_t c = 0; c < series.size(); ++c) f << (c ? "," : "") << series[c].name;
+        f << "\n";
+        const std::size_t rows = series.empty() ? 0 : series[0].values.size();
+        for (std::size_t r = 0; r < rows; ++r) {
+          for (std::size_t c = 0; c < series.size(); ++c) f << (c ? "," : "") << series[c].values[r];
+          f << "\n";
+        }
+      }
+      for (const auto& m : store.maps(o->run)) {
+        std::ofstream f(o->out + "/" + m.name + ".csv");
+        f.precision(7);
+        f << "time";
+        for (int b = 0; b < m.cols; ++b) f << ",z=" << m.z0 + b * m.dz;
+        f << "\n";
+        for (int r = 0; r < m.rows; ++r) {
+          f << m.t0 + r * m.dt;
+          for (int b = 0; b < m.cols; ++b) f << "," << m.data[static_cast<std::size_t>(r) * static_cast<std::size_t>(m.cols) + static_cast<std::size_t>(b)];
+          f << "\n";
+        }
+      }
+      std::ofstream(o->out + "/scene.json") << parse_json_text(info->params_json, "run").dump(2) << "\n";
+      Json sc = Json::object();
+      for (const auto& [k, v] : store.scalars(o->run)) sc[k] = v;
+      std::ofstream(o->out + "/results.json") << sc.dump(2) << "\n";
+      std::printf("run %s exported to %s (timeseries.csv, %zu maps, scene.json, results.json)\n", o->run.c_str(),
+                  o->out.c_str(), store.maps(o->run).size());
+    });
+  }
+}
+
+}  // namespace pipeflow

@@ -1,0 +1,50 @@
+// Runs a campaign's unfinished runs on a TBB pool of engines with a single writer thread that
+// owns the results database. Checkpoints on a wall-clock cadence, stops cleanly on Ctrl-C.
+#pragma once
+#include <string>
+
+#include "db/store.hpp"
+
+namespace pipeflow {
+
+struct SchedulerOptions {
+  int threads = 0;                ///< engines at once (0: all cores)
+  long max_runs = -1;             ///< run at most this many (-1: all)
+  double checkpoint_every = 60;   ///< wall seconds between a run's checkpoints
+  int max_attempts = 3;           ///< a failed run is retried until it has this many attempts
+  bool live = false;              ///< live progress line (a terminal) instead of log lines
+  double log_every = 10;          ///< seconds between log lines when not live
+};
+
+struct SchedulerReport {
+  long done = 0, failed = 0, interrupted = 0, skipped = 0;
+};
+
+/// Version string stored with every run.
+inline constexpr const char* kEngineVersion = "pipeflow 0.1.0";
+
+/// Runs every pending run of `campaign` (all campaigns when empty) in the database at `db_path`
+/// (failed runs with attempts left and stale `running` runs are requeued first). The caller must
+/// hold the database's run lock (see RunLock).
+SchedulerReport run_campaign(const std::string& db_path, const std::string& campaign,
+                             const SchedulerOptions& options);
+
+/// An exclusive advisory lock (flock on DB.lock): one `run`/`resume` process per database at a
+/// time; released automatically when the process ends, however it ends.
+class RunLock {
+ public:
+  explicit RunLock(const std::string& db_path);  ///< throws std::runtime_error naming the holder
+  ~RunLock();
+  RunLock(const RunLock&) = delete;
+  RunLock& operator=(const RunLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+/// Installs the SIGINT/SIGTERM handlers: the first asks running engines to checkpoint and stop,
+/// the second exits at once (nothing is lost beyond the last checkpoint).
+void install_stop_handlers();
+bool stop_requested();
+
+}  // namespace pipeflow

@@ -1,0 +1,266 @@
+#include "sweep/spec.hpp"
+
+#include <openssl/evp.h>
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+namespace pipeflow {
+
+void set_path(Json& doc, const std::string& path, const Json& value) {
+  Json* node = &doc;
+  std::size_t start = 0;
+  while (true) {
+    const auto dot = path.find('.', start);
+    const std::string part = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (!node->is_object()) *node = Json::object();
+    if (dot == std::string::npos) {
+      (*node)[part] = value;
+      return;
+    }
+    node = &(*node)[part];
+    start = dot + 1;
+  }
+}
+
+std::string canonical_text(const Scene& scene) {
+  Json j = {{"schema", kRunIdSchema}, {"scene", scene_to_json(scene)}};
+  // nlohmann::json keeps object keys sorted and prints doubles as the shortest round-trip text.
+  return j.dump();
+}
+
+std::string run_id(const Scene& scene) {
+  const std::string text = canonical_text(scene);
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned int len = 0;
+  EVP_Digest(text.data(), text.size(), digest, &len, EVP_sha256(), nullptr);
+  static const char* hex = "0123456789abcdef";
+  std::string id;
+  for (unsigned int i = 0; i < 10; ++i) {
+    id += hex[digest[i] >> 4];
+    id += hex[digest[i] & 15];
+  }
+  return id;
+}
+
+namespace {
+
+/// JSON values compared as the scene would read them: numbers by value.
+bool same_value(const Json& a, const Json& b) {
+  if (a.is_number() && b.is_number()) return a.get<double>() == b.get<double>();
+  if (a.type() != b.type() && !(a.is_number() && b.is_number())) return false;
+  if (a.is_object()) {
+    if (a.size() != b.size()) return false;
+    for (auto it = a.begin(); it != a.end(); ++it)
+      if (!b.contains(it.key()) || !same_value(it.value(), b[it.key()])) return false;
+    return true;
+  }
+  if (a.is_array()) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (!same_value(a[i], b[i])) return false;
+    return true;
+  }
+  return a == b;
+}
+
+std::string brief(const Json& j) { return json_brief(j); }
+
+/// Reads one block of axes ({"path": [values...]}); zip_group >= 0 marks a zip block.
+void read_axes(const Json* block, const std::string& where, int zip_group, std::vector<Axis>& axes,
+               std::vector<InputIssue>& issues) {
+  if (!block) return;
+  if (!block->is_object()) {
+    issues.push_back({where, brief(*block), "must be an object mapping scene paths to lists of values"});
+    return;
+  }
+  std::size_t length = 0;
+  bool first = true;
+  for (auto it = block->begin(); it != block->end(); ++it) {
+    const std::string p = where + "." + it.key();
+    if (!it.value().is_array()) {
+      issues.push_back({p, brief(it.value()), "must be a list of values"});
+      continue;
+    }
+    if (it.value().empty()) {
+      issues.push_back({p, "[]", "empty axis: a grid axis needs at least one value"});
+      continue;
+    }
+    if (zip_group >= 0) {
+      if (!first && it.value().size() != length)
+        issues.push_back({p, std::to_string(it.value().size()) + " values",
+                          "zip lists vary together and must have equal lengths (" + std::to_string(length) + " before)"});
+      length = it.value().size();
+      first = false;
+    }
+    for (const auto& other : axes)
+      if (other.path == it.key())
+        issues.push_back({p, "", "duplicate axis: \"" + it.key() + "\" is already varied elsewhere in the spec"});
+    Axis a{it.key(), {}, zip_group};
+    for (const auto& v : it.value()) a.values.push_back(v);
+    axes.push_back(std::move(a));
+  }
+}
+
+}  // namespace
+
+Campaign campaign_from_json(const Json& spec) {
+  std::vector<InputIssue> issues;
+  Campaign c;
+  c.spec = spec;
+  ObjectReader top(&spec, "", issues);
+  c.name = top.string("name", "");
+  if (c.name.empty()) top.issue("name", "a campaign needs a non-empty name");
+  for (char ch : c.name)
+    if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_' || ch == '.')) {
+      top.issue("name", "use letters, digits, '-', '_' and '.' only (it names the results file)");
+      break;
+    }
+  c.description = top.string("description", "");
+  const Json* base_ptr = top.raw("base");
+  Json base = base_ptr ? *base_ptr : Json::object();
+  if (base_ptr && !base_ptr->is_object()) {
+    top.issue("base", "must be a scene object");
+    base = Json::object();
+  }
+  read_axes(top.raw("grid"), "grid", -1, c.axes, issues);
+  if (const Json* zip = top.raw("zip")) {
+    if (zip->is_array()) {
+      for (std::size_t g = 0; g < zip->size(); ++g)
+        read_axes(&(*zip)[g], "zip[" + std::to_string(g) + "]", static_cast<int>(g), c.axes, issues);
+    } else {
+      read_axes(zip, "zip", 0, c.axes, issues);
+    }
+  }
+  std::vector<Json> excludes;
+  if (const Json* ex = top.raw("exclude")) {
+    if (!ex->is_array()) {
+      top.issue("exclude", "must be a list of partial assignments {\"path\": value, ...}");
+    } else {
+      for (std::size_t k = 0; k < ex->size(); ++k) {
+        const Json& e = (*ex)[k];
+        const std::string p = "exclude[" + std::to_string(k) + "]";
+        if (!e.is_object() || e.empty()) {
+          issues.push_back({p, brief(e), "must be a non-empty object of axis paths and values"});
+          continue;
+        }
+        for (auto it = e.begin(); it != e.end(); ++it) {
+          bool known = false;
+          for (const auto& a : c.axes) known |= a.path == it.key();
+          if (!known) issues.push_back({p + "." + it.key(), brief(it.value()), "not an axis of the grid or zip"});
+        }
+        excludes.push_back(e);
+      }
+    }
+  }
+  top.finish();
+  if (!issues.empty()) throw InputError(std::move(issues));
+
+  // The base alone must be a valid scene (paths prefixed "base").
+  try {
+    scene_from_json(base, "base");
+  } catch (const InputError& e) {
+    issues.insert(issues.end(), e.issues().begin(), e.issues().end());
+  }
+  // Each axis value applied alone to the base: problems named by the axis entry.
+  if (issues.empty()) {
+    for (const auto& a : c.axes) {
+      for (std::size_t k = 0; k < a.values.size(); ++k) {
+        Json doc = base;
+        set_path(doc, a.path, a.values[k]);
+        const std::string where = std::string(a.zip_group >= 0 ? "zip" : "grid") + "." + a.path + "[" + std::to_string(k) + "]";
+        try {
+          scene_from_json(doc);
+        } catch (const InputError& e) {
+          for (const auto& i : e.issues()) issues.push_back({where, brief(a.values[k]), i.text()});
+        }
+      }
+    }
+  }
+  if (!issues.empty()) throw InputError(std::move(issues));
+
+  // Enumerate: product over the product axes and the zip groups (each group one "axis" of rows).
+  std::vector<std::vector<std::size_t>> dims;  // per dimension: axis indices that move together
+  std::vector<std::size_t> sizes;
+  for (std::size_t i = 0; i < c.axes.size(); ++i) {
+    const Axis& a = c.axes[i];
+    if (a.zip_group < 0) {
+      dims.push_back({i});
+      sizes.push_back(a.values.size());
+    }
+  }
+  std::map<int, std::size_t> group_dim;
+  for (std::size_t i = 0; i < c.axes.size(); ++i) {
+    const Axis& a = c.axes[i];
+    if (a.zip_group < 0) continue;
+    auto it = group_dim.find(a.zip_group);
+    if (it == group_dim.end()) {
+      group_dim[a.zip_group] = dims.size();
+      dims.push_back({i});
+      sizes.push_back(a.values.size());
+    } else {
+      dims[it->second].push_back(i);
+    }
+  }
+  double total = 1;
+  for (auto s : sizes) total *= static_cast<double>(s);
+  if (total > static_cast<double>(kMaxRuns))
+    throw InputError({{"grid", std::to_string(static_cast<long long>(total)) + " runs",
+                       "grid too large to be meant: more than " + std::to_string(kMaxRuns) +
+                           " runs; split it into several campaigns"}});
+
+  std::vector<std::size_t> index(dims.size(), 0);
+  std::set<std::string> seen_ids;
+  std::map<std::string, InputIssue> combination_issues;  // deduplicated by message
+  while (true) {
+    std::vector<std::pair<std::string, Json>> values;
+    for (std::size_t d = 0; d < dims.size(); ++d)
+      for (std::size_t ai : dims[d]) values.emplace_back(c.axes[ai].path, c.axes[ai].values[index[d]]);
+    bool excluded = false;
+    for (const auto& e : excludes) {
+      bool all = true;
+      for (auto it = e.begin(); it != e.end() && all; ++it) {
+        bool match = false;
+        for (const auto& [p, v] : values)
+          if (p == it.key()) match = same_value(v, it.value());
+        all = match;
+      }
+      excluded |= all;
+    }
+    if (excluded) {
+      ++c.excluded;
+    } else {
+      Json doc = base;
+      for (const auto& [p, v] : values) set_path(doc, p, v);
+      try {
+        CampaignRun r;
+        r.scene = scene_from_json(doc);
+        r.params = scene_to_json(r.scene);
+        r.run_id = run_id(r.scene);
+        r.grid_values = values;
+        if (seen_ids.insert(r.run_id).second) c.runs.push_back(std::move(r));
+      } catch (const InputError& e) {
+        std::string point;
+        for (const auto& [p, v] : values) point += (point.empty() ? "" : ", ") + p + "=" + brief(v);
+        for (const auto& i : e.issues())
+          combination_issues.emplace(i.text(), InputIssue{"grid point (" + point + ")", "", i.text()});
+      }
+    }
+    // Next grid point, last dimension fastest; done when the first dimension wraps.
+    bool carry = true;
+    for (std::size_t d = dims.size(); carry && d > 0; --d) {
+      if (++index[d - 1] < sizes[d - 1]) carry = false;
+      else index[d - 1] = 0;
+    }
+    if (carry) break;
+  }
+  for (auto& [text, issue] : combination_issues) issues.push_back(issue);
+  if (!issues.empty()) throw InputError(std::move(issues));
+  if (c.runs.empty()) throw InputError({{"exclude", "", "every grid point is excluded: the campaign has no runs"}});
+  return c;
+}
+
+Campaign load_campaign(const std::string& path) { return campaign_from_json(parse_json_file(path)); }
+
+}  // namespace pipeflow
