@@ -1,10 +1,19 @@
 #!/usr/bin/env bash
-# Set up (missing Debian packages, Release build), then run the quick-start scene and print
-# where its results are. Until campaigns exist, the demo is one short scene.
+# Set up (missing Debian packages, Release build), then run the quick-start campaign
+# (campaigns/quickstart.json: 8 short runs over volume fraction x texture, about 1-2 minutes on
+# 2 cores) into results/quickstart.sqlite, and print where the results are and their table.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
-out="$PIPEFLOW_ROOT/results/quickstart"
-echo "pipeflow: running campaigns/scenes/quickstart.json (binary, helix, 0.05 s simulated)"
-"$PIPEFLOW_BUILD/pipeflow" simulate "$PIPEFLOW_ROOT/campaigns/scenes/quickstart.json" --out "$out"
+cd "$PIPEFLOW_ROOT"
+bin="$PIPEFLOW_BUILD/pipeflow"
+db="$PIPEFLOW_ROOT/results/quickstart.sqlite"
+"$bin" plan campaigns/quickstart.json --db "$db"
 echo
-echo "Results:  $out  (timeseries.csv, density_s0.csv, density_s1.csv, summary.json; docs/output.md)"
+# run skips what an earlier demo already finished; Ctrl-C checkpoints, `pipeflow resume` continues.
+"$bin" run campaigns/quickstart.json --db "$db"
+echo
+"$bin" query --db "$db" --campaign quickstart
+echo
+echo "Database: $db"
+echo "  e.g.  sqlite3 $db 'SELECT * FROM campaign_status'"
+echo "        $bin query --db $db --format csv"
