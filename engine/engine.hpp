@@ -33,7 +33,15 @@ class Engine {
   virtual void advance(std::int64_t steps) = 0;
   virtual EngineVariant variant() const = 0;
 
+  /// Grain state. Note: particles().v and .omega hold half-step values v_{n-1/2} (the fused
+  /// integrator's state); use velocity() / angular_velocity() for values at the current time.
   const Particles& particles() const { return p_; }
+  /// Velocity of slot i at the current time: v_{n-1/2} + dt/2 F_n/m [m/s].
+  Vec3 velocity(std::size_t i) const { return p_.v[i] + (0.5 * dt_ * p_.inv_mass[i]) * p_.f[i]; }
+  /// Angular velocity of slot i at the current time [rad/s].
+  Vec3 angular_velocity(std::size_t i) const {
+    return p_.omega[i] + (0.5 * dt_ * p_.inv_inertia[i]) * p_.tau[i];
+  }
   const std::vector<TextureSphere>& texture() const { return texture_; }
   const Scene& scene() const { return scene_; }
   double time() const { return static_cast<double>(step_) * dt_; }

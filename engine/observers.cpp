@@ -17,7 +17,7 @@ Recorder::Recorder(const Scene& s) {
 double mass_flux(const Engine& e) {
   const Particles& p = e.particles();
   double pz = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) pz += p.mass[i] * p.v[i].z();
+  for (std::size_t i = 0; i < p.size(); ++i) pz += p.mass[i] * e.velocity(i).z();
   return -pz / e.scene().pipe.length;
 }
 
@@ -27,9 +27,10 @@ void Recorder::record(Engine& e) {
   s.time = e.time();
   double pz = 0, kt = 0, kr = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    pz += p.mass[i] * p.v[i].z();
-    kt += 0.5 * p.mass[i] * p.v[i].squaredNorm();
-    kr += 0.5 / p.inv_inertia[i] * p.omega[i].squaredNorm();
+    const Vec3 v = e.velocity(i), w = e.angular_velocity(i);
+    pz += p.mass[i] * v.z();
+    kt += 0.5 * p.mass[i] * v.squaredNorm();
+    kr += 0.5 / p.inv_inertia[i] * w.squaredNorm();
   }
   s.momentum_z = pz;
   s.mass_flux = -pz / e.scene().pipe.length;

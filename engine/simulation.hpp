@@ -47,6 +47,12 @@ class Simulation final : public Engine {
     nl_.configure({scene_.pipe_radius(), scene_.pipe.length, rmax, neighbor_skin(scene_)}, texture_);
     nl_.build(p_);
     compute_forces();
+    // Stored velocities are half-step velocities v_{n-1/2} (see step()); start from v_0 - dt/2 a_0.
+    const double h = 0.5 * dt_;
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      p_.v[i] -= (h * p_.inv_mass[i]) * p_.f[i];
+      if constexpr (F::friction) p_.omega[i] -= (h * p_.inv_inertia[i]) * p_.tau[i];
+    }
   }
 
   void advance(std::int64_t steps) override {
@@ -61,15 +67,19 @@ class Simulation final : public Engine {
   NeighborList& neighbors() override { return nl_; }
   const NeighborList& neighbors() const override { return nl_; }
 
+  /// Velocity Verlet (kick-drift-kick) with the closing half kick of one step fused with the
+  /// opening half kick of the next: the stored v is v_{n-1/2}, so one full kick
+  /// v_{n+1/2} = v_{n-1/2} + dt a_n, the drift x_{n+1} = x_n + dt v_{n+1/2}, then a_{n+1} from
+  /// (x_{n+1}, v_{n+1/2}). Mathematically the same scheme as LIGGGHTS nve/sphere; synchronised
+  /// velocities v_n = v_{n-1/2} + dt/2 a_n come from Engine::velocity().
   void step() {
     const std::size_t n = p_.size();
-    const double h = 0.5 * dt_, L = scene_.pipe.length, halfL = 0.5 * L;
+    const double L = scene_.pipe.length, halfL = 0.5 * L;
     const double limit2 = 0.25 * nl_.skin() * nl_.skin();
     bool rebuild = false;
-    // Kick (dt/2) and drift (dt); wrap z into [0, L); watch the displacement since the build.
     for (std::size_t i = 0; i < n; ++i) {
-      p_.v[i] += (h * p_.inv_mass[i]) * p_.f[i];
-      if constexpr (F::friction) p_.omega[i] += (h * p_.inv_inertia[i]) * p_.tau[i];
+      p_.v[i] += (dt_ * p_.inv_mass[i]) * p_.f[i];
+      if constexpr (F::friction) p_.omega[i] += (dt_ * p_.inv_inertia[i]) * p_.tau[i];
       Vec3& x = p_.x[i];
       x += dt_ * p_.v[i];
       if (x.z() >= L) x.z() -= L;
@@ -82,11 +92,7 @@ class Simulation final : public Engine {
     if (rebuild) nl_.build(p_);
     const double fw_old = counters_.wall_force_z;
     compute_forces();
-    wall_impulse_z_ += h * (fw_old + counters_.wall_force_z);
-    for (std::size_t i = 0; i < n; ++i) {
-      p_.v[i] += (h * p_.inv_mass[i]) * p_.f[i];
-      if constexpr (F::friction) p_.omega[i] += (h * p_.inv_inertia[i]) * p_.tau[i];
-    }
+    wall_impulse_z_ += 0.5 * dt_ * (fw_old + counters_.wall_force_z);
     ++step_;
   }
 

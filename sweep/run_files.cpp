@@ -74,9 +74,15 @@ void write_vtk_snapshot(const std::string& path, const Engine& e) {
   f << "SCALARS id int 1\nLOOKUP_TABLE default\n";
   for (auto i : p.id) f << i << '\n';
   f << "VECTORS velocity double\n";
-  for (const auto& v : p.v) f << v.x() << ' ' << v.y() << ' ' << v.z() << '\n';
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec3 v = e.velocity(i);
+    f << v.x() << ' ' << v.y() << ' ' << v.z() << '\n';
+  }
   f << "VECTORS angular_velocity double\n";
-  for (const auto& w : p.omega) f << w.x() << ' ' << w.y() << ' ' << w.z() << '\n';
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec3 w = e.angular_velocity(i);
+    f << w.x() << ' ' << w.y() << ' ' << w.z() << '\n';
+  }
 }
 
 void write_vtk_texture(const std::string& path, const std::vector<TextureSphere>& tex) {

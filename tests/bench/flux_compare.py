@@ -96,6 +96,8 @@ def pair(a):
         "late_window": [T / 2, T],
         "late_mean_pipeflow": statistics.fmean(qp[k] for k in late),
         "late_mean_liggghts": statistics.fmean(ql[k] for k in late),
+        "series": {"t": [k * 1e-3 for k in keys], "q_pipeflow": [qp[k] for k in keys],
+                   "q_liggghts": [ql[k] for k in keys]},
         "pipeflow_particle_steps_per_second": summ.get("particle_steps_per_second"),
         "pipeflow_wall_seconds": summ.get("wall_seconds"),
     }
@@ -163,6 +165,36 @@ def ensemble(runs):
     return "\n".join(lines)
 
 
+def ensemble_in_time(runs):
+    """Per scene with >= 2 seeds: ensemble mean +- std of q(t) of both codes at a few times,
+    and the paired difference (pf - LG) / mean q_LG as mean +- standard error, max |.|."""
+    lines = []
+    for s in sorted({r["scene"] for r in runs}):
+        rs = [r for r in runs if r["scene"] == s and "series" in r]
+        if len(rs) < 2:
+            continue
+        if not lines:
+            lines = ["| scene | t (s) | pipeflow mean ± std | LIGGGHTS mean ± std | q free fall | "
+                     "paired (pf − LG)/LG ± s.e. | max over seeds |pf − LG|/LG |",
+                     "|---|---|---|---|---|---|---|"]
+        T = min(r["T"] for r in rs)
+        n = len(rs)
+        for t in sorted({0.01, 0.025, 0.05, 0.075, 0.1, 0.125, 0.15, 0.175, 0.2, T}):
+            if t > T + 1e-9:
+                continue
+            k = [round(x * 1e3) for x in rs[0]["series"]["t"]].index(round(t * 1e3))
+            p = [r["series"]["q_pipeflow"][k] for r in rs]
+            g = [r["series"]["q_liggghts"][k] for r in rs]
+            d = [x - y for x, y in zip(p, g)]
+            ml = statistics.fmean(g)
+            ff = rs[0]["total_mass"] * G * t / rs[0]["L"]
+            lines.append(f"| {s} | {t:g} | {statistics.fmean(p):.5f} ± {statistics.stdev(p):.5f} | "
+                         f"{ml:.5f} ± {statistics.stdev(g):.5f} | {ff:.5f} | "
+                         f"{statistics.fmean(d) / ml:+.1e} ± {statistics.stdev(d) / math.sqrt(n) / ml:.1e} | "
+                         f"{max(abs(x) for x in d) / ml:.1e} |")
+    return "\n".join(lines)
+
+
 def report(paths):
     runs = []
     for p in paths:
@@ -174,6 +206,8 @@ def report(paths):
     if e:
         print("\nEnsemble over seeds (std = sample standard deviation over seeds):\n")
         print(e)
+        print("\nEnsemble q(t) (kg/s), same seeds:\n")
+        print(ensemble_in_time(runs))
 
 
 def main():

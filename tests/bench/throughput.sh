@@ -24,7 +24,7 @@
 # Prints a Markdown table on stdout (progress on stderr; also saved as DIR/throughput.md).
 # The first 0.05 s is mostly free fall (few contacts), so the rates are those of a dilute
 # early flow; pass --sim-time for a longer run. Run it on a quiet machine: at the defaults it
-# takes about 10 minutes on a 2-core Xeon (scene C is ~80 % of it).
+# takes about 10-13 minutes on a 2-core Xeon (scene C is ~80 % of it; --scenes "A B" ~2 min).
 # Debian packages: liggghts, python3-numpy, python3-scipy (installed with apt-get if missing).
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/bench_common.sh"
@@ -92,7 +92,9 @@ for s in $scenes; do
   rows+=("$(awk -v s="$s" -v g="$grains" -v t="$tex" -v st="$steps" -v p="$mp" -v l="$ml" -v b="$mb" \
     'BEGIN{ printf "| %s | %d | %d | %d | %.3g | %.3g | %.2f | %s |", s, g, t, st, p, l, p/l,
             (b == "—") ? b : sprintf("%.3g", b) }')")
-  details+=("$s: pipeflow liggghts-hertz ${pl[*]}; LIGGGHTS ${lg[*]}; pipeflow brilliantov ${br[*]:-—}")
+  g3() { (($#)) && printf '%.4g ' "$@" || printf '—'; }
+  details+=("$s: pipeflow liggghts-hertz $(g3 "${pl[@]}"); LIGGGHTS $(g3 "${lg[@]}");"\
+" pipeflow brilliantov $(g3 "${br[@]}")")
 done
 
 {
@@ -100,7 +102,7 @@ done
   echo
   echo "Machine: $(nproc) cores (nproc), $(lscpu | sed -n 's/^Model name: *//p' | head -1);" \
        "pipeflow $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo '?');" \
-       "$(liggghts -h 2>/dev/null | sed -n 's/^LIGGGHTS (Version \(.*\), compiled.*/LIGGGHTS \1/p' | head -1)"
+       "$(liggghts -h 2>/dev/null | sed -n 's/^LIGGGHTS (Version \(.*\), compiled.*/\1/p' | head -1)"
   echo
   echo "| scene | grains | texture spheres | steps | pipeflow liggghts-hertz | LIGGGHTS 3.8 | pipeflow / LIGGGHTS | pipeflow brilliantov ($bruns run(s)) |"
   echo "|---|---|---|---|---|---|---|---|"

@@ -81,11 +81,13 @@ TEST(PipeValidation, ElasticFrictionlessEnergyIsConserved) {
       "initial":{"radial_speed":0.3},"pipe":{"length":0.05}})");
   auto e = fresh(s);
   const double L = s.pipe.length, R = s.pipe_radius();
-  auto energy = [&](const Particles& p) {
+  auto energy = [&](const Engine& eng) {
+    const Particles& p = eng.particles();
     double ke = 0, pz = 0, m = 0, pot = 0;
     for (std::size_t i = 0; i < p.size(); ++i) {
-      ke += 0.5 * p.mass[i] * p.v[i].squaredNorm();
-      pz += p.mass[i] * p.v[i].z();
+      const Vec3 v = eng.velocity(i);  // synchronised with the positions
+      ke += 0.5 * p.mass[i] * v.squaredNorm();
+      pz += p.mass[i] * v.z();
       m += p.mass[i];
       for (std::size_t j = i + 1; j < p.size(); ++j) {
         Vec3 d = p.x[i] - p.x[j];
@@ -99,12 +101,12 @@ TEST(PipeValidation, ElasticFrictionlessEnergyIsConserved) {
     }
     return ke - 0.5 * pz * pz / m + pot;
   };
-  const double e0 = energy(e->particles());
+  const double e0 = energy(*e);
   std::int64_t contacts = 0;
   for (int k = 0; k < 40; ++k) {
     e->advance(1000);
     contacts += e->last_counters().pair_contacts + e->last_counters().wall_contacts;
-    EXPECT_NEAR(energy(e->particles()), e0, 1e-4 * e0) << "after " << (k + 1) * 1000 << " steps";
+    EXPECT_NEAR(energy(*e), e0, 1e-4 * e0) << "after " << (k + 1) * 1000 << " steps";
   }
   EXPECT_GT(contacts, 0);
 }
@@ -163,7 +165,7 @@ TEST(PipeValidation, FastEngineAgreesWithReferencePath) {
     Vec3 d = a.x[k] - b.x[id];
     d.z() -= s.pipe.length * std::round(d.z() / s.pipe.length);
     worst = std::max(worst, d.norm());
-    worst_w = std::max(worst_w, (a.omega[k] - b.omega[id]).norm());
+    worst_w = std::max(worst_w, (fast->angular_velocity(k) - b.omega[id]).norm());
   }
   EXPECT_LT(worst, 1e-9);
   EXPECT_LT(worst_w, 1e-3);  // rad/s; spins of colliding grains are O(10-100) rad/s
