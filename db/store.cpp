@@ -257,6 +257,14 @@ void Store::register_campaign(const std::string& name, const std::string& spec_j
           .bind_text(4, grids[i])
           .run();
     }
+    // Points the edited spec no longer has leave the campaign (their runs and results stay:
+    // another campaign may share them, and re-adding the point finds them again).
+    db.exec("CREATE TEMP TABLE IF NOT EXISTS pf_keep (run_id TEXT PRIMARY KEY)");
+    db.exec("DELETE FROM pf_keep");
+    Statement keep(db, "INSERT OR IGNORE INTO pf_keep (run_id) VALUES (?1)");
+    for (const auto& r : runs) keep.bind_text(1, r.run_id).run();
+    Statement prune(db, "DELETE FROM campaign_runs WHERE campaign = ?1 AND run_id NOT IN (SELECT run_id FROM pf_keep)");
+    prune.bind_text(1, name).run();
     tx.commit();
   } catch (const StoreError& e) {
     throw StoreError(std::string(e.what()) + " (in register_campaign '" + name + "')");
@@ -329,6 +337,14 @@ bool Store::claim(const std::string& run_id) {
   if (impl_->db.changes() == 1) return true;
   if (!impl_->state_of(run_id)) impl_->no_run("claim", run_id);
   return false;
+}
+
+void Store::release(const std::string& run_id) {
+  impl_->require_writable("release");
+  Statement st(impl_->db,
+               "UPDATE runs SET state = 'pending', attempts = max(attempts - 1, 0) "
+               "WHERE run_id = ?1 AND state = 'running'");
+  st.bind_text(1, run_id).run();
 }
 
 int Store::requeue_running(const std::string& campaign) {

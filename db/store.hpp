@@ -108,6 +108,9 @@ class Store {
   /// pending -> running, attempts + 1, started_at = now. False if the run was not pending
   /// (another process took it).
   bool claim(const std::string& run_id);
+  /// running -> pending after a clean interruption (Ctrl-C): the attempt is given back, so
+  /// interruptions never use up a run's retries.
+  void release(const std::string& run_id);
   /// Every `running` run back to pending (used by resume after a crash; see docs/schema.md).
   int requeue_running(const std::string& campaign = "");
   /// failed runs with attempts < max_attempts back to pending.

@@ -76,7 +76,23 @@ std::unique_ptr<Engine> make_engine(const Scene& scene, Particles initial,
 // ---------------------------------------------------------------------------- checkpoints
 namespace {
 
-constexpr std::uint64_t kCheckpointMagic = 0x31'50'4b'43'57'4f'4c'46ull;  // "FLOWCKP1"
+// "FLOWCKP2": format 2 (half-step velocities of the fused integrator) with a header that
+// describes the engine that wrote it; restore refuses a checkpoint of another shape.
+constexpr std::uint64_t kCheckpointMagic = 0x32'50'4b'43'57'4f'4c'46ull;
+
+struct CheckpointHeader {
+  std::uint64_t particles;
+  std::uint64_t texture_spheres;
+  double skin;
+  double dt;
+  std::uint32_t variant;  // law, texture, friction, polydisperse bits
+  std::uint32_t reserved;
+};
+
+std::uint32_t variant_bits(const EngineVariant& v) {
+  return (v.law == ContactModel::Brilliantov ? 1u : 2u) | (v.texture ? 4u : 0u) | (v.friction ? 8u : 0u) |
+         (v.polydisperse ? 16u : 0u);
+}
 
 template <class T>
 void put(std::ostream& o, const T& v) {
@@ -106,6 +122,7 @@ void get_vec(std::istream& i, std::vector<T>& v) {
 
 void Engine::save(std::ostream& o) const {
   put(o, kCheckpointMagic);
+  put(o, CheckpointHeader{p_.size(), texture_.size(), neighbor_skin(scene_), dt_, variant_bits(variant()), 0});
   put(o, step_);
   put(o, max_overlap_ratio_);
   put(o, wall_impulse_z_);
@@ -125,7 +142,9 @@ std::unique_ptr<Engine> restore_engine(const Scene& scene, std::istream& in) {
   const auto start = in.tellg();
   std::uint64_t magic = 0;
   get(in, magic);
-  if (magic != kCheckpointMagic) throw std::runtime_error("not a pipeflow checkpoint");
+  if (magic != kCheckpointMagic) throw std::runtime_error("not a checkpoint of this pipeflow version");
+  CheckpointHeader head{};
+  get(in, head);
   std::int64_t step = 0;
   double d = 0;
   StepCounters c;
@@ -146,7 +165,12 @@ std::unique_ptr<Engine> restore_engine(const Scene& scene, std::istream& in) {
 void Engine::restore(std::istream& i) {
   std::uint64_t magic = 0;
   get(i, magic);
-  if (magic != kCheckpointMagic) throw std::runtime_error("not a pipeflow checkpoint");
+  if (magic != kCheckpointMagic) throw std::runtime_error("not a checkpoint of this pipeflow version");
+  CheckpointHeader head{};
+  get(i, head);
+  if (head.particles != p_.size() || head.texture_spheres != texture_.size() ||
+      head.skin != neighbor_skin(scene_) || head.dt != dt_ || head.variant != variant_bits(variant()))
+    throw std::runtime_error("checkpoint was written by a different engine configuration");
   get(i, step_);
   get(i, max_overlap_ratio_);
   get(i, wall_impulse_z_);
@@ -161,6 +185,18 @@ void Engine::restore(std::istream& i) {
   get_vec(i, nl.tstart); get_vec(i, nl.tpartner); get_vec(i, nl.tspring);
   get_vec(i, nl.x_at_build);
   get(i, nl.builds);
+  // Consistency of what was read (a checksum guards the bytes; this guards the meaning).
+  const std::size_t n = q.size();
+  bool ok = q.v.size() == n && q.omega.size() == n && q.f.size() == n && q.tau.size() == n &&
+            q.wall_spring.size() == n && q.radius.size() == n && q.mass.size() == n &&
+            q.inv_mass.size() == n && q.inv_inertia.size() == n && q.species.size() == n &&
+            q.id.size() == n && nl.start.size() == n + 1 && nl.tstart.size() == n + 1 &&
+            nl.spring.size() == nl.partner.size() && nl.tspring.size() == nl.tpartner.size() &&
+            nl.x_at_build.size() == n && nl.start[n] == nl.partner.size() && nl.tstart[n] == nl.tpartner.size();
+  for (std::size_t k = 0; ok && k < nl.partner.size(); ++k) ok = nl.partner[k] < n;
+  for (std::size_t k = 0; ok && k < nl.tpartner.size(); ++k) ok = nl.tpartner[k] < texture_.size();
+  for (std::size_t k = 0; ok && k < n; ++k) ok = q.id[k] < n && q.species[k] < scene_.species.size();
+  if (!ok) throw std::runtime_error("checkpoint is inconsistent (corrupt or from another scene)");
   p_ = std::move(q);
 }
 

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace pipeflow {
 
@@ -82,6 +84,9 @@ void NeighborList::build(Particles& p) {
   count_.assign(ncells + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& x = p.x[i];
+    if (!x.allFinite())
+      throw std::runtime_error("simulation unstable: grain " + std::to_string(p.id[i]) +
+                               " has a non-finite position (time step too large for this stiffness?)");
     int cx = std::clamp(static_cast<int>((x.x() + R) / cell_x_), 0, ncx_ - 1);
     int cy = std::clamp(static_cast<int>((x.y() + R) / cell_x_), 0, ncx_ - 1);
     int cz = std::clamp(static_cast<int>(x.z() / cell_z_), 0, ncz_ - 1);

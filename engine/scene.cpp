@@ -90,7 +90,9 @@ Texture parse_texture(ObjectReader& r) {
   if (t.kind == TextureKind::Random) {
     t.count = r.integer("count", 0);
     t.coverage = r.number("coverage", 0.0);
-    t.seed = static_cast<std::uint64_t>(r.integer("seed", 1));
+    const std::int64_t seed = r.integer("seed", 1);
+    if (seed < 0) r.issue("seed", "must be a non-negative integer");
+    t.seed = static_cast<std::uint64_t>(seed);
     if (r.has("count") == r.has("coverage"))
       r.issue(r.has("count") ? "coverage" : "count",
               "a random texture needs exactly one of \"count\" and \"coverage\"");
@@ -217,13 +219,22 @@ void validate_scene(const Scene& s, std::vector<InputIssue>& issues, const std::
     bad("pipe.aspect_ratio", p.aspect_ratio, "must be at least 1 (D/d below 1 cannot hold a grain)");
   if (!issues.empty()) return;  // the checks below need sane sizes
 
-  if (p.length < 4 * s.d_ref())
-    bad("pipe.length", p.length, "must be at least 4 grain diameters for the periodic pipe");
+  const double d_big = std::max(s.d_ref(), p.texture.kind == TextureKind::None ? 0.0 : s.texture_diameter());
+  if (p.length < 4 * d_big)
+    bad("pipe.length", p.length,
+        "must be at least 4 diameters of the largest grain or texture sphere (" + num(4 * d_big) +
+            " m), so that no contact reaches a periodic image");
+  if (s.grain_counts().size() == s.species.size()) {
+    std::int64_t total = 0;
+    for (auto n : s.grain_counts()) total += n;
+    if (total < 1) bad("volume_fraction", s.volume_fraction, "gives no grain at all in this pipe");
+  }
   const auto& t = p.texture;
   const double R = s.pipe_radius();
   if (t.kind != TextureKind::None) {
     const double dg = s.texture_diameter();
-    if (!(t.grain_diameter >= 0)) bad("pipe.texture.grain_diameter", t.grain_diameter, "must be > 0 m");
+    if (!(t.grain_diameter >= 0) || (t.grain_diameter > 0 && t.grain_diameter < 0.1 * s.d_min()))
+      bad("pipe.texture.grain_diameter", t.grain_diameter, "must be at least 0.1 grain diameters (0 or absent: d_ref)");
     else if (dg >= R)
       bad("pipe.texture.grain_diameter", dg,
           "texture grains too large for the pipe: must be smaller than the pipe radius " + num(R) + " m");
@@ -238,6 +249,8 @@ void validate_scene(const Scene& s, std::vector<InputIssue>& issues, const std::
                           "the texture must be periodic in the pipe: pipe.length / pitch = " +
                               num(p.length) + " / " + num(t.pitch) + " = " + num(turns) +
                               " is not a whole number"});
+      else if (t.pitch > p.length)
+        bad("pipe.texture.pitch", t.pitch, "must not exceed the pipe length " + num(p.length) + " m");
       else if (t.kind == TextureKind::Rings && t.pitch < s.texture_diameter())
         bad("pipe.texture.pitch", t.pitch, "rings closer than one texture grain diameter overlap");
     }

@@ -131,6 +131,9 @@ int finish_report(const SchedulerReport& r, const std::string& db_path) {
   std::fprintf(stderr, "pipeflow: %ld done, %ld failed, %ld interrupted (checkpointed) in this session; database %s\n",
                r.done, r.failed, r.interrupted, db_path.c_str());
   if (r.interrupted > 0) std::fprintf(stderr, "pipeflow: continue with: pipeflow resume --db %s\n", db_path.c_str());
+  // Exit codes: 0 all done, 1 some runs failed, 130 interrupted (Ctrl-C).
+  if (r.failed > 0) return 1;
+  if (r.interrupted > 0 || stop_requested()) return 130;
   return 0;
 }
 
@@ -210,7 +213,7 @@ void add_campaign_commands(CLI::App& app) {
       }
       install_stop_handlers();
       SchedulerReport r = run_campaign(path, c.name, scheduler_options(o->threads, o->max_runs, o->ck));
-      finish_report(r, path);
+      if (int code = finish_report(r, path)) throw CLI::RuntimeError(code);
     });
   }
   // ---------------------------------------------------------------- resume
@@ -234,7 +237,7 @@ void add_campaign_commands(CLI::App& app) {
       }
       install_stop_handlers();
       SchedulerReport r = run_campaign(o->db, o->campaign, scheduler_options(o->threads, o->max_runs, o->ck));
-      finish_report(r, o->db);
+      if (int code = finish_report(r, o->db)) throw CLI::RuntimeError(code);
     });
   }
   // ---------------------------------------------------------------- status

@@ -9,7 +9,7 @@
 int main(int argc, char** argv) {
   CLI::App app{"pipeflow: DEM simulations of granular flow in textured periodic pipes"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "pipeflow 0.1.0");
+  app.set_version_flag("--version", "pipeflow 0.2.0");
   pipeflow::add_simulate_command(app);
   pipeflow::add_collide_command(app);
   pipeflow::add_calibrate_command(app);

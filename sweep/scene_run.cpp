@@ -80,7 +80,16 @@ bool SceneRunner::advance(std::int64_t max_steps) {
   stepping_ += seconds_since(t0);
   if (engine_->step_count() % every == 0 || engine_->step_count() == total) {
     recorder_.record(*engine_);
-    max_overlap_ = std::max(max_overlap_, recorder_.samples.back().max_overlap_ratio);
+    const double overlap = recorder_.samples.back().max_overlap_ratio;
+    max_overlap_ = std::max(max_overlap_, overlap);
+    if (!(overlap <= kMaxOverlapRatio) || !std::isfinite(recorder_.samples.back().mass_flux)) {
+      char msg[256];
+      std::snprintf(msg, sizeof msg,
+                    "simulation diverged: time step too large for this stiffness: overlap reached %.3g of a "
+                    "diameter (limit %.2g) at t = %.6g s (dt = %.3g s)",
+                    overlap, kMaxOverlapRatio, engine_->time(), scene_.time.dt);
+      throw std::runtime_error(msg);
+    }
     check_stop();
   }
   return !finished();
@@ -112,7 +121,9 @@ void SceneRunner::check_stop() {
     std::vector<double> window;
     for (const auto& x : recorder_.samples)
       if (x.time >= scene_.time.transient - 1e-12) window.push_back(x.mass_flux);
-    if (window.size() >= 20) {  // at least 10 batches of 2 samples
+    // At least 10 batches of 10 samples, tested every 10 samples: short batches would
+    // underestimate the standard error of a correlated flux.
+    if (window.size() >= 100 && window.size() % 10 == 0) {
       const MeanEstimate m = batch_means(window);
       if (m.batches >= 10 && m.stderr_ <= scene_.stop.flux_stderr) stop_reason_ = "converged";
     }

@@ -34,6 +34,9 @@ struct RunSummary {
   std::string stop_reason;        ///< "duration", "converged" or "jammed"
 };
 
+/// A run whose overlap exceeds this fraction of a diameter has diverged and is stopped.
+inline constexpr double kMaxOverlapRatio = 0.1;
+
 /// One run, advanced sample by sample, so that callers can checkpoint, report and stop it.
 class SceneRunner {
  public:

@@ -157,7 +157,7 @@ db::RunResults results_of(const SceneRunner& r, const Scene& scene) {
     map.rows = static_cast<int>(m.times.size());
     map.cols = m.bins;
     map.t0 = m.times.empty() ? 0 : m.times.front();
-    map.dt = scene.time.sample_interval;
+    map.dt = static_cast<double>(scene.sample_every_steps()) * scene.time.dt;  // actual row spacing
     map.z0 = 0.5 * m.bin_width;
     map.dz = m.bin_width;
     for (std::size_t row = 0; row < m.times.size(); ++row)
@@ -187,20 +187,25 @@ SchedulerReport run_campaign(const std::string& db_path, const std::string& camp
   if (opt.max_runs >= 0 && static_cast<long>(todo.size()) > opt.max_runs) todo.resize(static_cast<std::size_t>(opt.max_runs));
   Progress prog;
   prog.total = static_cast<long>(todo.size());
-  std::vector<Scene> scenes;
   for (const auto& r : todo) {
-    scenes.push_back(scene_from_json(parse_json_text(r.params_json, "run " + r.run_id)));
-    double n = 0;
-    for (auto c : scenes.back().grain_counts()) n += static_cast<double>(c);
-    prog.total_work += n * static_cast<double>(scenes.back().total_steps());
+    try {
+      const Scene sc = scene_from_json(parse_json_text(r.params_json, "run " + r.run_id));
+      double n = 0;
+      for (auto c : sc.grain_counts()) n += static_cast<double>(c);
+      prog.total_work += n * static_cast<double>(sc.total_steps());
+    } catch (const std::exception&) {
+      // reported (and the run marked failed) when the worker reaches it
+    }
   }
-  const int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::thread::hardware_concurrency());
+  const int threads = opt.threads > 0 ? opt.threads
+                                      : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   std::fprintf(stderr, "pipeflow: %zu runs to do on %d threads (database %s)\n", todo.size(), threads,
                db_path.c_str());
   if (todo.empty()) return report;
 
   Writer writer(store);
   std::atomic<bool> reporter_stop{false};
+  std::mutex report_m;
   const auto t_start = Clock::now();
   std::thread reporter([&] {
     auto last = Clock::now();
@@ -222,22 +227,29 @@ SchedulerReport run_campaign(const std::string& db_path, const std::string& camp
     if (opt.live) std::fprintf(stderr, "\n");
   });
 
-  std::mutex report_m;
+  // Logs a failed asynchronous write (checkpoint, progress) instead of losing it silently.
+  auto logged = [](const std::string& id, const char* what, std::function<void(db::Store&)> f) {
+    return [id, what, f = std::move(f)](db::Store& s) {
+      try {
+        f(s);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "\npipeflow: warning: run %s: %s failed: %s\n", id.c_str(), what, e.what());
+      }
+    };
+  };
+  auto count = [&](long SchedulerReport::*field) {
+    std::lock_guard<std::mutex> g(report_m);
+    ++(report.*field);
+  };
   auto work = [&](std::size_t k) {
     const db::RunInfo& info = todo[k];
-    const Scene& scene = scenes[k];
-    if (stop_requested()) {
-      std::lock_guard<std::mutex> g(report_m);
-      ++report.skipped;
-      return;
-    }
-    if (!writer.submit([id = info.run_id](db::Store& s) { return s.claim(id); }).get()) {
-      std::lock_guard<std::mutex> g(report_m);
-      ++report.skipped;
-      return;
-    }
-    ++prog.running;
+    if (stop_requested()) return count(&SchedulerReport::skipped);
+    bool claimed = false;
     try {
+      const Scene scene = scene_from_json(parse_json_text(info.params_json, "run " + info.run_id));
+      claimed = writer.submit([id = info.run_id](db::Store& s) { return s.claim(id); }).get();
+      if (!claimed) return count(&SchedulerReport::skipped);
+      ++prog.running;
       std::string warning;
       auto ck = writer.submit([id = info.run_id, &warning](db::Store& s) { return s.latest_checkpoint(id, &warning); }).get();
       if (!warning.empty()) std::fprintf(stderr, "\npipeflow: warning: run %s: %s\n", info.run_id.c_str(), warning.c_str());
@@ -264,44 +276,55 @@ SchedulerReport run_campaign(const std::string& db_path, const std::string& camp
           break;
         }
         if (since(last_ck) >= opt.checkpoint_every) {
-          auto blob = runner->checkpoint();
-          writer.submit([id = info.run_id, step = now, b = std::move(blob)](db::Store& s) {
-            s.save_checkpoint(id, step, b);
-          });
+          writer.submit(logged(info.run_id, "checkpoint", [id = info.run_id, now, b = runner->checkpoint()](db::Store& s) {
+            s.save_checkpoint(id, now, b);
+          }));
           last_ck = Clock::now();
         }
         if (since(last_progress) >= 2.0) {
-          writer.submit([id = info.run_id, p = runner->progress()](db::Store& s) { s.set_progress(id, p); });
+          writer.submit(logged(info.run_id, "progress", [id = info.run_id, p = runner->progress()](db::Store& s) {
+            s.set_progress(id, p);
+          }));
           last_progress = Clock::now();
         }
       }
       if (interrupted) {
-        auto blob = runner->checkpoint();
         const std::int64_t step = runner->engine().step_count();
-        writer.submit([id = info.run_id, step, b = std::move(blob)](db::Store& s) {
+        writer.submit([id = info.run_id, step, b = runner->checkpoint()](db::Store& s) {
           s.save_checkpoint(id, step, b);
+          s.release(id);  // back to pending; an interruption is not a failed attempt
         }).get();
         --prog.running;
-        std::lock_guard<std::mutex> g(report_m);
-        ++report.interrupted;
-        return;
+        return count(&SchedulerReport::interrupted);
       }
       writer.submit([id = info.run_id, res = results_of(*runner, scene)](db::Store& s) { s.finish(id, res); }).get();
       --prog.running;
       ++prog.done;
-      std::lock_guard<std::mutex> g(report_m);
-      ++report.done;
+      count(&SchedulerReport::done);
     } catch (const std::exception& e) {
-      std::string what = e.what();
-      writer.submit([id = info.run_id, what](db::Store& s) { s.fail(id, what); }).get();
-      --prog.running;
-      ++prog.failed;
+      const std::string what = e.what();
       std::fprintf(stderr, "\npipeflow: run %s failed: %s\n", info.run_id.c_str(), what.c_str());
-      std::lock_guard<std::mutex> g(report_m);
-      ++report.failed;
+      if (claimed) {
+        --prog.running;
+        try {
+          writer.submit([id = info.run_id, what](db::Store& s) { s.fail(id, what); }).get();
+        } catch (const std::exception& e2) {
+          std::fprintf(stderr, "pipeflow: could not record the failure of run %s: %s\n", info.run_id.c_str(), e2.what());
+        }
+      }
+      ++prog.failed;
+      count(&SchedulerReport::failed);
     }
   };
 
+  struct JoinReporter {  // joins the reporter however this function is left
+    std::atomic<bool>& stop;
+    std::thread& t;
+    ~JoinReporter() {
+      stop = true;
+      if (t.joinable()) t.join();
+    }
+  } join_reporter{reporter_stop, reporter};
   {
     tbb::global_control gc(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
     tbb::task_arena arena(threads);
@@ -311,10 +334,6 @@ SchedulerReport run_campaign(const std::string& db_path, const std::string& camp
       tg.wait();
     });
   }
-  reporter_stop = true;
-  reporter.join();
-  if (report.interrupted > 0 || report.skipped > 0)
-    writer.submit([campaign](db::Store& s) { return s.requeue_running(campaign); }).get();
   return report;
 }
 

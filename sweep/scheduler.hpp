@@ -21,7 +21,7 @@ struct SchedulerReport {
 };
 
 /// Version string stored with every run.
-inline constexpr const char* kEngineVersion = "pipeflow 0.1.0";
+inline constexpr const char* kEngineVersion = "pipeflow 0.2.0";
 
 /// Runs every pending run of `campaign` (all campaigns when empty) in the database at `db_path`
 /// (failed runs with attempts left and stale `running` runs are requeued first). The caller must

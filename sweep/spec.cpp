@@ -2,6 +2,7 @@
 
 #include <openssl/evp.h>
 
+#include <cctype>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -163,23 +164,6 @@ Campaign campaign_from_json(const Json& spec) {
   } catch (const InputError& e) {
     issues.insert(issues.end(), e.issues().begin(), e.issues().end());
   }
-  // Each axis value applied alone to the base: problems named by the axis entry.
-  if (issues.empty()) {
-    for (const auto& a : c.axes) {
-      for (std::size_t k = 0; k < a.values.size(); ++k) {
-        Json doc = base;
-        set_path(doc, a.path, a.values[k]);
-        const std::string where = std::string(a.zip_group >= 0 ? "zip" : "grid") + "." + a.path + "[" + std::to_string(k) + "]";
-        try {
-          scene_from_json(doc);
-        } catch (const InputError& e) {
-          for (const auto& i : e.issues()) issues.push_back({where, brief(a.values[k]), i.text()});
-        }
-      }
-    }
-  }
-  if (!issues.empty()) throw InputError(std::move(issues));
-
   // Enumerate: product over the product axes and the zip groups (each group one "axis" of rows).
   std::vector<std::vector<std::size_t>> dims;  // per dimension: axis indices that move together
   std::vector<std::size_t> sizes;
@@ -212,7 +196,15 @@ Campaign campaign_from_json(const Json& spec) {
 
   std::vector<std::size_t> index(dims.size(), 0);
   std::set<std::string> seen_ids;
-  std::map<std::string, InputIssue> combination_issues;  // deduplicated by message
+  // Invalid grid points: their indices and their problems (validated after enumeration, so that
+  // a value valid only in some combinations - e.g. a zip row - is judged by its combinations).
+  struct Bad {
+    std::vector<std::size_t> index;
+    std::string point;
+    std::vector<std::string> messages;
+  };
+  std::vector<Bad> bad;
+  std::vector<std::map<std::size_t, std::size_t>> points_with(dims.size());  // dim -> value -> count
   while (true) {
     std::vector<std::pair<std::string, Json>> values;
     for (std::size_t d = 0; d < dims.size(); ++d)
@@ -231,6 +223,7 @@ Campaign campaign_from_json(const Json& spec) {
     if (excluded) {
       ++c.excluded;
     } else {
+      for (std::size_t d = 0; d < dims.size(); ++d) ++points_with[d][index[d]];
       Json doc = base;
       for (const auto& [p, v] : values) set_path(doc, p, v);
       try {
@@ -241,10 +234,10 @@ Campaign campaign_from_json(const Json& spec) {
         r.grid_values = values;
         if (seen_ids.insert(r.run_id).second) c.runs.push_back(std::move(r));
       } catch (const InputError& e) {
-        std::string point;
-        for (const auto& [p, v] : values) point += (point.empty() ? "" : ", ") + p + "=" + brief(v);
-        for (const auto& i : e.issues())
-          combination_issues.emplace(i.text(), InputIssue{"grid point (" + point + ")", "", i.text()});
+        Bad b{index, "", {}};
+        for (const auto& [p, v] : values) b.point += (b.point.empty() ? "" : ", ") + p + "=" + brief(v);
+        for (const auto& i : e.issues()) b.messages.push_back(i.text());
+        bad.push_back(std::move(b));
       }
     }
     // Next grid point, last dimension fastest; done when the first dimension wraps.
@@ -255,7 +248,26 @@ Campaign campaign_from_json(const Json& spec) {
     }
     if (carry) break;
   }
-  for (auto& [text, issue] : combination_issues) issues.push_back(issue);
+  // A problem shared by every (non-excluded) point with one axis value is that value's problem,
+  // named by its place in the spec; any other problem is reported once, with one grid point.
+  std::set<std::string> reported;
+  for (std::size_t d = 0; d < dims.size(); ++d)
+    for (const auto& [value, total_points] : points_with[d]) {
+      std::map<std::string, std::size_t> count;
+      for (const auto& b : bad)
+        if (b.index[d] == value)
+          for (const auto& m : std::set<std::string>(b.messages.begin(), b.messages.end())) ++count[m];
+      for (const auto& [m, k] : count) {
+        if (k != total_points || reported.count(m)) continue;
+        const Axis& a = c.axes[dims[d][0]];
+        const std::string where = std::string(a.zip_group >= 0 ? "zip" : "grid") + "." + a.path + "[" + std::to_string(value) + "]";
+        issues.push_back({where, brief(a.values[value]), m});
+        reported.insert(m);
+      }
+    }
+  for (const auto& b : bad)
+    for (const auto& m : b.messages)
+      if (reported.insert(m).second) issues.push_back({"grid point (" + b.point + ")", "", m});
   if (!issues.empty()) throw InputError(std::move(issues));
   if (c.runs.empty()) throw InputError({{"exclude", "", "every grid point is excluded: the campaign has no runs"}});
   return c;

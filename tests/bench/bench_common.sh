@@ -1,3 +1,4 @@
+# shellcheck shell=bash disable=SC2034
 # Shared helpers of tests/bench/liggghts_side_by_side.sh and tests/bench/throughput.sh
 # (sourced, not run).
 #

@@ -29,8 +29,10 @@
 # to <1e-4; once collisions dominate the two runs are independent realisations, and only the
 # ensemble statistics (mean over seeds, time averages) should agree, within their spread.
 # Debian packages: liggghts, python3-numpy, python3-scipy (installed with apt-get if missing).
-# Runs are sequential (one core each); about 1 + 5 min per 0.2 s of scene A or B.
+# Runs are sequential (one core each): about 1 min per A pair and 1.3 min per B pair at
+# T = 0.2 s on a 2-core Xeon (pipeflow ~25 s, LIGGGHTS ~35-50 s).
 set -euo pipefail
+# shellcheck source=tests/bench/bench_common.sh
 source "$(dirname "${BASH_SOURCE[0]}")/bench_common.sh"
 ROOT="$BENCH_ROOT"
 
@@ -44,7 +46,7 @@ while (($#)); do
     --out) out="$2"; shift 2;;
     --pipeflow) pf="$2"; shift 2;;
     --reuse) reuse=1; shift;;
-    -h|--help) sed -n '2,32p' "$0"; exit 0;;
+    -h|--help) sed -n '2,33p' "$0"; exit 0;;
     *) echo "liggghts_side_by_side: unknown argument $1 (see --help)" >&2; exit 2;;
   esac
 done
@@ -57,7 +59,7 @@ run_pair() {  # scene letter, scene file, seed, run dir
   echo "== $s seed $seed: pipeflow (liggghts-hertz, dt $BENCH_DT, T $simtime s)" >&2
   rm -rf "$run/pipeflow" "$run/liggghts"
   "$pf" simulate "$sf" --json --out "$run/pipeflow" --quiet \
-    --set contact_model=liggghts-hertz --set time.dt=$BENCH_DT \
+    --set contact_model=liggghts-hertz --set time.dt="$BENCH_DT" \
     --set time.duration="$simtime" --set time.transient=0 \
     --set time.sample_interval=0.001 --set initial.seed="$seed" > "$run/pipeflow.json"
   echo "   pipeflow: $(json_num "$run/pipeflow/summary.json" wall_seconds) s stepping," \

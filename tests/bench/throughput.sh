@@ -27,6 +27,7 @@
 # takes about 10-13 minutes on a 2-core Xeon (scene C is ~80 % of it; --scenes "A B" ~2 min).
 # Debian packages: liggghts, python3-numpy, python3-scipy (installed with apt-get if missing).
 set -euo pipefail
+# shellcheck source=tests/bench/bench_common.sh
 source "$(dirname "${BASH_SOURCE[0]}")/bench_common.sh"
 ROOT="$BENCH_ROOT"
 
@@ -53,7 +54,7 @@ mkdir -p "$out"
 pf_run() {
   rm -rf "$3"
   "$pf" simulate "$(scene_file "$1")" --json --out "$3" --quiet \
-    --set contact_model="$2" --set time.dt=$BENCH_DT --set time.duration="$simtime" \
+    --set contact_model="$2" --set time.dt="$BENCH_DT" --set time.duration="$simtime" \
     --set time.transient=0 --set initial.seed=1 > "$3.json"
   json_num "$3/summary.json" particle_steps_per_second
 }
@@ -93,8 +94,8 @@ for s in $scenes; do
     'BEGIN{ printf "| %s | %d | %d | %d | %.3g | %.3g | %.2f | %s |", s, g, t, st, p, l, p/l,
             (b == "—") ? b : sprintf("%.3g", b) }')")
   g3() { (($#)) && printf '%.4g ' "$@" || printf '—'; }
-  details+=("$s: pipeflow liggghts-hertz $(g3 "${pl[@]}"); LIGGGHTS $(g3 "${lg[@]}");"\
-" pipeflow brilliantov $(g3 "${br[@]}")")
+  d="$s: pipeflow liggghts-hertz $(g3 "${pl[@]}"); LIGGGHTS $(g3 "${lg[@]}");"
+  details+=("$d pipeflow brilliantov $(g3 "${br[@]}")")
 done
 
 {

@@ -42,11 +42,11 @@ TEST(SceneRunner, StopsWhenJammed) {
 
 TEST(SceneRunner, StopsWhenConverged) {
   const Scene s = scene_from_json(Json::parse(
-      R"({"pipe":{"length":0.05},"time":{"duration":0.05,"transient":0.0,"sample_interval":0.0005},
+      R"({"pipe":{"length":0.05},"time":{"duration":0.1,"transient":0.0,"sample_interval":0.0005},
           "stop":{"flux_stderr":1e3}})"));
   SceneRunner r(s);
   while (r.advance()) {
   }
   EXPECT_EQ(r.summary().stop_reason, "converged");
-  EXPECT_EQ(r.recorder().samples.size(), 20u);  // the first point with 10 batches of 2 samples
+  EXPECT_EQ(r.recorder().samples.size(), 100u);  // the first point with 10 batches of 10 samples
 }
