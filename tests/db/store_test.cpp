@@ -236,6 +236,27 @@ TEST_F(StoreTest, ClaimIsExclusive) {
   EXPECT_TRUE(contains(error_of([&] { store.claim("nope"); }), "no run 'nope'"));
 }
 
+TEST_F(StoreTest, ReleaseGivesTheAttemptBack) {
+  ASSERT_TRUE(store.claim("r1"));
+  store.release("r1");
+  const RunInfo r = *store.run("r1");
+  EXPECT_EQ(r.state, kPending);
+  EXPECT_EQ(r.attempts, 0);  // an interruption is not a failed attempt
+  store.release("r2");       // not running: nothing happens
+  EXPECT_EQ(store.run("r2")->state, kPending);
+}
+
+TEST_F(StoreTest, ReregisteringAnEditedSpecDropsRemovedPoints) {
+  store.register_campaign("c2", R"({"name":"c2"})", kAxes, {new_run("r3", 0.9)});
+  store.register_campaign("c1", R"({"name":"c1","edited":true})", kAxes, {new_run("r1", 0.1), new_run("r2", 0.5)});
+  EXPECT_EQ(store.runs("c1").size(), 2u);
+  EXPECT_EQ(store.runs("c2").size(), 1u);  // the shared run stays in the other campaign
+  EXPECT_TRUE(store.run("r3").has_value());
+  store.register_campaign("c1", R"({"name":"c1"})", kAxes,
+                          {new_run("r1", 0.1), new_run("r2", 0.5), new_run("r3", 0.9)});
+  EXPECT_EQ(store.runs("c1").size(), 3u);  // re-adding the point finds its run again
+}
+
 TEST(StoreConcurrency, ClaimsFromManyConnectionsNeverOverlap) {
   TempDb file;
   std::vector<Store::NewRun> list;

@@ -135,3 +135,19 @@ TEST(SpecErrors, GridTooLarge) {
   EXPECT_TRUE(has(issues_of(R"({"name":"t","grid":{"initial.seed":)" + big + R"(,"initial.radial_speed":)" + big + "}}"),
                   "grid", "too large"));
 }
+
+TEST(Spec, ZipRowsAreJudgedAsCombinations) {
+  // duration 0.4 alone clashes with the base transient 0.5, but every zip row is valid.
+  const Campaign c = parse(R"({"name":"t","base":{"pipe":{"length":0.1},"time":{"duration":2.0,"transient":0.5}},
+                              "zip":{"time.duration":[0.4,2.0],"time.transient":[0.1,0.5]}})");
+  EXPECT_EQ(c.runs.size(), 2u);
+}
+
+TEST(SpecErrors, ProblemOfSomeCombinationsIsReportedOnceWithAPoint) {
+  // A 1.5 mm texture grain is fine in a wide pipe but too large for D/d = 1.2 (R = 1.44 mm).
+  auto v = issues_of(R"({"name":"t","base":{"pipe":{"length":0.1,"texture":{"kind":"rings","pitch":0.01,"grain_diameter":0.0015}}},
+                        "grid":{"pipe.aspect_ratio":[1.2,5],"volume_fraction":[0.05,0.1]}})");
+  ASSERT_EQ(v.size(), 1u);
+  EXPECT_NE(v[0].path.find("grid.pipe.aspect_ratio[0]"), std::string::npos) << v[0].path;
+  EXPECT_NE(v[0].text().find("too large"), std::string::npos);
+}
