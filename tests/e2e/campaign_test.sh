@@ -33,6 +33,12 @@ sleep 1.5
 if "$bin" run "$tmp/spec.json" --db "$tmp/kill.sqlite" >"$tmp/second.log" 2>&1; then bad "second run did not refuse"; else
   grep -q "another pipeflow process" "$tmp/second.log" && ok || bad "second run message: $(cat "$tmp/second.log")"; fi
 kill -9 $pid; wait $pid 2>/dev/null
+# Ctrl-C: running engines checkpoint and stop, exit code 130, the runs go back to pending.
+"$bin" resume --db "$tmp/kill.sqlite" --threads 2 --checkpoint-every 100 >"$tmp/int.log" 2>&1 &
+pid=$!; sleep 1.5; kill -INT $pid; wait $pid; rc=$?
+n=$("$bin" query --db "$tmp/kill.sqlite" --sql "SELECT count(*) FROM runs WHERE state = 'running'" --format csv | tail -1)
+if [ $rc -eq 130 ] && grep -q "interrupted (checkpointed)" "$tmp/int.log" && [ "$n" = "0" ]; then ok; else
+  bad "Ctrl-C: exit $rc, running $n: $(tail -3 "$tmp/int.log")"; fi
 for delay in 1.2 0.7 1.9 0.4; do
   "$bin" resume --db "$tmp/kill.sqlite" --threads 2 --checkpoint-every 0.3 >>"$tmp/kill.log" 2>&1 &
   pid=$!; sleep $delay; kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
