@@ -154,7 +154,8 @@ InitialState make_initial_state(const Scene& s, const std::vector<TextureSphere>
   // radii is no overlap at all at the true ones, so the run starts force-free.
   const double inflate = 1 + 2 * kInitialOverlapTolerance;
   for (; sweep < max_sweeps; ++sweep) {
-    if (relax_sweep(p, tex, R, L, cell * inflate, rng, inflate, true) <= kInitialOverlapTolerance) {
+    worst = relax_sweep(p, tex, R, L, cell * inflate, rng, inflate, true);
+    if (worst <= kInitialOverlapTolerance) {
       // The last moves were small: measure their result before declaring success.
       worst = relax_sweep(p, tex, R, L, cell * inflate, rng, inflate, false);
       if (worst <= kInitialOverlapTolerance) break;

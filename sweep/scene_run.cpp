@@ -85,8 +85,9 @@ bool SceneRunner::advance(std::int64_t max_steps) {
     if (!(overlap <= kMaxOverlapRatio) || !std::isfinite(recorder_.samples.back().mass_flux)) {
       char msg[256];
       std::snprintf(msg, sizeof msg,
-                    "simulation diverged: time step too large for this stiffness: overlap reached %.3g of a "
-                    "diameter (limit %.2g) at t = %.6g s (dt = %.3g s)",
+                    "simulation left its valid range: overlap reached %.3g of a diameter (limit %.2g) at "
+                    "t = %.6g s with dt = %.3g s: the time step is too large for this stiffness, or the "
+                    "grains are too soft for these impact speeds",
                     overlap, kMaxOverlapRatio, engine_->time(), scene_.time.dt);
       throw std::runtime_error(msg);
     }
