@@ -93,6 +93,7 @@ class Store {
     std::string run_id;
     std::string params_json;
     std::map<std::string, std::string> grid_values;  ///< path -> JSON text, e.g. "0.2"
+    std::int64_t position = -1;  ///< order in the campaign's grid (-1: the index in `runs`)
   };
   void register_campaign(const std::string& name, const std::string& spec_json,
                          const std::vector<std::string>& axes, const std::vector<NewRun>& runs);
@@ -141,6 +142,15 @@ class Store {
   /// Grid values: numbers as double, strings as text, booleans as 0/1, objects/arrays as JSON
   /// text; results sorted by name, NULL where missing. Throws for an unknown campaign.
   Table campaign_table(const std::string& campaign) const;
+
+  /// Merges another results file (e.g. a shard) into this one, in one transaction: campaigns,
+  /// axes, runs and links that are missing are added; a run done in `source` but not here takes
+  /// its state, results, series and maps from there; runs done here are never touched. Idempotent.
+  struct MergeReport {
+    std::int64_t runs_added = 0;      ///< run rows new to this file
+    std::int64_t results_copied = 0;  ///< runs whose results came from `source`
+  };
+  MergeReport merge_from(const std::string& source);
 
   const std::string& path() const;
 

@@ -9,6 +9,7 @@ void add_simulate_command(CLI::App& app);
 void add_collide_command(CLI::App& app);
 void add_calibrate_command(CLI::App& app);
 void add_campaign_commands(CLI::App& app);
+void add_cluster_commands(CLI::App& app);
 
 /// Loads a scene file (or the defaults when `path` is empty), applies --set assignments, and
 /// validates it.

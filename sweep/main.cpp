@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   pipeflow::add_collide_command(app);
   pipeflow::add_calibrate_command(app);
   pipeflow::add_campaign_commands(app);
+  pipeflow::add_cluster_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -26,3 +26,5 @@ pipeflow_test(sweep_unit_tests unit sweep/spec_test.cpp sweep/scene_run_test.cpp
 add_test(NAME e2e_campaign COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/campaign_test.sh $<TARGET_FILE:pipeflow>)
 set_tests_properties(e2e_campaign PROPERTIES LABELS unit TIMEOUT 600)
 pipeflow_test(engine_stress_tests stress engine/stress_test.cpp)
+add_test(NAME e2e_cluster COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/cluster_test.sh $<TARGET_FILE:pipeflow>)
+set_tests_properties(e2e_cluster PROPERTIES LABELS unit TIMEOUT 300)

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Shards and merge: a campaign run as K disjoint shards, each in its own database, merged into one
+# gives exactly the results of a local run (bit for bit); merging is idempotent; a killed shard
+# resumes; the Slurm script is valid shell.
+# Usage: cluster_test.sh PIPEFLOW_BINARY
+set -uo pipefail
+bin="$1"
+tmp="$(mktemp -d)"; trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
+pass=0; fail=0
+ok()  { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+
+cat >"$tmp/spec.json" <<'J'
+{"name": "cl", "base": {"pipe": {"length": 0.05, "aspect_ratio": 4}, "initial": {"radial_speed": 0.2},
+  "time": {"duration": 0.06, "transient": 0.02, "sample_interval": 0.002}},
+ "grid": {"volume_fraction": [0.15, 0.3, 0.45], "initial.seed": [1, 2]}}
+J
+"$bin" run "$tmp/spec.json" --db "$tmp/local.sqlite" --threads 2 >"$tmp/local.log" 2>&1 || bad "local run"
+for i in 0 1 2; do
+  "$bin" shard "$tmp/spec.json" --shards 3 --index $i --db "$tmp/shard-$i.sqlite" --threads 1 >"$tmp/s$i.log" 2>&1 &
+done
+# Kill shard 2 part-way and resume it, as a resubmitted array task would.
+sleep 1; pkill -9 -f "index 2 --db $tmp/shard-2.sqlite"; wait
+"$bin" resume --db "$tmp/shard-2.sqlite" --threads 1 >>"$tmp/s2.log" 2>&1 || bad "shard 2 resume"
+n=0; for i in 0 1 2; do
+  k=$("$bin" query --db "$tmp/shard-$i.sqlite" --sql "SELECT count(*) FROM runs" --format csv | tail -1); n=$((n + k)); done
+[ "$n" = 6 ] && ok || bad "shards are not a disjoint cover: $n runs"
+"$bin" merge --into "$tmp/merged.sqlite" "$tmp"/shard-*.sqlite >"$tmp/merge.log" 2>&1 && grep -q "0 pending, 0 running, 6 done" "$tmp/merge.log" && ok || bad "merge: $(cat "$tmp/merge.log")"
+"$bin" merge --into "$tmp/merged.sqlite" "$tmp"/shard-*.sqlite >"$tmp/merge2.log" 2>&1 && ! grep -q "[1-9][0-9]* runs' results copied" "$tmp/merge2.log" && grep -q "6 done" "$tmp/merge2.log" && ok || bad "merge not idempotent: $(cat "$tmp/merge2.log")"
+for sql in "SELECT run_id, name, value FROM results ORDER BY 1, 2" "SELECT run_id, name, hex(data) FROM series ORDER BY 1, 2" \
+           "SELECT run_id, name, hex(data) FROM maps ORDER BY 1, 2"; do
+  "$bin" query --db "$tmp/local.sqlite" --sql "$sql" --format csv >"$tmp/a.csv"
+  "$bin" query --db "$tmp/merged.sqlite" --sql "$sql" --format csv >"$tmp/b.csv"
+  cmp -s "$tmp/a.csv" "$tmp/b.csv" && [ "$(wc -l <"$tmp/a.csv")" -gt 6 ] && ok || bad "merged differs from local: ${sql:0:40}"
+done
+"$bin" query --db "$tmp/merged.sqlite" --format csv | head -1 | grep -q "^run_id,initial.seed,volume_fraction,state" && ok || bad "merged campaign table"
+"$bin" slurm "$tmp/spec.json" --shards 3 --partition p --dir "$tmp/slurm" --out "$tmp/job.sh" 2>/dev/null && bash -n "$tmp/job.sh" && grep -q "#SBATCH --array=0-2" "$tmp/job.sh" && ok || bad "slurm script"
+echo "$pass passed, $fail failed"
+[ $fail -eq 0 ]
