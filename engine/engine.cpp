@@ -120,6 +120,35 @@ void get_vec(std::istream& i, std::vector<T>& v) {
 
 }  // namespace
 
+namespace {
+
+/// The particle arrays in checkpoint order (save and both restore paths use these two).
+void put_particles(std::ostream& o, const Particles& p) {
+  put_vec(o, p.x); put_vec(o, p.v); put_vec(o, p.omega); put_vec(o, p.f); put_vec(o, p.tau);
+  put_vec(o, p.wall_spring); put_vec(o, p.radius); put_vec(o, p.mass); put_vec(o, p.inv_mass);
+  put_vec(o, p.inv_inertia); put_vec(o, p.species); put_vec(o, p.id);
+}
+void get_particles(std::istream& i, Particles& q) {
+  get_vec(i, q.x); get_vec(i, q.v); get_vec(i, q.omega); get_vec(i, q.f); get_vec(i, q.tau);
+  get_vec(i, q.wall_spring); get_vec(i, q.radius); get_vec(i, q.mass); get_vec(i, q.inv_mass);
+  get_vec(i, q.inv_inertia); get_vec(i, q.species); get_vec(i, q.id);
+}
+/// Reads the header and scalars in front of the particle arrays.
+CheckpointHeader get_head(std::istream& in, std::int64_t& step, double& overlap, double& impulse, StepCounters& c) {
+  std::uint64_t magic = 0;
+  get(in, magic);
+  if (magic != kCheckpointMagic) throw std::runtime_error("not a checkpoint of this pipeflow version");
+  CheckpointHeader head{};
+  get(in, head);
+  get(in, step);
+  get(in, overlap);
+  get(in, impulse);
+  get(in, c);
+  return head;
+}
+
+}  // namespace
+
 void Engine::save(std::ostream& o) const {
   put(o, kCheckpointMagic);
   put(o, CheckpointHeader{p_.size(), texture_.size(), neighbor_skin(scene_), dt_, variant_bits(variant()), 0});
@@ -127,9 +156,7 @@ void Engine::save(std::ostream& o) const {
   put(o, max_overlap_ratio_);
   put(o, wall_impulse_z_);
   put(o, counters_);
-  put_vec(o, p_.x); put_vec(o, p_.v); put_vec(o, p_.omega); put_vec(o, p_.f); put_vec(o, p_.tau);
-  put_vec(o, p_.wall_spring); put_vec(o, p_.radius); put_vec(o, p_.mass); put_vec(o, p_.inv_mass);
-  put_vec(o, p_.inv_inertia); put_vec(o, p_.species); put_vec(o, p_.id);
+  put_particles(o, p_);
   const NeighborList& nl = neighbors();
   put_vec(o, nl.start); put_vec(o, nl.partner); put_vec(o, nl.spring);
   put_vec(o, nl.tstart); put_vec(o, nl.tpartner); put_vec(o, nl.tspring);
@@ -140,22 +167,12 @@ void Engine::save(std::ostream& o) const {
 std::unique_ptr<Engine> restore_engine(const Scene& scene, std::istream& in) {
   // Read the particle arrays first to construct an engine of the right shape, then restore all.
   const auto start = in.tellg();
-  std::uint64_t magic = 0;
-  get(in, magic);
-  if (magic != kCheckpointMagic) throw std::runtime_error("not a checkpoint of this pipeflow version");
-  CheckpointHeader head{};
-  get(in, head);
   std::int64_t step = 0;
-  double d = 0;
+  double overlap = 0, impulse = 0;
   StepCounters c;
-  get(in, step);
-  get(in, d);
-  get(in, d);
-  get(in, c);
+  get_head(in, step, overlap, impulse, c);
   Particles q;
-  get_vec(in, q.x); get_vec(in, q.v); get_vec(in, q.omega); get_vec(in, q.f); get_vec(in, q.tau);
-  get_vec(in, q.wall_spring); get_vec(in, q.radius); get_vec(in, q.mass); get_vec(in, q.inv_mass);
-  get_vec(in, q.inv_inertia); get_vec(in, q.species); get_vec(in, q.id);
+  get_particles(in, q);
   in.seekg(start);
   auto e = make_engine(scene, std::move(q), make_texture(scene));
   e->restore(in);
@@ -163,22 +180,12 @@ std::unique_ptr<Engine> restore_engine(const Scene& scene, std::istream& in) {
 }
 
 void Engine::restore(std::istream& i) {
-  std::uint64_t magic = 0;
-  get(i, magic);
-  if (magic != kCheckpointMagic) throw std::runtime_error("not a checkpoint of this pipeflow version");
-  CheckpointHeader head{};
-  get(i, head);
+  const CheckpointHeader head = get_head(i, step_, max_overlap_ratio_, wall_impulse_z_, counters_);
   if (head.particles != p_.size() || head.texture_spheres != texture_.size() ||
       head.skin != neighbor_skin(scene_) || head.dt != dt_ || head.variant != variant_bits(variant()))
     throw std::runtime_error("checkpoint was written by a different engine configuration");
-  get(i, step_);
-  get(i, max_overlap_ratio_);
-  get(i, wall_impulse_z_);
-  get(i, counters_);
   Particles q;
-  get_vec(i, q.x); get_vec(i, q.v); get_vec(i, q.omega); get_vec(i, q.f); get_vec(i, q.tau);
-  get_vec(i, q.wall_spring); get_vec(i, q.radius); get_vec(i, q.mass); get_vec(i, q.inv_mass);
-  get_vec(i, q.inv_inertia); get_vec(i, q.species); get_vec(i, q.id);
+  get_particles(i, q);
   if (q.size() != p_.size()) throw std::runtime_error("checkpoint is for a different particle count");
   NeighborList& nl = neighbors();
   get_vec(i, nl.start); get_vec(i, nl.partner); get_vec(i, nl.spring);

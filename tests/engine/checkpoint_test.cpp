@@ -8,14 +8,12 @@
 #include "engine/init.hpp"
 #include "engine/texture.hpp"
 
+#include "test_support.hpp"
+
 using namespace pipeflow;
 
 namespace {
-std::unique_ptr<Engine> fresh(const Scene& s) {
-  auto tex = make_texture(s);
-  auto init = make_initial_state(s, tex);
-  return make_engine(s, std::move(init.particles), std::move(tex));
-}
+auto fresh(const Scene& s, EngineChoice c = EngineChoice::Specialized) { return test_support::fresh_engine(s, c); }
 void expect_identical(const Particles& a, const Particles& b) {
   ASSERT_EQ(a.size(), b.size());
   EXPECT_EQ(0, std::memcmp(a.x.data(), b.x.data(), a.size() * sizeof(Vec3)));

@@ -13,15 +13,13 @@
 #include "engine/reference_step.hpp"
 #include "engine/texture.hpp"
 
+#include "test_support.hpp"
+
 using namespace pipeflow;
 
 namespace {
 Scene parse(const std::string& text) { return scene_from_json(Json::parse(text)); }
-std::unique_ptr<Engine> fresh(const Scene& s, EngineChoice c = EngineChoice::Specialized) {
-  auto tex = make_texture(s);
-  auto init = make_initial_state(s, tex);
-  return make_engine(s, std::move(init.particles), std::move(tex), c);
-}
+auto fresh(const Scene& s, EngineChoice c = EngineChoice::Specialized) { return test_support::fresh_engine(s, c); }
 double total_mass(const Particles& p) {
   double m = 0;
   for (double x : p.mass) m += x;
