@@ -39,3 +39,50 @@ if(PIPEFLOW_BUILD_TESTS)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
+
+# ---- PIPEFLOW_SANITIZE --------------------------------------------------------------------------
+# -DPIPEFLOW_SANITIZE=address,undefined (or thread, or any list -fsanitize= accepts) builds every
+# target of the project with -fsanitize=<list> -fno-omit-frame-pointer -g; UBSan findings abort
+# the program (-fno-sanitize-recover=undefined) so that tests fail on them. Default: empty (off).
+# Use a separate build folder: scripts/sanitize.sh address|thread (build-asan, build-tsan).
+# This block runs after every target exists, so it walks the directory tree and adds the flags to
+# each compiled target (static libraries get compile flags, executables also link flags).
+set(PIPEFLOW_SANITIZE "" CACHE STRING
+    "Sanitizers for every target, e.g. address,undefined or thread (empty: none)")
+if(PIPEFLOW_SANITIZE)
+  if(PIPEFLOW_SANITIZE MATCHES "thread" AND PIPEFLOW_SANITIZE MATCHES "address")
+    message(FATAL_ERROR "PIPEFLOW_SANITIZE: thread cannot be combined with address")
+  endif()
+  set(_pf_sanitize_flags -fsanitize=${PIPEFLOW_SANITIZE} -fno-omit-frame-pointer -g)
+  if(PIPEFLOW_SANITIZE MATCHES "undefined")
+    list(APPEND _pf_sanitize_flags -fno-sanitize-recover=undefined)
+  endif()
+  function(_pf_sanitize_directory dir)
+    get_property(targets DIRECTORY "${dir}" PROPERTY BUILDSYSTEM_TARGETS)
+    foreach(target IN LISTS targets)
+      get_target_property(type ${target} TYPE)
+      if(type MATCHES "^(STATIC_LIBRARY|OBJECT_LIBRARY|SHARED_LIBRARY|MODULE_LIBRARY|EXECUTABLE)$")
+        target_compile_options(${target} PRIVATE ${_pf_sanitize_flags})
+      endif()
+      if(type MATCHES "^(SHARED_LIBRARY|MODULE_LIBRARY|EXECUTABLE)$")
+        target_link_options(${target} PRIVATE ${_pf_sanitize_flags})
+      endif()
+    endforeach()
+    get_property(subdirectories DIRECTORY "${dir}" PROPERTY SUBDIRECTORIES)
+    foreach(subdirectory IN LISTS subdirectories)
+      _pf_sanitize_directory("${subdirectory}")
+    endforeach()
+  endfunction()
+  _pf_sanitize_directory("${PROJECT_SOURCE_DIR}")
+  message(STATUS "pipeflow: every target built with -fsanitize=${PIPEFLOW_SANITIZE}")
+endif()
+# ---- end PIPEFLOW_SANITIZE ----------------------------------------------------------------------
+
+# ---- PIPEFLOW_FUZZ (issue 6, bad input): libFuzzer target tests/fuzz/spec_fuzzer --------------
+# OFF by default; needs clang++ (-DCMAKE_CXX_COMPILER=clang++). scripts/fuzz.sh configures a
+# separate build-fuzz/ with it and runs the fuzzer. The normal build does not read tests/fuzz/.
+option(PIPEFLOW_FUZZ "Build the libFuzzer target spec_fuzzer (clang, -fsanitize=fuzzer,address,undefined)" OFF)
+if(PIPEFLOW_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
+# ---- end PIPEFLOW_FUZZ ------------------------------------------------------------------------

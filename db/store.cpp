@@ -13,6 +13,8 @@
 #include <unordered_map>
 #include <utility>
 
+#include <unistd.h>  // access
+
 #include "db/codec.hpp"
 #include "db/schema.hpp"
 #include "db/sqlite.hpp"
@@ -167,8 +169,40 @@ Store Store::open(const std::string& path, bool create, bool read_only) {
   if (create && !read_only) flags |= SQLITE_OPEN_CREATE;
   if (path.rfind("file:", 0) == 0) flags |= SQLITE_OPEN_URI;
 
-  auto impl = std::make_unique<Impl>(Impl{Database(path, flags), read_only});
+  // Reading a WAL-mode file needs PATH-shm, which SQLite cannot create on a read-only file system
+  // or in a folder this user may not write: the open failed with "unable to open database file"
+  // (tests/faults/faults.py read-only). Without -wal and -shm files the database file is complete
+  // (pipeflow closed it cleanly), so it is then read as immutable: no -shm, no locks. (A writer
+  // that starts later through a writable view of the folder would go unnoticed by this reader.)
+  std::string open_path = path;
+  if (read_only && !special) {
+    std::error_code e1, e2, e3;
+    const auto file = std::filesystem::absolute(path, e1);
+    const bool side_files = std::filesystem::exists(path + "-wal", e2) || std::filesystem::exists(path + "-shm", e3);
+    if (!e1 && !side_files && ::access(file.parent_path().c_str(), W_OK) != 0) {
+      open_path = "file:";
+      for (const char c : file.string()) {  // URI: escape what would end or escape the path
+        if (c == '%' || c == '?' || c == '#') {
+          char hex[4];
+          std::snprintf(hex, sizeof hex, "%%%02X", static_cast<unsigned char>(c));
+          open_path += hex;
+        } else {
+          open_path += c;
+        }
+      }
+      open_path += "?mode=ro&immutable=1";
+      flags |= SQLITE_OPEN_URI;
+    }
+  }
+
+  auto impl = std::make_unique<Impl>(Impl{Database(open_path, flags), read_only});
   Database& db = impl->db;
+  // SQLite silently opens a file it may not write (permissions, read-only file system) read-only;
+  // the first write then failed with "attempt to write a readonly database" (tests/faults/faults.py
+  // read-only). Say so before anything starts.
+  if (!read_only && !special && sqlite3_db_readonly(db.handle(), "main") == 1)
+    throw StoreError(path + ": the results file is read-only (file permissions or a read-only file "
+                     "system); run and resume need to write it, status, query and export only read it");
 
   const std::int64_t app_id = [&] {
     Statement st(db, "PRAGMA application_id");

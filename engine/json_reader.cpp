@@ -1,32 +1,119 @@
 #include "engine/json_reader.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <sstream>
 
 namespace pipeflow {
 
+namespace {
+
+/// Line and column (1-based) of byte offset `byte` in `text`.
+std::string line_column(const std::string& text, std::size_t byte) {
+  std::size_t line = 1, col = 1;
+  for (std::size_t i = 0; i < byte && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      col = 1;
+    } else {
+      ++col;
+    }
+  }
+  return "line " + std::to_string(line) + ", column " + std::to_string(col);
+}
+
+}  // namespace
+
 Json parse_json_text(const std::string& text, const std::string& source) {
+  // Duplicate keys: JSON parsers silently keep one of the values (nlohmann: the last), so
+  // {"grid": {"volume_fraction": [..], "volume_fraction": [..]}} would quietly drop an axis.
+  // A parser callback tracks the path of the value being read and reports every repeated key.
+  struct Frame {
+    bool object;
+    std::set<std::string> keys;
+    std::string key;        // object: the key being read
+    std::size_t index = 0;  // array: the index of the element being read
+  };
+  std::vector<Frame> stack;
+  std::vector<InputIssue> duplicates;
+  // Path of the value being read ("grid.volume_fraction[2]"): every open container's key or index.
+  auto path_here = [&stack] {
+    std::string p;
+    for (const Frame& f : stack) {
+      if (!f.object) {
+        p += '[';
+        p += std::to_string(f.index);
+        p += ']';
+        continue;
+      }
+      if (!p.empty()) p += '.';
+      p += f.key;
+    }
+    return p;
+  };
+  auto element_done = [&stack] {
+    if (!stack.empty() && !stack.back().object) ++stack.back().index;
+  };
+  // Nesting depth: parsing is iterative, but copying, comparing and printing a document recurse
+  // once per level, so 100,000 nested '[' crashed the program with a stack overflow. Scenes and
+  // specs need fewer than 10 levels.
+  constexpr std::size_t kMaxDepth = 100;
+  auto open = [&](bool object) {
+    if (stack.size() >= kMaxDepth)
+      throw InputError({{path_here(), "",
+                         source + ": JSON nested more than " + std::to_string(kMaxDepth) + " levels deep"}});
+    stack.push_back({object, {}, {}, 0});
+  };
+  Json::parser_callback_t track = [&](int, Json::parse_event_t event, Json& parsed) {
+    switch (event) {
+      case Json::parse_event_t::object_start: open(true); break;
+      case Json::parse_event_t::array_start: open(false); break;
+      case Json::parse_event_t::key:
+        if (!stack.empty()) {
+          Frame& f = stack.back();
+          f.key = parsed.get<std::string>();
+          if (!f.keys.insert(f.key).second)
+            duplicates.push_back({path_here(), "", source + ": duplicate key \"" + f.key +
+                                                           "\": only one of its values would be used; remove the other"});
+        }
+        break;
+      case Json::parse_event_t::object_end:
+      case Json::parse_event_t::array_end:
+        if (!stack.empty()) stack.pop_back();
+        element_done();
+        break;
+      case Json::parse_event_t::value: element_done(); break;
+    }
+    return true;
+  };
+  Json doc;
   try {
-    return Json::parse(text);
+    doc = Json::parse(text, track);
   } catch (const Json::parse_error& e) {
     // e.byte is 1-based offset of the failing character; turn it into line and column.
     std::size_t byte = e.byte == 0 ? 0 : e.byte - 1;
-    std::size_t line = 1, col = 1;
-    for (std::size_t i = 0; i < byte && i < text.size(); ++i) {
-      if (text[i] == '\n') {
-        ++line;
-        col = 1;
-      } else {
-        ++col;
-      }
-    }
     std::string what = e.what();
     auto pos = what.find("syntax error");
     if (pos != std::string::npos) what = what.substr(pos);
-    throw InputError({{"", "", source + ": malformed JSON at line " + std::to_string(line) +
-                                   ", column " + std::to_string(col) + ": " + what}});
+    throw InputError({{"", "", source + ": malformed JSON at " + line_column(text, byte) + ": " + what}});
+  } catch (const Json::out_of_range& e) {
+    // A number literal beyond double range (e.g. 1e400) is an out_of_range, not a parse_error,
+    // and carries no position: locate the literal it quotes to give line and column all the same.
+    std::string what = e.what();
+    std::string where;
+    const auto q1 = what.find('\''), q2 = what.rfind('\'');
+    if (q1 != std::string::npos && q2 > q1) {
+      const auto at = text.find(what.substr(q1 + 1, q2 - q1 - 1));
+      if (at != std::string::npos) where = " at " + line_column(text, at);
+    }
+    auto pos = what.find("number overflow");
+    if (pos != std::string::npos) what = what.substr(pos);
+    throw InputError({{"", "", source + ": malformed JSON" + where + ": " + what +
+                                   " (beyond the range of a double)"}});
   }
+  if (!duplicates.empty()) throw InputError(std::move(duplicates));
+  return doc;
 }
 
 Json parse_json_file(const std::string& path) {
@@ -38,7 +125,8 @@ Json parse_json_file(const std::string& path) {
 }
 
 std::string json_brief(const Json& j) {
-  std::string s = j.dump();
+  // replace: a string set with --set may hold invalid UTF-8, which dump() would otherwise throw on.
+  std::string s = j.dump(-1, ' ', false, Json::error_handler_t::replace);
   if (s.size() > 60) s = s.substr(0, 57) + "...";
   return s;
 }
@@ -99,6 +187,11 @@ std::optional<double> ObjectReader::optional_number(const std::string& key) {
 std::int64_t ObjectReader::integer(const std::string& key, std::int64_t fallback) {
   const Json* v = raw(key);
   if (!v) return fallback;
+  // An unsigned literal above INT64_MAX would wrap to a negative value in get<std::int64_t>().
+  if (v->is_number_unsigned() && v->get<std::uint64_t>() > static_cast<std::uint64_t>(INT64_MAX)) {
+    issue(key, "must be an integer below 2^63");
+    return fallback;
+  }
   if (v->is_number_integer() || v->is_number_unsigned()) return v->get<std::int64_t>();
   if (v->is_number_float()) {
     double x = v->get<double>();

@@ -73,6 +73,14 @@ std::string num(double x) {
   return s.str();
 }
 
+/// Largest number of grains, of texture spheres and of grain-sized neighbour cells
+/// ((D/d_ref)^2 (L/d_ref)) a scene may ask for. Beyond it a run cannot fit in memory (about
+/// 0.5 kB per grain) and the engine's 32-bit indices and int cell counts overflow.
+constexpr double kMaxObjects = 1e8;
+
+/// The texture sphere diameter is usable for counting (positive, finite).
+bool dg_ok(const Scene& s) { return s.texture_diameter() > 0 && std::isfinite(s.texture_diameter()); }
+
 Texture parse_texture(ObjectReader& r) {
   Texture t;
   std::string kind = r.string("kind", "none");
@@ -85,7 +93,12 @@ Texture parse_texture(ObjectReader& r) {
   // Only the keys meaningful for the kind are accepted, so a misplaced key is reported.
   if (t.kind == TextureKind::Helix || t.kind == TextureKind::Rings)
     t.pitch = r.number("pitch", t.pitch);
-  if (t.kind == TextureKind::Helix) t.starts = static_cast<int>(r.integer("starts", 1));
+  if (t.kind == TextureKind::Helix) {
+    // Range-check before narrowing to int: 4294967297 would otherwise silently become 1.
+    const std::int64_t starts = r.integer("starts", 1);
+    if (starts > 1000000) r.issue("starts", "must be at most 1000000");
+    t.starts = static_cast<int>(std::clamp<std::int64_t>(starts, -1, 1000000));
+  }
   if (t.kind != TextureKind::None) t.grain_diameter = r.number("grain_diameter", 0.0);
   if (t.kind == TextureKind::Random) {
     t.count = r.integer("count", 0);
@@ -224,7 +237,25 @@ void validate_scene(const Scene& s, std::vector<InputIssue>& issues, const std::
     bad("pipe.length", p.length,
         "must be at least 4 diameters of the largest grain or texture sphere (" + num(4 * d_big) +
             " m), so that no contact reaches a periodic image");
-  if (s.grain_counts().size() == s.species.size()) {
+  // Sizes are judged in floating point first: the integer counts of grain_counts() overflow (and
+  // their sum is undefined behaviour) for absurd sizes, e.g. 1e-100 m grains.
+  const double cells = p.aspect_ratio * p.aspect_ratio * (p.length / s.d_ref());
+  if (!(cells <= kMaxObjects))
+    issues.push_back({at("pipe"), "(D/d = " + num(p.aspect_ratio) + ", L/d = " + num(p.length / s.d_ref()) + ")",
+                      "absurdly large in grain diameters: (D/d)^2 (L/d) = " + num(cells) +
+                          " grain-sized cells, more than " + num(kMaxObjects)});
+  double grains = 0;
+  {
+    const double R0 = s.pipe_radius();
+    for (const auto& x : s.species)
+      grains += s.volume_fraction * x.volume_share * (kPi * R0 * R0 * p.length) /
+                (kPi * x.diameter * x.diameter * x.diameter / 6.0);
+  }
+  if (!(grains <= kMaxObjects)) {
+    bad("volume_fraction", s.volume_fraction,
+        std::isfinite(grains) ? "absurd: gives " + num(grains) + " grains in this pipe, more than " + num(kMaxObjects)
+                              : std::string("absurd: the grain count is beyond floating-point range (grain or pipe size)"));
+  } else {
     std::int64_t total = 0;
     for (auto n : s.grain_counts()) total += n;
     if (total < 1) bad("volume_fraction", s.volume_fraction, "gives no grain at all in this pipe");
@@ -253,6 +284,19 @@ void validate_scene(const Scene& s, std::vector<InputIssue>& issues, const std::
         bad("pipe.texture.pitch", t.pitch, "must not exceed the pipe length " + num(p.length) + " m");
       else if (t.kind == TextureKind::Rings && t.pitch < s.texture_diameter())
         bad("pipe.texture.pitch", t.pitch, "rings closer than one texture grain diameter overlap");
+      else if (t.kind == TextureKind::Helix && t.starts >= 1) {
+        // Neighbouring strands (of one start a pitch apart, of `starts` starts pitch/starts apart
+        // along z) lie (pitch/starts) cos(alpha) apart on the wall, alpha the helix angle; closer
+        // than one texture grain diameter they overlap, as rings would. This also bounds `starts`
+        // (each start adds L/pitch turns of spheres).
+        const double circumference = 2 * kPi * R;
+        const double gap = t.pitch / t.starts * circumference /
+                           std::sqrt(circumference * circumference + t.pitch * t.pitch);
+        if (gap < s.texture_diameter())
+          bad(t.starts > 1 ? "pipe.texture.starts" : "pipe.texture.pitch", t.starts > 1 ? t.starts : t.pitch,
+              "helix strands " + num(gap) + " m apart, closer than one texture grain diameter (" +
+                  num(s.texture_diameter()) + " m): they overlap");
+      }
     }
   }
   if (t.kind == TextureKind::Helix && t.starts < 1)
@@ -261,6 +305,30 @@ void validate_scene(const Scene& s, std::vector<InputIssue>& issues, const std::
     if (t.count < 0) bad("pipe.texture.count", static_cast<double>(t.count), "must be >= 0");
     if (t.coverage < 0 || t.coverage > 0.5)
       bad("pipe.texture.coverage", t.coverage, "must lie in [0, 0.5] (random non-overlapping placement)");
+    // The same limit for "count": more spheres than fit made make_texture try 1000 x count
+    // placements (a hang for count = 1e8) before giving up.
+    const double dg = s.texture_diameter();
+    const double count_coverage = static_cast<double>(t.count) * dg * dg / (4 * s.pipe_diameter() * p.length);
+    if (t.count > 0 && count_coverage > 0.5)
+      bad("pipe.texture.count", static_cast<double>(t.count),
+          "more spheres than fit: their coverage N pi (d_g/2)^2 / (pi D L) = " + num(count_coverage) +
+              " exceeds 0.5 (random non-overlapping placement)");
+  }
+
+  if (t.kind != TextureKind::None && dg_ok(s)) {
+    // Texture spheres, counted as make_texture() will (in floating point): bounded like the grains.
+    const double C = 2 * kPi * R, dg = s.texture_diameter();
+    double spheres = 0;
+    if (t.kind == TextureKind::Helix && t.pitch > 0)
+      spheres = std::max(1, t.starts) *
+                std::max(1.0, std::round(std::round(p.length / t.pitch) * std::sqrt(C * C + t.pitch * t.pitch) / dg));
+    else if (t.kind == TextureKind::Rings && t.pitch > 0)
+      spheres = std::round(p.length / t.pitch) * std::floor(C / dg);
+    else if (t.kind == TextureKind::Random)
+      spheres = t.count > 0 ? static_cast<double>(t.count) : t.coverage * C * p.length / (kPi * 0.25 * dg * dg);
+    if (!(spheres <= kMaxObjects))
+      issues.push_back({at("pipe.texture"), num(spheres) + " spheres",
+                        "absurd: more than " + num(kMaxObjects) + " texture spheres"});
   }
 
   if (!(s.initial.radial_speed >= 0))
@@ -325,8 +393,10 @@ void apply_assignment(Json& doc, const std::string& assignment) {
   std::string key = assignment.substr(0, eq), text = assignment.substr(eq + 1);
   Json value;
   try {
-    value = Json::parse(text);
-  } catch (const Json::parse_error&) {
+    // parse_json_text, not Json::parse: the latter let a number beyond double range (1e400)
+    // escape as an out_of_range exception (exit 1, no field named), and has no nesting limit.
+    value = parse_json_text(text, "--set");
+  } catch (const InputError&) {
     value = text;
   }
   Json* node = &doc;

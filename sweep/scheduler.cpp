@@ -8,11 +8,14 @@
 #include <tbb/task_group.h>
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <condition_variable>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <deque>
+#include <filesystem>
 #include <functional>
 #include <future>
 #include <mutex>
@@ -40,9 +43,21 @@ bool stop_requested() { return g_signals.load() > 0; }
 
 // ------------------------------------------------------------------------------ run lock
 RunLock::RunLock(const std::string& db_path) {
-  const std::string path = db_path + ".lock";
+  // The lock file sits next to the database's real path, so that every spelling of the path
+  // (relative, with "..", through a symbolic link to the file or to a folder) meets the same lock
+  // (tests/faults/faults.py two-runners: a symlinked path used to get a second runner in).
+  std::error_code ec;
+  const std::filesystem::path real = std::filesystem::weakly_canonical(db_path, ec);
+  const std::string path = (ec ? db_path : real.string()) + ".lock";
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT, 0644);
-  if (fd_ < 0) throw std::runtime_error("cannot create lock file " + path);
+  if (fd_ < 0) {
+    const int err = errno;
+    throw std::runtime_error("cannot create lock file " + path + ": " + std::strerror(err) +
+                             (err == EROFS || err == EACCES
+                                  ? " (run and resume write next to the results file; status, query and "
+                                    "export only read it)"
+                                  : ""));
+  }
   if (flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     char buf[32] = {0};
     [[maybe_unused]] auto n = pread(fd_, buf, sizeof buf - 1, 0);
@@ -203,6 +218,22 @@ SchedulerReport run_campaign(const std::string& db_path, const std::string& camp
                db_path.c_str());
   if (todo.empty()) return report;
 
+  // A results database that cannot be written (disk full, read-only, I/O error, another writer
+  // holding it past the busy timeout) stops the whole campaign, like Ctrl-C: the other runs' work
+  // could not be saved either (tests/faults/faults.py disk-full: the scheduler used to compute every
+  // remaining run to the end and mark runs failed, using up their attempts). The runs in hand are
+  // not at fault: none is marked failed; a run whose state cannot be written stays `running` in the
+  // file, and the next `resume` continues it from its last checkpoint. Reported once. Declared
+  // before the writer, whose jobs use it.
+  std::atomic<bool> store_broken{false};
+  auto store_failed = [&](const std::string& id, const char* what, const std::exception& e) {
+    if (store_broken.exchange(true)) return;
+    std::fprintf(stderr,
+                 "\npipeflow: error: run %s: %s: results database error: %s\n"
+                 "pipeflow: stopping all runs; free space or fix the file, then: pipeflow resume --db %s\n",
+                 id.c_str(), what, e.what(), db_path.c_str());
+  };
+  auto halted = [&] { return stop_requested() || store_broken.load(); };
   Writer writer(store);
   std::atomic<bool> reporter_stop{false};
   std::mutex report_m;
@@ -227,13 +258,16 @@ SchedulerReport run_campaign(const std::string& db_path, const std::string& camp
     if (opt.live) std::fprintf(stderr, "\n");
   });
 
-  // Logs a failed asynchronous write (checkpoint, progress) instead of losing it silently.
-  auto logged = [](const std::string& id, const char* what, std::function<void(db::Store&)> f) {
-    return [id, what, f = std::move(f)](db::Store& s) {
+  // Logs a failed asynchronous write instead of losing it silently; a failed checkpoint (fatal)
+  // also stops the campaign (see store_broken), a failed progress update is only a warning.
+  auto logged = [&store_failed](const std::string& id, const char* what, bool fatal,
+                                std::function<void(db::Store&)> f) {
+    return [id, what, fatal, &store_failed, f = std::move(f)](db::Store& s) {
       try {
         f(s);
       } catch (const std::exception& e) {
-        std::fprintf(stderr, "\npipeflow: warning: run %s: %s failed: %s\n", id.c_str(), what, e.what());
+        if (fatal) store_failed(id, what, e);
+        else std::fprintf(stderr, "\npipeflow: warning: run %s: %s failed: %s\n", id.c_str(), what, e.what());
       }
     };
   };
@@ -243,7 +277,7 @@ SchedulerReport run_campaign(const std::string& db_path, const std::string& camp
   };
   auto work = [&](std::size_t k) {
     const db::RunInfo& info = todo[k];
-    if (stop_requested()) return count(&SchedulerReport::skipped);
+    if (halted()) return count(&SchedulerReport::skipped);
     bool claimed = false;
     try {
       const Scene scene = scene_from_json(parse_json_text(info.params_json, "run " + info.run_id));
@@ -271,18 +305,18 @@ SchedulerReport run_campaign(const std::string& db_path, const std::string& camp
         const std::int64_t now = runner->engine().step_count();
         prog.particle_steps += static_cast<long long>(n * static_cast<double>(now - counted));
         counted = now;
-        if (stop_requested()) {
+        if (halted()) {
           interrupted = true;
           break;
         }
         if (since(last_ck) >= opt.checkpoint_every) {
-          writer.submit(logged(info.run_id, "checkpoint", [id = info.run_id, now, b = runner->checkpoint()](db::Store& s) {
+          writer.submit(logged(info.run_id, "checkpoint", true, [id = info.run_id, now, b = runner->checkpoint()](db::Store& s) {
             s.save_checkpoint(id, now, b);
           }));
           last_ck = Clock::now();
         }
         if (since(last_progress) >= 2.0) {
-          writer.submit(logged(info.run_id, "progress", [id = info.run_id, p = runner->progress()](db::Store& s) {
+          writer.submit(logged(info.run_id, "progress", false, [id = info.run_id, p = runner->progress()](db::Store& s) {
             s.set_progress(id, p);
           }));
           last_progress = Clock::now();
@@ -301,6 +335,12 @@ SchedulerReport run_campaign(const std::string& db_path, const std::string& camp
       --prog.running;
       ++prog.done;
       count(&SchedulerReport::done);
+    } catch (const db::StoreError& e) {
+      // The results database failed (claim, checkpoint, finish, ...), not the run: stop the
+      // campaign; the run is left to `resume` (see store_broken).
+      if (claimed) --prog.running;
+      store_failed(info.run_id, "writing its state", e);
+      count(&SchedulerReport::failed);
     } catch (const std::exception& e) {
       const std::string what = e.what();
       std::fprintf(stderr, "\npipeflow: run %s failed: %s\n", info.run_id.c_str(), what.c_str());
@@ -310,6 +350,7 @@ SchedulerReport run_campaign(const std::string& db_path, const std::string& camp
           writer.submit([id = info.run_id, what](db::Store& s) { s.fail(id, what); }).get();
         } catch (const std::exception& e2) {
           std::fprintf(stderr, "pipeflow: could not record the failure of run %s: %s\n", info.run_id.c_str(), e2.what());
+          store_failed(info.run_id, "recording its failure", e2);
         }
       }
       ++prog.failed;

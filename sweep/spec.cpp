@@ -126,8 +126,10 @@ Campaign campaign_from_json(const Json& spec) {
     base = Json::object();
   }
   read_axes(top.raw("grid"), "grid", -1, c.axes, issues);
+  bool zip_is_list = false;  // "zip": [{...}, ...]: its axes are named zip[g].path in messages
   if (const Json* zip = top.raw("zip")) {
     if (zip->is_array()) {
+      zip_is_list = true;
       for (std::size_t g = 0; g < zip->size(); ++g)
         read_axes(&(*zip)[g], "zip[" + std::to_string(g) + "]", static_cast<int>(g), c.axes, issues);
     } else {
@@ -159,10 +161,18 @@ Campaign campaign_from_json(const Json& spec) {
   if (!issues.empty()) throw InputError(std::move(issues));
 
   // The base alone must be a valid scene (paths prefixed "base").
+  std::set<std::string> base_messages;  // the base's problems as a run reports them (no prefix)
   try {
     scene_from_json(base, "base");
   } catch (const InputError& e) {
     issues.insert(issues.end(), e.issues().begin(), e.issues().end());
+    // Runs inheriting a problem from the base report it again, unprefixed: it is reported once,
+    // as base.*, and not blamed on a grid value.
+    try {
+      scene_from_json(base);
+    } catch (const InputError& unprefixed) {
+      for (const auto& i : unprefixed.issues()) base_messages.insert(i.text());
+    }
   }
   // Enumerate: product over the product axes and the zip groups (each group one "axis" of rows).
   std::vector<std::vector<std::size_t>> dims;  // per dimension: axis indices that move together
@@ -204,13 +214,15 @@ Campaign campaign_from_json(const Json& spec) {
     std::vector<std::string> messages;
   };
   std::vector<Bad> bad;
+  std::vector<std::size_t> exclude_matches(excludes.size(), 0);
   std::vector<std::map<std::size_t, std::size_t>> points_with(dims.size());  // dim -> value -> count
   while (true) {
     std::vector<std::pair<std::string, Json>> values;
     for (std::size_t d = 0; d < dims.size(); ++d)
       for (std::size_t ai : dims[d]) values.emplace_back(c.axes[ai].path, c.axes[ai].values[index[d]]);
     bool excluded = false;
-    for (const auto& e : excludes) {
+    for (std::size_t k = 0; k < excludes.size(); ++k) {
+      const Json& e = excludes[k];
       bool all = true;
       for (auto it = e.begin(); it != e.end() && all; ++it) {
         bool match = false;
@@ -218,6 +230,7 @@ Campaign campaign_from_json(const Json& spec) {
           if (p == it.key()) match = same_value(v, it.value());
         all = match;
       }
+      if (all) ++exclude_matches[k];
       excluded |= all;
     }
     if (excluded) {
@@ -236,8 +249,9 @@ Campaign campaign_from_json(const Json& spec) {
       } catch (const InputError& e) {
         Bad b{index, "", {}};
         for (const auto& [p, v] : values) b.point += (b.point.empty() ? "" : ", ") + p + "=" + brief(v);
-        for (const auto& i : e.issues()) b.messages.push_back(i.text());
-        bad.push_back(std::move(b));
+        for (const auto& i : e.issues())
+          if (!base_messages.count(i.text())) b.messages.push_back(i.text());
+        if (!b.messages.empty()) bad.push_back(std::move(b));
       }
     }
     // Next grid point, last dimension fastest; done when the first dimension wraps.
@@ -248,26 +262,53 @@ Campaign campaign_from_json(const Json& spec) {
     }
     if (carry) break;
   }
-  // A problem shared by every (non-excluded) point with one axis value is that value's problem,
-  // named by its place in the spec; any other problem is reported once, with one grid point.
+  // A problem shared by every (non-excluded) point with one axis value, and by no point with
+  // another value of that axis, is that value's problem, named by its place in the spec; any other
+  // problem is reported once, with one grid point. (Grouped by dimension and value first: a
+  // pairwise scan of values against points took 90 s for a 100,000-point grid.)
   std::set<std::string> reported;
-  for (std::size_t d = 0; d < dims.size(); ++d)
-    for (const auto& [value, total_points] : points_with[d]) {
-      std::map<std::string, std::size_t> count;
-      for (const auto& b : bad)
-        if (b.index[d] == value)
-          for (const auto& m : std::set<std::string>(b.messages.begin(), b.messages.end())) ++count[m];
-      for (const auto& [m, k] : count) {
-        if (k != total_points || reported.count(m)) continue;
+  for (std::size_t d = 0; d < dims.size(); ++d) {
+    std::map<std::size_t, std::map<std::string, std::size_t>> count;  // value -> message -> points
+    std::map<std::string, std::size_t> values_with;                   // message -> values it occurs at
+    for (const auto& b : bad)
+      for (const auto& m : std::set<std::string>(b.messages.begin(), b.messages.end()))
+        if (++count[b.index[d]][m] == 1) ++values_with[m];
+    for (const auto& [value, per_message] : count)
+      for (const auto& [m, k] : per_message) {
+        if (k != points_with[d][value] || values_with[m] != 1 || reported.count(m)) continue;
         const Axis& a = c.axes[dims[d][0]];
-        const std::string where = std::string(a.zip_group >= 0 ? "zip" : "grid") + "." + a.path + "[" + std::to_string(value) + "]";
-        issues.push_back({where, brief(a.values[value]), m});
+        const std::string block = a.zip_group < 0 ? "grid"
+                                  : zip_is_list   ? "zip[" + std::to_string(a.zip_group) + "]"
+                                                  : "zip";
+        if (dims[d].size() == 1) {
+          issues.push_back({block + "." + a.path + "[" + std::to_string(value) + "]", brief(a.values[value]), m});
+        } else {
+          // A zip row of several lists: name the row and all its values, not just the first list's
+          // value (which need not be the one at fault).
+          std::string row;
+          for (std::size_t ai : dims[d])
+            row += (row.empty() ? "(" : ", ") + c.axes[ai].path + "=" + brief(c.axes[ai].values[value]);
+          issues.push_back({block + " row " + std::to_string(value), row + ")", m});
+        }
         reported.insert(m);
       }
-    }
+  }
   for (const auto& b : bad)
     for (const auto& m : b.messages)
       if (reported.insert(m).second) issues.push_back({"grid point (" + b.point + ")", "", m});
+  // An exclude entry that matches no grid point excludes nothing: a value or combination that is
+  // not in the grid (a typo, or a point since removed from it).
+  for (std::size_t k = 0; k < excludes.size(); ++k)
+    if (exclude_matches[k] == 0)
+      issues.push_back({"exclude[" + std::to_string(k) + "]", brief(excludes[k]),
+                        "matches no grid point (no value or combination of the grid has it), so it excludes nothing"});
+  // A large grid can have a distinct problem at every point: show the first ones, not 100,000 lines.
+  constexpr std::size_t kMaxShown = 50;
+  if (issues.size() > kMaxShown) {
+    const std::size_t more = issues.size() - kMaxShown;
+    issues.resize(kMaxShown);
+    issues.push_back({"spec", "", "... and " + std::to_string(more) + " more problems like these (not shown)"});
+  }
   if (!issues.empty()) throw InputError(std::move(issues));
   if (c.runs.empty()) throw InputError({{"exclude", "", "every grid point is excluded: the campaign has no runs"}});
   return c;

@@ -28,3 +28,19 @@ set_tests_properties(e2e_campaign PROPERTIES LABELS unit TIMEOUT 600)
 pipeflow_test(engine_stress_tests stress engine/stress_test.cpp)
 add_test(NAME e2e_cluster COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/cluster_test.sh $<TARGET_FILE:pipeflow>)
 set_tests_properties(e2e_cluster PROPERTIES LABELS unit TIMEOUT 300)
+
+# Bad input (issue 6): every malformed scene or spec of tests/bad_input/cases.tsv exits 2 with its
+# error naming the field, and writes nothing (docs/bad-input.md).
+add_test(NAME bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input/run_cases.sh $<TARGET_FILE:pipeflow>)
+set_tests_properties(bad_input PROPERTIES LABELS unit TIMEOUT 600)
+
+# ---- Fault injection (issue 6; docs/faults.md), label stress: SIGKILL at >= 20 random moments and
+# inside checkpoint writes / result commits (gdb, if installed) with resumes; disk full, read-only
+# file, two runners, corrupted checkpoints; thread-count and session independence. Each about 1 min
+# (about 2 on a loaded machine). Long variants: tests/faults/kill_resume.sh BIN 200 --targeted 28.
+add_test(NAME faults_kill_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/kill_resume.sh $<TARGET_FILE:pipeflow> 20)
+add_test(NAME faults_scenarios COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/faults.sh $<TARGET_FILE:pipeflow>)
+add_test(NAME faults_threads_repro COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/threads_repro.sh $<TARGET_FILE:pipeflow>)
+set_tests_properties(faults_kill_resume faults_scenarios faults_threads_repro PROPERTIES
+                     LABELS stress TIMEOUT 400 RUN_SERIAL TRUE)
+# ---- end fault injection -------------------------------------------------------------------------

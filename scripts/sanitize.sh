@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# Sanitizer builds (docs/faults.md). Each mode configures its own build folder, builds, runs and
+# prints how long the build and the run took.
+#   scripts/sanitize.sh address [CTEST ARGS]   ASan + UBSan (-DPIPEFLOW_SANITIZE=address,undefined)
+#                                              in build-asan; ctest -L "unit|validation"
+#   scripts/sanitize.sh thread                 TSan (-DPIPEFLOW_SANITIZE=thread) in build-tsan; the
+#                                              scheduler end to end: tests/e2e/campaign_test.sh and a
+#                                              2-thread campaign with frequent checkpoints, Ctrl-C,
+#                                              resume and status/query while it runs
+# Environment: PIPEFLOW_SANITIZE_BUILD (build folder), JOBS (parallel jobs, default: cores).
+# Exit status 0 only if the build succeeded and nothing was reported.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+mode="${1:-address}"
+[ $# -gt 0 ] && shift
+jobs="${JOBS:-$(nproc 2>/dev/null || echo 2)}"
+case "$mode" in
+  address|asan) build="${PIPEFLOW_SANITIZE_BUILD:-$root/build-asan}"; sanitizers=address,undefined ;;
+  thread|tsan)  build="${PIPEFLOW_SANITIZE_BUILD:-$root/build-tsan}"; sanitizers=thread ;;
+  *) echo "usage: $0 address|thread [ctest arguments]" >&2; exit 2 ;;
+esac
+
+t0=$(date +%s)
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPIPEFLOW_SANITIZE="$sanitizers" \
+      -DPIPEFLOW_BUILD_BENCH=OFF >/dev/null
+if [ "$sanitizers" = thread ]; then
+  cmake --build "$build" -j "$jobs" --target pipeflow
+else
+  cmake --build "$build" -j "$jobs"
+fi
+t1=$(date +%s)
+echo "sanitize $mode: build took $((t1 - t0)) s ($build)"
+
+if [ "$sanitizers" = address,undefined ]; then
+  # Leaks, use after return and init order on; the first UBSan or ASan finding aborts the test.
+  export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1:abort_on_error=1}"
+  export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+  rc=0
+  ctest --test-dir "$build" -L "unit|validation" --output-on-failure -j "$jobs" "$@" || rc=$?
+  t2=$(date +%s)
+  echo "sanitize address: ctest -L \"unit|validation\" took $((t2 - t1)) s; build + tests $((t2 - t0)) s; exit $rc"
+  exit $rc
+fi
+
+# ---- thread: TSan reports go to files (one per process), the runs continue; count them at the end.
+logs="$build/tsan-logs"
+rm -rf "$logs"; mkdir -p "$logs"
+export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=0:exitcode=0:second_deadlock_stack=1:suppressions=$root/tests/faults/tsan.supp}:log_path=$logs/tsan"
+bin="$build/pipeflow"
+# TSan needs a narrow address-space layout; disable ASLR for the runs if setarch is there.
+run() { if command -v setarch >/dev/null; then setarch "$(uname -m)" -R "$@"; else "$@"; fi; }
+rc=0
+echo "sanitize thread: tests/e2e/campaign_test.sh"
+run bash "$root/tests/e2e/campaign_test.sh" "$bin" || rc=1
+echo "sanitize thread: 2-thread campaign, checkpoints every 0.02 s, Ctrl-C, resume"
+tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
+cat >"$tmp/spec.json" <<'J'
+{"name": "tsan", "base": {"pipe": {"length": 0.05, "aspect_ratio": 4},
+  "species": [{"diameter": 0.0024, "density": 2650, "volume_share": 0.5},
+              {"diameter": 0.0018, "density": 2650, "volume_share": 0.5}],
+  "initial": {"radial_speed": 0.2},
+  "time": {"duration": 0.03, "transient": 0.01, "sample_interval": 0.002}},
+ "grid": {"volume_fraction": [0.15, 0.25], "initial.seed": [1, 2, 3]}}
+J
+run "$bin" run "$tmp/spec.json" --db "$tmp/t.sqlite" --threads 2 --checkpoint-every 0.02 >"$tmp/run.log" 2>&1 &
+pid=$!
+sleep 4
+run "$bin" status --db "$tmp/t.sqlite" >/dev/null 2>&1 || true
+run "$bin" query --db "$tmp/t.sqlite" --format csv >/dev/null 2>&1 || true
+kill -INT $pid 2>/dev/null || true
+wait $pid || true
+run "$bin" resume --db "$tmp/t.sqlite" --threads 2 --checkpoint-every 0.02 >>"$tmp/run.log" 2>&1 || { rc=1; tail -5 "$tmp/run.log"; }
+n=$(run "$bin" query --db "$tmp/t.sqlite" --sql "SELECT count(*) FROM runs WHERE state = 'done'" --format csv | tail -1)
+[ "$n" = "6" ] || { echo "sanitize thread: only $n of 6 runs done"; rc=1; }
+t2=$(date +%s)
+reports=$(cat "$logs"/tsan.* 2>/dev/null | grep -c "WARNING: ThreadSanitizer" || true)
+echo "sanitize thread: $reports ThreadSanitizer reports (in $logs); runs took $((t2 - t1)) s; build + runs $((t2 - t0)) s"
+if [ "$reports" != "0" ]; then
+  cat "$logs"/tsan.* | grep -A 30 "WARNING: ThreadSanitizer" | head -120
+  rc=1
+fi
+exit $rc
