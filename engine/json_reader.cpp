@@ -124,6 +124,22 @@ Json parse_json_file(const std::string& path) {
   return parse_json_text(ss.str(), path);
 }
 
+void set_json_path(Json& doc, const std::string& path, const Json& value) {
+  Json* node = &doc;
+  std::size_t start = 0;
+  while (true) {
+    const auto dot = path.find('.', start);
+    const std::string part = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (!node->is_object()) *node = Json::object();
+    if (dot == std::string::npos) {
+      (*node)[part] = value;
+      return;
+    }
+    node = &(*node)[part];
+    start = dot + 1;
+  }
+}
+
 std::string json_brief(const Json& j) {
   // replace: a string set with --set may hold invalid UTF-8, which dump() would otherwise throw on.
   std::string s = j.dump(-1, ' ', false, Json::error_handler_t::replace);

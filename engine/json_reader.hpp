@@ -19,6 +19,10 @@ Json parse_json_text(const std::string& text, const std::string& source);
 /// Reads and parses a JSON file (missing file: InputError).
 Json parse_json_file(const std::string& path);
 
+/// Sets the value at a dotted path ("pipe.texture.pitch") inside a document, creating objects on
+/// the way (a non-object on the way is replaced). Components must be non-empty.
+void set_json_path(Json& doc, const std::string& path, const Json& value);
+
 /// Short printable form of a JSON value for error messages.
 std::string json_brief(const Json& j);
 

@@ -399,20 +399,9 @@ void apply_assignment(Json& doc, const std::string& assignment) {
   } catch (const InputError&) {
     value = text;
   }
-  Json* node = &doc;
-  std::size_t start = 0;
-  while (true) {
-    auto dot = key.find('.', start);
-    std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (part.empty()) throw InputError({{"--set", assignment, "empty component in key"}});
-    if (!node->is_object()) *node = Json::object();
-    if (dot == std::string::npos) {
-      (*node)[part] = value;
-      return;
-    }
-    node = &(*node)[part];
-    start = dot + 1;
-  }
+  if (key.front() == '.' || key.back() == '.' || key.find("..") != std::string::npos)
+    throw InputError({{"--set", assignment, "empty component in key"}});
+  set_json_path(doc, key, value);
 }
 
 }  // namespace pipeflow

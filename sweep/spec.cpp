@@ -9,22 +9,6 @@
 
 namespace pipeflow {
 
-void set_path(Json& doc, const std::string& path, const Json& value) {
-  Json* node = &doc;
-  std::size_t start = 0;
-  while (true) {
-    const auto dot = path.find('.', start);
-    const std::string part = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (!node->is_object()) *node = Json::object();
-    if (dot == std::string::npos) {
-      (*node)[part] = value;
-      return;
-    }
-    node = &(*node)[part];
-    start = dot + 1;
-  }
-}
-
 std::string canonical_text(const Scene& scene) {
   Json j = {{"schema", kRunIdSchema}, {"scene", scene_to_json(scene)}};
   // nlohmann::json keeps object keys sorted and prints doubles as the shortest round-trip text.
@@ -238,7 +222,7 @@ Campaign campaign_from_json(const Json& spec) {
     } else {
       for (std::size_t d = 0; d < dims.size(); ++d) ++points_with[d][index[d]];
       Json doc = base;
-      for (const auto& [p, v] : values) set_path(doc, p, v);
+      for (const auto& [p, v] : values) set_json_path(doc, p, v);
       try {
         CampaignRun r;
         r.scene = scene_from_json(doc);

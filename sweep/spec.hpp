@@ -49,7 +49,5 @@ std::string canonical_text(const Scene& scene);
 /// Run id: the first 20 hex digits (80 bits) of SHA-256 over canonical_text.
 std::string run_id(const Scene& scene);
 
-/// Sets the value at a dotted path inside a JSON document (objects created as needed).
-void set_path(Json& doc, const std::string& path, const Json& value);
 
 }  // namespace pipeflow
