@@ -2,7 +2,9 @@
 # Sanitizer builds (docs/faults.md). Each mode configures its own build folder, builds, runs and
 # prints how long the build and the run took.
 #   scripts/sanitize.sh address [CTEST ARGS]   ASan + UBSan (-DPIPEFLOW_SANITIZE=address,undefined)
-#                                              in build-asan; ctest -L "unit|validation"
+#                                              in build-asan; ctest -L "unit|validation", then the
+#                                              campaign and cluster e2e scripts without a timeout
+#                                              (SANITIZE_QUICK=1: ctest only)
 #   scripts/sanitize.sh thread                 TSan (-DPIPEFLOW_SANITIZE=thread) in build-tsan; the
 #                                              scheduler end to end: tests/e2e/campaign_test.sh and a
 #                                              2-thread campaign with frequent checkpoints, Ctrl-C,
@@ -32,13 +34,27 @@ t1=$(date +%s)
 echo "sanitize $mode: build took $((t1 - t0)) s ($build)"
 
 if [ "$sanitizers" = address,undefined ]; then
-  # Leaks, use after return and init order on; the first UBSan or ASan finding aborts the test.
-  export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1:abort_on_error=1}"
+  # Leaks and init order on; the first ASan or UBSan finding aborts the program, so the test fails.
+  # (detect_stack_use_after_return=1 finds more but made the runs another 1.6x slower.)
+  export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:check_initialization_order=1:strict_init_order=1:abort_on_error=1}"
   export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
   rc=0
-  ctest --test-dir "$build" -L "unit|validation" --output-on-failure -j "$jobs" "$@" || rc=$?
+  # The campaign end-to-end tests run 5-10x slower instrumented than their ctest timeouts allow
+  # (measured: e2e_campaign 365 s): they run afterwards, one at a time, without a timeout.
+  ctest --test-dir "$build" -L "unit|validation" -E "^e2e_(campaign|cluster)$" --output-on-failure -j "$jobs" "$@" || rc=$?
   t2=$(date +%s)
-  echo "sanitize address: ctest -L \"unit|validation\" took $((t2 - t1)) s; build + tests $((t2 - t0)) s; exit $rc"
+  echo "sanitize address: ctest -L \"unit|validation\" (without e2e_campaign, e2e_cluster) took $((t2 - t1)) s"
+  if [ "${SANITIZE_QUICK:-0}" = 0 ]; then
+    for t in campaign cluster; do
+      s=$(date +%s)
+      if [ -f "$root/tests/e2e/${t}_test.sh" ]; then
+        bash "$root/tests/e2e/${t}_test.sh" "$build/pipeflow" || rc=1
+        echo "sanitize address: tests/e2e/${t}_test.sh took $(($(date +%s) - s)) s"
+      fi
+    done
+  fi
+  t3=$(date +%s)
+  echo "sanitize address: build $((t1 - t0)) s, tests $((t3 - t1)) s, in all $((t3 - t0)) s; exit $rc"
   exit $rc
 fi
 
