@@ -66,7 +66,7 @@ def main():
     fl.log(f"kill_resume: {a.kills} random + {targeted} targeted kills, seed {seed}, folder {tmp}")
 
     # Enough short runs that kills land mid-work and commits are frequent: 3 x 2 x seeds runs.
-    n_kills = a.kills + targeted + max(1, a.kills // 6)
+    n_kills = a.kills + targeted + max(1, a.kills // 6) + max(2, a.kills // 5)
     seeds = max(4, -(-n_kills // 6))
     spec = fl.write_spec(os.path.join(tmp, "spec.json"), fl.campaign_spec("faults-kill", range(1, seeds + 1)))
     total = 6 * seeds
@@ -88,7 +88,8 @@ def main():
     # 2. Kill phase. Delays are scaled so that all kills together cover about half the campaign.
     mean = min(3.0, max(0.35, 0.5 * t_ref / n_kills))
     plan = ["random"] * a.kills
-    extra = [TARGETS[i % len(TARGETS)] for i in range(targeted)] + ["sigint"] * max(1, a.kills // 6)
+    extra = ([TARGETS[i % len(TARGETS)] for i in range(targeted)] + ["sigint"] * max(1, a.kills // 6)
+             + ["in-tx"] * max(2, a.kills // 5))
     for x in extra:  # spread the targeted and Ctrl-C kills over the random ones
         plan.insert(rng.randint(1, len(plan)) if plan else 0, x)
     records = []
@@ -129,6 +130,37 @@ def main():
             rec["class"] = cls
             if proc.poll() is None:
                 os.kill(proc.pid, signal.SIGKILL)
+            proc.wait()
+        elif what == "in-tx":
+            # After a random delay, wait for the next write transaction (the WAL write lock held, seen
+            # in /proc/locks), freeze the process while it still holds it, and kill it there.
+            delay = rng.uniform(0.15, 2 * mean)
+            rec["delay"] = round(delay, 3)
+            try:
+                proc.wait(timeout=delay)
+            except subprocess.TimeoutExpired:
+                pass
+            hit = False
+            deadline = time.time() + 20
+            while not hit and time.time() < deadline and proc.poll() is None:
+                if fl.held_shm_locks(proc.pid, db).get(fl.SHM_WRITE) == "WRITE":
+                    fl.stop_process(proc.pid)
+                    hit = fl.held_shm_locks(proc.pid, db).get(fl.SHM_WRITE) == "WRITE"
+                    if not hit:
+                        os.kill(proc.pid, signal.SIGCONT)
+                else:
+                    time.sleep(0.0003)
+            if proc.poll() is not None:
+                finished_early = True
+                rec["class"] = f"not killed: process ended by itself ({fl.describe_exit(proc.returncode)})"
+                records.append(rec)
+                break
+            if not hit:
+                fl.stop_process(proc.pid)
+            rec["class"] = "write-tx" if hit else "no-tx"
+            if hit and gdb:
+                rec["class"] += f":{fl.where_is_writer(proc.pid) or 'other'}"
+            os.kill(proc.pid, signal.SIGKILL)
             proc.wait()
         elif what == "random":
             # Mostly mid-work; every 7th kill very early (loading, opening, requeueing, claiming).
@@ -270,12 +302,18 @@ def main():
                f"{str(w.get('frames', '-')) + '/' + str(w.get('torn', '-')):>15}  {r.get('expect', '')}")
     count = lambda p: sum(1 for r in killed if r["class"].startswith(p))  # noqa: E731
     fl.log(f"\nkills: {len(killed)} ({sum(1 for r in killed if r['kind'] == 'random')} random, "
-           f"{count('targeted:')} targeted, {count('targeted-missed')} targeted but missed); "
+           f"{sum(1 for r in killed if r['kind'] == 'in-tx')} waiting for a transaction, "
+           f"{sum(1 for r in killed if r['kind'] == 'sigint+kill')} after Ctrl-C, "
+           f"{count('targeted:')} targeted at a transaction point, {count('targeted-missed')} targeted but missed); "
            f"mid-run (some run running or inside a run's transaction): {len(mid)}")
-    fl.log(f"random kills inside a write transaction: {count('write-tx')} "
-           f"(checkpoint {count('write-tx:save_checkpoint')}, result commit {count('write-tx:finish')}, "
-           f"other {count('write-tx') - count('write-tx:save_checkpoint') - count('write-tx:finish')}); "
-           f"during a WAL checkpoint: {count('wal-checkpoint')}; outside any transaction: {count('no-tx')}")
+    for kinds, label in ((("random",), "random kills"), (("in-tx",), "kills waiting for a write transaction"),
+                         (("sigint+kill",), "Ctrl-C + SIGKILL")):
+        rs = [r for r in killed if r["kind"] in kinds]
+        c = lambda p: sum(1 for r in rs if r["class"].startswith(p))  # noqa: E731
+        fl.log(f"{label}: {len(rs)}; inside a write transaction: {c('write-tx')} (checkpoint "
+               f"{c('write-tx:save_checkpoint')}, result commit {c('write-tx:finish')}, other "
+               f"{c('write-tx') - c('write-tx:save_checkpoint') - c('write-tx:finish')}); during a WAL "
+               f"checkpoint: {c('wal-checkpoint')}; outside any transaction: {c('no-tx')}")
     fl.log(f"Ctrl-C followed by SIGKILL: {sigint} (of which stopped by Ctrl-C before the kill: "
            f"{sum(1 for r in records if r['class'].startswith('stopped by Ctrl-C'))})")
     fl.log(f"kills that left a torn (uncommitted) WAL tail: {sum(1 for r in killed if (r.get('wal') or {}).get('torn'))}")
