@@ -21,16 +21,8 @@ jobs="${JOBS:-2}"
 # libclang-rt-14-dev. The rest is what configuring the project needs.
 packages=(clang libclang-rt-14-dev cmake make libeigen3-dev libtbb-dev nlohmann-json3-dev
           libsqlite3-dev libcli11-dev libssl-dev)
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if ((${#missing[@]})); then
-  echo "fuzz: installing missing Debian packages: ${missing[*]}"
-  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
-  $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}"
-fi
+source "$(dirname "${BASH_SOURCE[0]}")/ensure_packages.sh"
+ensure_packages "${packages[@]}"
 
 cmake -S "$root" -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DPIPEFLOW_FUZZ=ON -DPIPEFLOW_BUILD_TESTS=OFF -DPIPEFLOW_BUILD_BENCH=OFF >/dev/null

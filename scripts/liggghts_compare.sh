@@ -47,21 +47,13 @@ esac
 out="${out:-/tmp/liggghts_runs/$scene}"
 mkdir -p "$out"
 
-# Debian packages: liggghts, and numpy/scipy for the data generator.
-if ! command -v liggghts >/dev/null; then
-  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
-  $SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq liggghts
-fi
+# Debian packages: liggghts, and numpy/scipy for the data generator (Debian's /usr/bin/python3).
+source "$ROOT/scripts/ensure_packages.sh"
+ensure_packages liggghts python3-numpy python3-scipy
 PY=""
 for p in python3 /usr/bin/python3; do
   if "$p" -c "import numpy, scipy" 2>/dev/null; then PY="$p"; break; fi
 done
-if [[ -z "$PY" && -z "$data" ]]; then
-  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
-  $SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive \
-    $SUDO apt-get install -y -qq python3-numpy python3-scipy
-  /usr/bin/python3 -c "import numpy, scipy" 2>/dev/null && PY=/usr/bin/python3
-fi
 
 R=$(awk -v a="$aspect" -v d="$D_GRAIN" 'BEGIN{printf "%.9g", a*d/2}')
 steps=$(awk -v t="$simtime" -v dt="$DT" 'BEGIN{printf "%d", t/dt + 0.5}')

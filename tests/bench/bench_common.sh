@@ -28,11 +28,8 @@ ensure_deps() {
     if "$p" -c "import numpy, scipy" 2>/dev/null; then PY="$p"; break; fi
   done
   [[ -n "$PY" ]] || need+=(python3-numpy python3-scipy)
-  if ((${#need[@]})); then
-    echo "installing Debian packages: ${need[*]}" >&2
-    $SUDO apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need[@]}"
-  fi
+  source "$BENCH_ROOT/scripts/ensure_packages.sh"
+  ((${#need[@]} == 0)) || ensure_packages "${need[@]}"
   if [[ -z "$PY" ]]; then
     /usr/bin/python3 -c "import numpy, scipy" || { echo "numpy/scipy still missing" >&2; return 1; }
     PY=/usr/bin/python3
