@@ -12,6 +12,12 @@ double hertz_k(const Material& m, double r_eff) {
          std::sqrt(r_eff);
 }
 
+double hertz_contact_time(double k, double m_eff, double v) {
+  constexpr double kTwoI = 2.0 * 1.4716376;  // 2 int_0^1 du / sqrt(1 - u^{5/2})
+  const double x_max = std::pow(1.25 * m_eff * v * v / k, 0.4);  // maximum overlap [m]
+  return kTwoI * x_max / v;
+}
+
 double brilliantov_restitution_of_b(double b) {
   if (b <= 0) return 1.0;
   // Dimensionless impact (contact-physics.md §1b): xi = X0 x, t = T0 s. Start slightly inside the

@@ -15,6 +15,11 @@ struct ContactPair {
 /// Hertz stiffness k = 2Y / (3(1 - nu^2)) sqrt(R_eff)  [N/m^1.5] (paper Eq. 3).
 double hertz_k(const Material& m, double r_eff);
 
+/// Duration of an elastic Hertz impact m_eff x'' = -k x^{3/2} at approach speed v [s]:
+/// t_c = 2 I (x_max / v), x_max = (5 m_eff v^2 / (4 k))^{2/5}, I = int_0^1 du / sqrt(1 - u^{5/2})
+/// = 1.4716, i.e. t_c = 3.2178 (m_eff / k)^{2/5} v^{-1/5}.
+double hertz_contact_time(double k, double m_eff, double v);
+
 /// Restitution of the clamped Brilliantov law as a function of the dimensionless damping
 /// b = A_n (k/m_eff)^{2/5} v^{1/5}: integrates x'' = -x^{3/2} - (3/2) b sqrt(x) x' (force clamped
 /// at 0) from x = 0, x' = 1 with RK4 until the force vanishes after maximum compression.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "engine/material.hpp"
 #include "engine/types.hpp"
 
 namespace pipeflow {
@@ -57,6 +58,21 @@ double Scene::rayleigh_time() const {
   for (const auto& s : species)
     t = std::min(t, kPi * 0.5 * s.diameter * std::sqrt(s.density / G) / (0.1631 * nu + 0.8766));
   return t;
+}
+
+double Scene::auto_time_step() const {
+  // The smallest species has the shortest grain-grain contact: t_c ~ (m/k)^{2/5} ~ d at fixed
+  // material and speed. Equal pair: r_eff = r/2, m_eff = m/2.
+  const Species* small = &species.front();
+  for (const auto& x : species)
+    if (x.diameter < small->diameter) small = &x;
+  const double r = 0.5 * small->diameter;
+  const double m = small->density * 4.0 / 3.0 * kPi * r * r * r;
+  const double v_s = std::sqrt(kGravity * pipe_diameter());  // [m/s]
+  const double t_c = hertz_contact_time(hertz_k(material, 0.5 * r), 0.5 * m, v_s);
+  const double raw = std::min(t_c / kAutoStepsPerContact, kAutoMaxDtOverRayleigh * rayleigh_time());
+  if (!(time.sample_interval >= raw)) return raw;  // invalid or tiny interval: validate reports it
+  return time.sample_interval / std::ceil(time.sample_interval / raw);
 }
 
 std::int64_t Scene::total_steps() const { return std::llround(time.duration / time.dt); }
@@ -175,7 +191,12 @@ Scene scene_from_json(const Json& j, const std::string& prefix) {
   {
     ObjectReader r(top.raw("time"), top.child_path("time"), issues);
     auto& t = s.time;
-    t.dt = r.number("dt", t.dt);
+    if (const Json* dt = r.raw("dt"); dt && dt->is_string()) {
+      if (dt->get<std::string>() == "auto") t.dt_auto = true;
+      else r.issue_value("dt", *dt, "must be a time step in s or \"auto\"");
+    } else {
+      t.dt = r.number("dt", t.dt);
+    }
     t.duration = r.number("duration", t.duration);
     t.transient = r.number("transient", std::min(t.transient, 0.25 * t.duration));
     t.sample_interval = r.number("sample_interval", t.sample_interval);
@@ -189,6 +210,11 @@ Scene scene_from_json(const Json& j, const std::string& prefix) {
     r.finish();
   }
   top.finish();
+  if (issues.empty() && s.time.dt_auto) {
+    // Resolved only from valid inputs; a non-finite result is reported by validate_scene.
+    const double dt = s.auto_time_step();
+    s.time.dt = dt > 0 && std::isfinite(dt) ? dt : 0.0;
+  }
   if (issues.empty()) validate_scene(s, issues, prefix);
   if (!issues.empty()) throw InputError(std::move(issues));
   return s;

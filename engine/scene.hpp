@@ -52,7 +52,8 @@ struct Initial {
 };
 
 struct TimeSettings {
-  double dt = 5e-7;              ///< time step [s] (Table I)
+  double dt = 5e-7;              ///< time step [s] (Table I); resolved from the rule when dt_auto
+  bool dt_auto = false;          ///< "dt": "auto" in the scene (see Scene::auto_time_step)
   double duration = 2.0;         ///< simulated time [s]
   double transient = 0.5;        ///< start of the averaging window [s]
   double sample_interval = 1e-3; ///< observable sampling interval [s]
@@ -85,12 +86,20 @@ struct Scene {
   std::vector<std::int64_t> grain_counts() const;
   /// Rayleigh time of the softest-smallest species [s] (LIGGGHTS check/timestep/gran formula).
   double rayleigh_time() const;
+  /// The "dt": "auto" rule [s]: the elastic Hertz contact time of two grains of the smallest
+  /// species at the velocity scale v_s = sqrt(g D), divided by kAutoStepsPerContact, capped at
+  /// kAutoMaxDtOverRayleigh T_R, then shortened so that sample_interval is a whole number of steps.
+  double auto_time_step() const;
   std::int64_t total_steps() const;
   std::int64_t sample_every_steps() const;
 };
 
 /// Largest dt accepted, as a fraction of the Rayleigh time.
 inline constexpr double kMaxDtOverRayleigh = 0.3;
+/// "dt": "auto": steps per elastic Hertz contact at the velocity scale, and the stability cap
+/// (docs/performance.md, "Time step against error", measured the flux error of this choice).
+inline constexpr double kAutoStepsPerContact = 14.0;
+inline constexpr double kAutoMaxDtOverRayleigh = 0.25;
 
 /// Parses and validates a scene; throws InputError listing every problem (paths like
 /// "pipe.texture.pitch"). `prefix` is prepended to every path (e.g. "base").

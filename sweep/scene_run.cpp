@@ -137,6 +137,7 @@ RunSummary SceneRunner::summary() const {
   s.texture_spheres = static_cast<std::int64_t>(engine_->texture().size());
   s.steps = engine_->step_count();
   s.sim_time = engine_->time();
+  s.dt = scene_.time.dt;
   s.wall_seconds = stepping_;
   s.setup_seconds = setup_;
   s.particle_steps_per_second =
@@ -191,6 +192,7 @@ Json summary_to_json(const RunSummary& s) {
               {"texture_spheres", s.texture_spheres},
               {"steps", s.steps},
               {"sim_time", s.sim_time},
+              {"dt", s.dt},
               {"wall_seconds", s.wall_seconds},
               {"setup_seconds", s.setup_seconds},
               {"particle_steps_per_second", s.particle_steps_per_second},

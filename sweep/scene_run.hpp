@@ -19,6 +19,7 @@ struct RunSummary {
   std::int64_t texture_spheres = 0;
   std::int64_t steps = 0;
   double sim_time = 0;            ///< [s]
+  double dt = 0;                  ///< time step used [s] (resolved when the scene says "auto")
   double wall_seconds = 0;        ///< stepping only [s], summed over resumes
   double setup_seconds = 0;       ///< initial placement and engine construction [s]
   double particle_steps_per_second = 0;

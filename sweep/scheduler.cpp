@@ -141,6 +141,7 @@ db::RunResults results_of(const SceneRunner& r, const Scene& scene) {
                  {"texture_spheres", static_cast<double>(s.texture_spheres)},
                  {"total_mass", s.total_mass},
                  {"sim_time", s.sim_time},
+                 {"dt", s.dt},
                  {"steps", static_cast<double>(s.steps)},
                  {"achieved_volume_fraction", s.achieved_volume_fraction},
                  {"dissipation_a_n", s.dissipation_a_n}};

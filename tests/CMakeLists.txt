@@ -44,3 +44,6 @@ add_test(NAME faults_threads_repro COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faul
 set_tests_properties(faults_kill_resume faults_scenarios faults_threads_repro PROPERTIES
                      LABELS stress TIMEOUT 400 RUN_SERIAL TRUE)
 # ---- end fault injection -------------------------------------------------------------------------
+
+# Benchmark programs (not registered with ctest): tests/bench/dt (time step against error).
+add_subdirectory(bench/dt)

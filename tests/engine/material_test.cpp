@@ -3,6 +3,7 @@
 
 #include "engine/contact/brilliantov.hpp"
 #include "engine/contact/liggghts_hertz.hpp"
+#include "engine/impact.hpp"
 #include "engine/material.hpp"
 
 using namespace pipeflow;
@@ -57,4 +58,22 @@ TEST(ContactLaw, SpringIsRotatedIntoTheTangentPlane) {
   rotate_into_tangent_plane(h, n);
   EXPECT_NEAR(h.dot(n), 0.0, 1e-15);  // round-off of the projection, amplified by the rescale (x7 here)
   EXPECT_NEAR(h.norm(), 0.5, 1e-16);
+}
+
+TEST(Material, HertzContactTimeMatchesAnIntegratedElasticImpact) {
+  // Independent reference: the impact harness integrating m_eff x'' = -k x^{3/2} with dt = 1e-9 s
+  // (e = 1, no friction). The measured duration is resolved to one step, 1e-9 s of ~1e-4 s, so
+  // the tolerance is 2e-8 s.
+  Material m;
+  const double r = 1.2e-3, mass = 2650 * 4.0 / 3.0 * kPi * r * r * r;
+  for (double v : {0.15, 1.0, 5.0}) {
+    ImpactSetup s;
+    s.material = m;
+    s.material.restitution = 1.0;
+    s.material.friction = 0.0;
+    s.speed = v;
+    s.dt = 1e-9;
+    const double measured = simulate_impact(s).contact_duration;
+    EXPECT_NEAR(hertz_contact_time(hertz_k(m, 0.5 * r), 0.5 * mass, v), measured, 2e-8) << "v = " << v;
+  }
 }

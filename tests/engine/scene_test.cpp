@@ -1,7 +1,9 @@
 // Scene parsing, defaults and validation: every error names its JSON path and value.
 #include <gtest/gtest.h>
 
+#include "engine/material.hpp"
 #include "engine/scene.hpp"
+#include "engine/types.hpp"
 
 using namespace pipeflow;
 
@@ -110,6 +112,33 @@ TEST(Scene, TimeStepBeyondStabilityNamesTheLimit) {
   ASSERT_TRUE(has_issue(v, "time.dt", "Rayleigh time"));
   EXPECT_NE(v[0].text().find("3.33738e-05"), std::string::npos) << v[0].text();
   EXPECT_TRUE(issues_of(R"({"time":{"dt":1e-5}})").empty());
+}
+
+TEST(Scene, AutoTimeStepFollowsTheRule) {
+  // Table I at D/d = 5: v_s = sqrt(g D) = 0.343 m/s, elastic pp contact time 1.2506e-4 s (the
+  // closed form, itself checked against an integrated impact in material_test), / 14 = 8.93e-6 s,
+  // above the cap 0.25 T_R = 8.343e-6 s; 1 ms / 8.343e-6 s = 119.9 -> 120 steps per sample.
+  const Scene s = scene_from_json(Json::parse(R"({"time":{"dt":"auto"}})"));
+  EXPECT_TRUE(s.time.dt_auto);
+  EXPECT_DOUBLE_EQ(s.time.dt, 1e-3 / 120);
+  EXPECT_EQ(s.sample_every_steps(), 120);
+  // Stiffer grains (Y = 1e10): T_R shrinks 10x, the cap 8.343e-7 s governs again; a large pipe
+  // (D/d = 40, Y = 1e8) lowers v_s, lengthening t_c, so the cap still holds: dt never exceeds it.
+  const Scene stiff = scene_from_json(Json::parse(R"({"material":{"young_modulus":1e10},"time":{"dt":"auto"}})"));
+  EXPECT_LE(stiff.time.dt, 0.25 * stiff.rayleigh_time());
+  EXPECT_GT(stiff.time.dt, 0.24 * stiff.rayleigh_time());
+  // Where the contact-time rule governs: D/d = 20 gives v_s = sqrt(g D) = 0.686 m/s and
+  // t_c / 14 = 7.78e-6 s, below the cap 8.343e-6 s.
+  const Scene wide = scene_from_json(Json::parse(R"({"pipe":{"aspect_ratio":20},"time":{"dt":"auto"}})"));
+  const double r = 1.2e-3, m = 2650 * 4.0 / 3.0 * kPi * r * r * r;
+  const double t_c = hertz_contact_time(hertz_k(wide.material, 0.5 * r), 0.5 * m, std::sqrt(kGravity * 0.048));
+  EXPECT_LT(t_c / 14, 0.25 * wide.rayleigh_time());
+  EXPECT_LE(wide.time.dt, t_c / 14);
+  EXPECT_GT(wide.time.dt, 0.99 * t_c / 14);  // shortened only to fit whole steps per sample
+}
+
+TEST(Scene, AutoTimeStepIsTheOnlyTextAccepted) {
+  EXPECT_TRUE(has_issue(issues_of(R"({"time":{"dt":"fast"}})"), "time.dt", "\"auto\""));
 }
 
 TEST(Scene, TextureMustBePeriodicInThePipe) {
