@@ -70,7 +70,9 @@ double Scene::auto_time_step() const {
   const double m = small->density * 4.0 / 3.0 * kPi * r * r * r;
   const double v_s = std::sqrt(kGravity * pipe_diameter());  // [m/s]
   const double t_c = hertz_contact_time(hertz_k(material, 0.5 * r), 0.5 * m, v_s);
-  const double raw = std::min(t_c / kAutoStepsPerContact, kAutoMaxDtOverRayleigh * rayleigh_time());
+  const double steps = contact_model == ContactModel::LiggghtsHertz ? kAutoStepsPerContactLiggghts
+                                                                    : kAutoStepsPerContactBrilliantov;
+  const double raw = std::min(t_c / steps, kAutoMaxDtOverRayleigh * rayleigh_time());
   if (!(time.sample_interval >= raw)) return raw;  // invalid or tiny interval: validate reports it
   return time.sample_interval / std::ceil(time.sample_interval / raw);
 }

@@ -87,7 +87,8 @@ struct Scene {
   /// Rayleigh time of the softest-smallest species [s] (LIGGGHTS check/timestep/gran formula).
   double rayleigh_time() const;
   /// The "dt": "auto" rule [s]: the elastic Hertz contact time of two grains of the smallest
-  /// species at the velocity scale v_s = sqrt(g D), divided by kAutoStepsPerContact, capped at
+  /// species at the velocity scale v_s = sqrt(g D), divided by kAutoStepsPerContact* of the
+  /// contact law, capped at
   /// kAutoMaxDtOverRayleigh T_R, then shortened so that sample_interval is a whole number of steps.
   double auto_time_step() const;
   std::int64_t total_steps() const;
@@ -96,9 +97,12 @@ struct Scene {
 
 /// Largest dt accepted, as a fraction of the Rayleigh time.
 inline constexpr double kMaxDtOverRayleigh = 0.3;
-/// "dt": "auto": steps per elastic Hertz contact at the velocity scale, and the stability cap
-/// (docs/performance.md, "Time step against error", measured the flux error of this choice).
-inline constexpr double kAutoStepsPerContact = 14.0;
+/// "dt": "auto": steps per elastic Hertz contact at the velocity scale, per contact law, and the
+/// stability cap. liggghts-hertz needs about twice the steps of brilliantov for the same
+/// restitution error (contact-physics.md 1d: 41.6 against 19.3 steps for 1 %); the measured flux
+/// error of both choices is in docs/performance.md, "Time step against error".
+inline constexpr double kAutoStepsPerContactBrilliantov = 14.0;
+inline constexpr double kAutoStepsPerContactLiggghts = 28.0;
 inline constexpr double kAutoMaxDtOverRayleigh = 0.25;
 
 /// Parses and validates a scene; throws InputError listing every problem (paths like

@@ -135,6 +135,10 @@ TEST(Scene, AutoTimeStepFollowsTheRule) {
   EXPECT_LT(t_c / 14, 0.25 * wide.rayleigh_time());
   EXPECT_LE(wide.time.dt, t_c / 14);
   EXPECT_GT(wide.time.dt, 0.99 * t_c / 14);  // shortened only to fit whole steps per sample
+  // liggghts-hertz takes 28 steps per contact: 1.2506e-4 s / 28 = 4.466e-6 s -> 224 per sample.
+  const Scene lig = scene_from_json(Json::parse(R"({"contact_model":"liggghts-hertz","time":{"dt":"auto"}})"));
+  EXPECT_EQ(lig.sample_every_steps(), 224);
+  EXPECT_DOUBLE_EQ(lig.time.dt, 1e-3 / 224);
 }
 
 TEST(Scene, AutoTimeStepIsTheOnlyTextAccepted) {
