@@ -489,6 +489,20 @@ void Store::finish(const std::string& run_id, const RunResults& results) {
   }
 }
 
+void Store::put_scalars(const std::string& run_id, const std::map<std::string, double>& scalars) {
+  impl_->require_writable("put_scalars");
+  Database& db = impl_->db;
+  Transaction tx(db);
+  const auto state = impl_->state_of(run_id);
+  if (!state) impl_->no_run("put_scalars", run_id);
+  if (*state != kDone)
+    throw StoreError(db.path() + ": put_scalars of run '" + run_id + "' failed: the run is " + *state +
+                     ", not done");
+  Statement st(db, "INSERT OR REPLACE INTO results (run_id, name, value) VALUES (?1, ?2, ?3)");
+  for (const auto& [name, value] : scalars) st.bind_text(1, run_id).bind_text(2, name).bind_double(3, value).run();
+  tx.commit();
+}
+
 void Store::fail(const std::string& run_id, const std::string& error) {
   impl_->require_writable("fail");
   Statement st(impl_->db,

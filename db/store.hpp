@@ -120,6 +120,10 @@ class Store {
   /// In ONE transaction: scalar results, series, maps, state = done, finished_at, and the run's
   /// checkpoints deleted.
   void finish(const std::string& run_id, const RunResults& results);
+  /// Sets (inserts or replaces) scalar results of a done run in one transaction, e.g. the
+  /// derived values of `pipeflow analyze`; other results are left as they are. NaN is stored as
+  /// NULL. Throws StoreError for an unknown run or one that is not done (nothing written).
+  void put_scalars(const std::string& run_id, const std::map<std::string, double>& scalars);
   /// running -> failed with the error text kept (checkpoints kept for a retry).
   void fail(const std::string& run_id, const std::string& error);
   /// Stores a checkpoint (with a checksum of the blob) and keeps only the newest two.

@@ -10,6 +10,8 @@ void add_collide_command(CLI::App& app);
 void add_calibrate_command(CLI::App& app);
 void add_campaign_commands(CLI::App& app);
 void add_cluster_commands(CLI::App& app);
+void add_analyze_command(CLI::App& app);
+void add_plot_commands(CLI::App& app);
 
 /// Loads a scene file (or the defaults when `path` is empty), applies --set assignments, and
 /// validates it.

@@ -15,6 +15,8 @@ int main(int argc, char** argv) {
   pipeflow::add_calibrate_command(app);
   pipeflow::add_campaign_commands(app);
   pipeflow::add_cluster_commands(app);
+  pipeflow::add_analyze_command(app);
+  pipeflow::add_plot_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

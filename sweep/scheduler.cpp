@@ -21,6 +21,7 @@
 #include <mutex>
 #include <thread>
 
+#include "sweep/run_analysis.hpp"
 #include "sweep/scene_run.hpp"
 
 namespace pipeflow {
@@ -179,6 +180,10 @@ db::RunResults results_of(const SceneRunner& r, const Scene& scene) {
       for (int b = 0; b < m.bins; ++b) map.data.push_back(m.at(row, sp, b));
     out.maps.push_back(std::move(map));
   }
+  // Derived results (flux trend, regime, wave speed, segregation, texture frequency), the same
+  // function `pipeflow analyze` recomputes them with (docs/analysis.md).
+  for (const auto& [name, value] : analyze_stored_run(scene, out.series, out.maps, out.scalars, out.stop_reason))
+    out.scalars[name] = value;
   return out;
 }
 

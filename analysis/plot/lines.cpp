@@ -1,0 +1,52 @@
+#include "analysis/plot/lines.hpp"
+
+#include <cmath>
+
+#include "analysis/plot/figure.hpp"
+
+namespace pipeflow::plot {
+
+void render_fundamental(const std::string& path, const std::string& title, const std::string& subtitle,
+                        const std::vector<FundamentalFacet>& facets) {
+  std::vector<Panel> top, bottom;
+  for (const auto& f : facets) {
+    Panel q{f.title, "volume fraction phi [-]", "mass flux q [kg/s]", {}, true};
+    Panel c{f.title.empty() ? "" : f.title + ": wave speed", "volume fraction phi [-]",
+            "wave speed [m/s], + = with the flow", {}, true};
+    int k = 0;
+    for (const auto& line : f.lines) {
+      Series s{line.label, {}, {}, line.q_err, category_colour(k), true, false, 1};
+      Series pred{k == 0 ? "dq/dlambda (kinematic)" : "", {}, {}, {}, category_colour(k), true, true, 2};
+      Series meas{k == 0 ? "measured" : "", {}, {}, {}, category_colour(k), false, false, 1};
+      for (std::size_t i = 0; i < line.rows.size(); ++i) {
+        s.x.push_back(line.rows[i].phi);
+        s.y.push_back(line.rows[i].q);
+        pred.x.push_back(line.rows[i].phi);
+        pred.y.push_back(line.rows[i].c_kin);
+        meas.x.push_back(line.rows[i].phi);
+        meas.y.push_back(i < line.wave_speed.size() ? line.wave_speed[i] : NAN);
+      }
+      q.series.push_back(std::move(s));
+      c.series.push_back(std::move(pred));
+      c.series.push_back(std::move(meas));
+      ++k;
+    }
+    top.push_back(std::move(q));
+    bottom.push_back(std::move(c));
+  }
+  std::vector<Panel> all = top;
+  all.insert(all.end(), bottom.begin(), bottom.end());
+  render_panels(path, title, subtitle, all, static_cast<int>(facets.size()), 440, 300);
+}
+
+void render_segregation_time(const std::string& path, const std::string& title, const std::string& subtitle,
+                             const analysis::SegregationSeries& s) {
+  Panel v{"volume fraction difference", "time t [s]", "VFD [-]", {}, false, true, 0, 1};
+  v.series.push_back(Series{"VFD", s.time, s.vfd, {}, category_colour(0), true, false, 0});
+  v.series.push_back(Series{"random-mixing floor", s.time, s.vfd_random, {}, category_colour(1), true, true, 0});
+  Panel l{"Lacey mixing index", "time t [s]", "M [-] (1 mixed, 0 segregated)", {}, true};
+  l.series.push_back(Series{"M", s.time, s.lacey, {}, category_colour(2), true, false, 0});
+  render_panels(path, title, subtitle, {v, l}, 1, 640, 260);
+}
+
+}  // namespace pipeflow::plot

@@ -1,0 +1,239 @@
+#include "sweep/plot_data.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <set>
+
+#include "engine/json_reader.hpp"
+#include "engine/scene_error.hpp"
+
+namespace pipeflow {
+
+int CampaignData::column(const std::string& n) const {
+  for (std::size_t i = 0; i < table.columns.size(); ++i)
+    if (table.columns[i] == n) return static_cast<int>(i);
+  return -1;
+}
+
+std::vector<std::string> CampaignData::metrics() const {
+  std::vector<std::string> out;
+  const int st = column("state");
+  for (std::size_t i = static_cast<std::size_t>(st + 1); i < table.columns.size(); ++i) out.push_back(table.columns[i]);
+  return out;
+}
+
+CampaignData load_campaign_data(const db::Store& store, const std::string& name, const std::string& db_path) {
+  const auto names = store.campaigns();
+  CampaignData c;
+  c.name = name;
+  if (name.empty()) {
+    if (names.size() != 1)
+      throw InputError({{"--campaign", "", "the database holds " + std::to_string(names.size()) +
+                                               " campaigns; name one with --campaign"}});
+    c.name = names[0];
+  } else if (std::find(names.begin(), names.end(), name) == names.end()) {
+    throw InputError({{"--campaign", name, "no such campaign in " + db_path}});
+  }
+  c.axes = store.campaign_axes(c.name);
+  c.table = store.campaign_table(c.name);
+  for (const auto& r : store.runs(c.name)) {
+    c.params[r.run_id] = r.params_json;
+    c.stop_reason[r.run_id] = r.stop_reason;
+  }
+  return c;
+}
+
+std::string value_label(const db::Value& v) {
+  char buf[64];
+  if (std::holds_alternative<std::nullptr_t>(v)) return "";
+  if (auto* i = std::get_if<std::int64_t>(&v)) return std::to_string(*i);
+  if (auto* d = std::get_if<double>(&v)) {
+    std::snprintf(buf, sizeof buf, "%g", *d);
+    return buf;
+  }
+  const std::string& s = std::get<std::string>(v);
+  if (s.empty() || (s[0] != '{' && s[0] != '[')) return s;
+  try {
+    const Json j = Json::parse(s);
+    if (!j.is_object()) return s;
+    std::string out = j.contains("kind") && j["kind"].is_string() ? j["kind"].get<std::string>() : "";
+    for (const auto& [k, x] : j.items()) {
+      if (k == "kind") continue;
+      out += (out.empty() ? "" : " ") + k + "=" + (x.is_string() ? x.get<std::string>() : x.dump());
+    }
+    return out;
+  } catch (const std::exception&) {
+    return s;
+  }
+}
+
+double value_number(const db::Value& v) {
+  if (auto* i = std::get_if<std::int64_t>(&v)) return static_cast<double>(*i);
+  if (auto* d = std::get_if<double>(&v)) return *d;
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+double cell_number(const CampaignData& c, std::size_t row, const std::string& column) {
+  const int k = c.column(column);
+  if (k < 0) return std::numeric_limits<double>::quiet_NaN();
+  return value_number(c.table.rows[row][static_cast<std::size_t>(k)]);
+}
+
+namespace {
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+}  // namespace
+
+Selection select_runs(const CampaignData& c, const std::vector<std::pair<std::string, std::string>>& used,
+                      const std::vector<std::string>& where) {
+  for (const auto& [option, path] : used)
+    if (std::find(c.axes.begin(), c.axes.end(), path) == c.axes.end())
+      throw InputError({{option, path, "not a grid axis of campaign " + c.name + " (axes: " + join(c.axes) + ")"}});
+  std::vector<std::pair<std::string, std::string>> filters;
+  for (const auto& w : where) {
+    const auto eq = w.find('=');
+    if (eq == std::string::npos) throw InputError({{"--where", w, "expected PATH=VALUE"}});
+    const std::string path = w.substr(0, eq);
+    if (std::find(c.axes.begin(), c.axes.end(), path) == c.axes.end())
+      throw InputError({{"--where", w, "'" + path + "' is not a grid axis of campaign " + c.name + " (axes: " + join(c.axes) + ")"}});
+    filters.emplace_back(path, w.substr(eq + 1));
+  }
+  Selection s;
+  for (std::size_t r = 0; r < c.table.rows.size(); ++r) {
+    bool keep = true;
+    for (const auto& [path, want] : filters) {
+      const auto& v = c.table.rows[r][static_cast<std::size_t>(c.column(path))];
+      const double num = value_number(v);
+      char* end = nullptr;
+      const double w = std::strtod(want.c_str(), &end);
+      const bool numeric_match = std::isfinite(num) && end && *end == '\0' && !want.empty() &&
+                                 std::fabs(num - w) <= 1e-9 * std::max(1.0, std::fabs(w));
+      const bool text_match = value_label(v) == want ||
+                              (std::holds_alternative<std::string>(v) && std::get<std::string>(v) == want);
+      if (!numeric_match && !text_match) keep = false;
+    }
+    if (keep) s.rows.push_back(r);
+  }
+  if (s.rows.empty() && !filters.empty()) {
+    std::string have;
+    for (const auto& [path, want] : filters) {
+      std::set<std::string> values;
+      for (const auto& row : c.table.rows) values.insert(value_label(row[static_cast<std::size_t>(c.column(path))]));
+      have += (have.empty() ? "" : "; ") + path + ": " + join(std::vector<std::string>(values.begin(), values.end()));
+    }
+    throw InputError({{"--where", join(where), "no run of campaign " + c.name + " matches (values: " + have + ")"}});
+  }
+  for (const auto& axis : c.axes) {
+    const auto k = static_cast<std::size_t>(c.column(axis));
+    std::vector<std::pair<double, std::string>> numeric;
+    std::vector<std::string> text;
+    bool all_numeric = true;
+    for (auto r : s.rows) {
+      const auto& v = c.table.rows[r][k];
+      const std::string l = value_label(v);
+      if (std::find(text.begin(), text.end(), l) == text.end()) {
+        text.push_back(l);
+        numeric.emplace_back(value_number(v), l);
+        all_numeric = all_numeric && std::isfinite(value_number(v));
+      }
+    }
+    if (all_numeric) {
+      std::sort(numeric.begin(), numeric.end());
+      text.clear();
+      for (const auto& [n, l] : numeric) text.push_back(l);
+    }
+    s.levels[axis] = text;
+  }
+  for (const auto& axis : c.axes) {
+    const bool is_used = std::any_of(used.begin(), used.end(), [&](const auto& u) { return u.second == axis; });
+    if (!is_used && s.levels[axis].size() > 1)
+      throw InputError({{"--where", axis, "axis " + axis + " has " + std::to_string(s.levels[axis].size()) +
+                                              " values (" + join(s.levels[axis]) + ") in the selection; fix one with --where " +
+                                              axis + "=VALUE or use it as --facet"}});
+  }
+  return s;
+}
+
+std::string axis_title(const std::string& path) {
+  static const std::map<std::string, std::string> known = {
+      {"volume_fraction", "volume fraction phi [-]"},
+      {"pipe.aspect_ratio", "aspect ratio D/d [-]"},
+      {"pipe.length", "pipe length L [m]"},
+      {"pipe.texture", "wall texture"},
+      {"pipe.texture.pitch", "texture pitch lambda [m]"},
+      {"pipe.texture.kind", "texture kind"},
+      {"material.restitution", "restitution e [-]"},
+      {"material.friction", "friction mu [-]"},
+      {"material.young_modulus", "Young's modulus Y [Pa]"},
+      {"time.dt", "time step [s]"},
+      {"initial.seed", "initial seed"}};
+  auto it = known.find(path);
+  return it != known.end() ? it->second : path;
+}
+
+std::string metric_title(const std::string& name) {
+  static const std::map<std::string, std::string> units = {
+      {"mass_flux_mean", "kg/s"}, {"mass_flux_stderr", "kg/s"}, {"mass_flux_final", "kg/s"},
+      {"flux_trend", "kg/s per s"}, {"flux_trend_relative", "-"}, {"bulk_speed", "m/s"},
+      {"line_mass_density", "kg/m"}, {"wave_speed", "m/s, + = with the flow"}, {"wave_coherence", "-"},
+      {"wave_amplitude", "-"}, {"wave_noise_ratio", "-"}, {"vfd", "-"}, {"vfd_final", "-"}, {"vfd_random", "-"},
+      {"lacey_index", "-"}, {"texture_frequency", "1/s"}, {"texture_contacts_per_grain", "-"},
+      {"total_mass", "kg"}, {"sim_time", "s"}, {"max_overlap_ratio", "-"}, {"achieved_volume_fraction", "-"},
+      {"regime", "0 jammed, 1 steady, 2 waves, 3 free fall"}, {"dissipation_a_n", "s"}};
+  auto it = units.find(name);
+  return it != units.end() ? name + " [" + it->second + "]" : name;
+}
+
+std::string fixed_text(const CampaignData& c, const Selection& s, const std::vector<std::string>& varying) {
+  std::vector<std::string> parts;
+  auto varies = [&](const std::string& p) { return std::find(varying.begin(), varying.end(), p) != varying.end(); };
+  if (!s.rows.empty()) {
+    const std::string id = std::get<std::string>(c.table.rows[s.rows.front()][0]);
+    auto it = c.params.find(id);
+    if (it != c.params.end()) {
+      try {
+        const Json j = Json::parse(it->second);
+        char buf[160];
+        if (j.contains("pipe")) {
+          std::snprintf(buf, sizeof buf, "L = %g m", j["pipe"].value("length", 1.0));
+          parts.push_back(buf);
+          if (!varies("pipe.aspect_ratio")) {
+            std::snprintf(buf, sizeof buf, "D/d = %g", j["pipe"].value("aspect_ratio", 0.0));
+            parts.push_back(buf);
+          }
+        }
+        if (!varies("volume_fraction") && j.contains("volume_fraction")) {
+          std::snprintf(buf, sizeof buf, "phi = %g", j["volume_fraction"].get<double>());
+          parts.push_back(buf);
+        }
+        if (j.contains("species") && j["species"].is_array()) {
+          std::string sp;
+          for (const auto& x : j["species"]) {
+            std::snprintf(buf, sizeof buf, "%sd = %g mm (%g%%)", sp.empty() ? "" : " + ", 1e3 * x.value("diameter", 0.0),
+                          100 * x.value("volume_share", 1.0));
+            sp += buf;
+          }
+          parts.push_back(sp);
+        }
+        if (!varies("pipe.texture") && j.contains("pipe") && j["pipe"].contains("texture"))
+          parts.push_back("texture " + value_label(db::Value(j["pipe"]["texture"].dump())));
+      } catch (const std::exception&) {
+      }
+    }
+  }
+  for (const auto& axis : c.axes) {
+    if (varies(axis) || axis == "volume_fraction" || axis == "pipe.aspect_ratio" || axis == "pipe.texture") continue;
+    const auto& l = s.levels.at(axis);
+    if (l.size() == 1) parts.push_back(axis + " = " + l[0]);
+  }
+  std::string out;
+  for (const auto& p : parts) out += (out.empty() ? "" : ", ") + p;
+  return out.empty() ? out : "fixed: " + out;
+}
+
+}  // namespace pipeflow

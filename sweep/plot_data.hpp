@@ -1,0 +1,57 @@
+// Reading a campaign's results for figures: the wide table, grid levels and their labels, the
+// selection of runs (--where), units of known names, and the text of the fixed parameters.
+#pragma once
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "db/store.hpp"
+
+namespace pipeflow {
+
+struct CampaignData {
+  std::string name;
+  std::vector<std::string> axes;
+  db::Table table;  ///< Store::campaign_table
+  std::map<std::string, std::string> params;  ///< run_id -> params_json
+  std::map<std::string, std::string> stop_reason;
+  /// Column index of a name, or -1.
+  int column(const std::string& name) const;
+  /// The result names (columns after `state`).
+  std::vector<std::string> metrics() const;
+};
+
+/// Loads a campaign; an empty name means the only campaign. Throws InputError naming --campaign.
+CampaignData load_campaign_data(const db::Store& store, const std::string& name, const std::string& db_path);
+
+/// Human label of a grid value: numbers as %g, texture objects as "helix pitch=0.05", text as is.
+std::string value_label(const db::Value& v);
+/// Numeric value of a cell (NaN if not a number).
+double value_number(const db::Value& v);
+
+/// A filtered view: row indices that satisfy every --where "path=value" and the distinct labels
+/// of each axis over them (numbers sorted ascending, others in order of appearance).
+struct Selection {
+  std::vector<std::size_t> rows;
+  std::map<std::string, std::vector<std::string>> levels;
+};
+/// Checks that every axis in `used` is an axis of the campaign (the option name is given for the
+/// error), applies `where`, and requires every other axis to have one value left (else an
+/// InputError telling to fix it with --where or to use it as --facet).
+Selection select_runs(const CampaignData& c, const std::vector<std::pair<std::string, std::string>>& used,
+                      const std::vector<std::string>& where);
+
+/// Label of the axis with its unit, e.g. "volume fraction phi [-]".
+std::string axis_title(const std::string& path);
+/// Label of a result with its unit, e.g. "mass_flux_mean [kg/s]".
+std::string metric_title(const std::string& name);
+
+/// "fixed: L = 0.1 m, d = 2.4 mm, ..., pipe.texture = none" for the subtitle: the base parameters
+/// of the first selected run that are not in `varying`, and every axis with one level.
+std::string fixed_text(const CampaignData& c, const Selection& s, const std::vector<std::string>& varying);
+
+/// The number in a row's result column (NaN if missing or NULL).
+double cell_number(const CampaignData& c, std::size_t row, const std::string& column);
+
+}  // namespace pipeflow
