@@ -269,7 +269,8 @@ void add_plot_commands(CLI::App& app) {
             line.q_err.push_back(err.empty() ? kNaN : cell_number(c, r, err));
             const auto reg = analysis::regime_from_code(cell_number(c, r, "regime"));
             const double w = cell_number(c, r, "wave_speed");
-            line.wave_speed.push_back(reg && *reg == analysis::Regime::DensityWaves ? w : kNaN);
+            line.wave_speed.push_back(w);
+            line.waves.push_back(reg && *reg == analysis::Regime::DensityWaves);
             char buf[512];
             std::snprintf(buf, sizeof buf, "%s,%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%s,%.6g,%s\n", fv.c_str(), gv.c_str(), row.phi,
                           row.q, line.q_err.back(), row.lambda, row.dq_dphi, row.c_kin,
@@ -284,7 +285,7 @@ void add_plot_commands(CLI::App& app) {
       std::vector<std::string> varying = {o->x, group, o->facet};
       plot::render_fundamental(o->out, "campaign " + c.name + ": fundamental diagram " + o->metric + "(" + o->x + ")",
                                fixed_text(c, s, varying) + (fixed_text(c, s, varying).empty() ? "" : "; ") +
-                                   "measured wave speed shown for runs in the density_waves regime",
+                                   "filled circles: measured wave speed of runs in the density_waves regime",
                                facets);
       std::cout << table.str();
       if (!o->csv.empty()) {

@@ -189,6 +189,19 @@ std::string metric_title(const std::string& name) {
   return it != units.end() ? name + " [" + it->second + "]" : name;
 }
 
+namespace {
+/// "none", "helix pitch 50 mm", "helix pitch 10 mm x 2 starts", "rings pitch 10 mm", "random".
+std::string texture_text(const Json& t) {
+  const std::string kind = t.value("kind", "none");
+  if (kind != "helix" && kind != "rings") return kind;
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%s pitch %g mm", kind.c_str(), 1e3 * t.value("pitch", 0.0));
+  std::string s = buf;
+  if (kind == "helix" && t.value("starts", 1) > 1) s += " x " + std::to_string(t.value("starts", 1)) + " starts";
+  return s;
+}
+}  // namespace
+
 std::string fixed_text(const CampaignData& c, const Selection& s, const std::vector<std::string>& varying) {
   std::vector<std::string> parts;
   auto varies = [&](const std::string& p) { return std::find(varying.begin(), varying.end(), p) != varying.end(); };
@@ -221,7 +234,7 @@ std::string fixed_text(const CampaignData& c, const Selection& s, const std::vec
           parts.push_back(sp);
         }
         if (!varies("pipe.texture") && j.contains("pipe") && j["pipe"].contains("texture"))
-          parts.push_back("texture " + value_label(db::Value(j["pipe"]["texture"].dump())));
+          parts.push_back("texture " + texture_text(j["pipe"]["texture"]));
       } catch (const std::exception&) {
       }
     }

@@ -22,6 +22,14 @@ add_test(NAME e2e_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/cli_test.sh $
 set_tests_properties(e2e_cli PROPERTIES LABELS unit)
 pipeflow_test(sweep_unit_tests unit sweep/spec_test.cpp sweep/scene_run_test.cpp)
 
+# Analysis (issue 4): each routine on synthetic input with a known answer; figures are pictures.
+pipeflow_test(analysis_unit_tests unit analysis/flux_regime_test.cpp analysis/wave_speed_test.cpp
+  analysis/segregation_test.cpp analysis/fundamental_test.cpp analysis/run_analysis_test.cpp
+  analysis/plot_test.cpp)
+target_link_libraries(analysis_unit_tests PRIVATE pipeflow_plot)
+add_test(NAME e2e_analysis COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/analysis_test.sh $<TARGET_FILE:pipeflow>)
+set_tests_properties(e2e_analysis PROPERTIES LABELS unit TIMEOUT 600)
+
 # End-to-end: a campaign killed with SIGKILL and resumed equals an uninterrupted one.
 add_test(NAME e2e_campaign COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/campaign_test.sh $<TARGET_FILE:pipeflow>)
 set_tests_properties(e2e_campaign PROPERTIES LABELS unit TIMEOUT 600)

@@ -144,6 +144,52 @@ void text(cairo_t* cr, double x, double y, const std::string& s, double size, HA
   cairo_restore(cr);
 }
 
+namespace {
+/// Words of s into lines no wider than width (measured with a scratch surface).
+std::vector<std::string> wrap(const std::string& s, double size, double width) {
+  cairo_surface_t* scratch = cairo_image_surface_create(CAIRO_FORMAT_A8, 1, 1);
+  cairo_t* cr = cairo_create(scratch);
+  std::vector<std::string> lines;
+  std::string line, word;
+  auto flush_word = [&]() {
+    if (word.empty()) return;
+    const std::string trial = line.empty() ? word : line + " " + word;
+    if (!line.empty() && text_width(cr, trial, size) > width) {
+      lines.push_back(line);
+      line = word;
+    } else {
+      line = trial;
+    }
+    word.clear();
+  };
+  for (char ch : s) {
+    if (ch == ' ') flush_word();
+    else word += ch;
+  }
+  flush_word();
+  if (!line.empty()) lines.push_back(line);
+  cairo_destroy(cr);
+  cairo_surface_destroy(scratch);
+  return lines;
+}
+constexpr double kSubtitleSize = 11.5, kSubtitleLine = 15;
+}  // namespace
+
+double header_height(double width, const std::string& title, const std::string& subtitle) {
+  (void)title;
+  return 36 + kSubtitleLine * static_cast<double>(wrap(subtitle, kSubtitleSize, width - 24).size()) + 4;
+}
+
+void draw_header(cairo_t* cr, double width, const std::string& title, const std::string& subtitle) {
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  double size = 15;
+  while (size > 11 && text_width(cr, title, size, true) > width - 20) size -= 0.5;
+  text(cr, 0.5 * width, 10, fit_text(cr, title, size, width - 20, true), size, HAlign::Centre, VAlign::Top, 0, true);
+  const auto lines = wrap(subtitle, kSubtitleSize, width - 24);
+  for (std::size_t i = 0; i < lines.size(); ++i)
+    text(cr, 0.5 * width, 32 + kSubtitleLine * static_cast<double>(i), lines[i], kSubtitleSize, HAlign::Centre, VAlign::Top);
+}
+
 std::vector<double> nice_ticks(double lo, double hi, int target) {
   std::vector<double> t;
   if (!(hi > lo) || !std::isfinite(lo) || !std::isfinite(hi)) return {lo};
@@ -244,6 +290,11 @@ void marker(cairo_t* cr, int kind, double x, double y, Rgb c) {
     case 3:
       cairo_rectangle(cr, x - 3, y - 3, 6, 6);
       cairo_fill(cr);
+      break;
+    case 4:
+      cairo_arc(cr, x, y, 3.2, 0, 2 * M_PI);
+      cairo_set_line_width(cr, 1.2);
+      cairo_stroke(cr);
       break;
     default: break;
   }
@@ -358,7 +409,27 @@ void draw_panel(cairo_t* cr, Rect r, const Panel& p) {
     double w = 0;
     for (auto* s : named) w = std::max(w, text_width(cr, s->label, 10.5));
     const double lw = w + 38, lh = 15.0 * static_cast<double>(named.size()) + 6;
-    const double lx = a.x + a.w - lw - 6, ly = a.y + 6;
+    // The corner whose box covers the fewest data points.
+    double lx = a.x + a.w - lw - 6, ly = a.y + 6;
+    int fewest = -1;
+    for (int corner = 0; corner < 4; ++corner) {
+      const double cx = corner % 2 == 0 ? a.x + a.w - lw - 6 : a.x + 6;
+      const double cy = corner < 2 ? a.y + 6 : a.y + a.h - lh - 6;
+      int covered = 0;
+      for (const auto& s : p.series)
+        for (std::size_t i = 0; i < s.x.size(); ++i) {
+          if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+          const double px = sx(s.x[i]), py = sy(s.y[i]);
+          covered += px >= cx - 4 && px <= cx + lw + 4 && py >= cy - 4 && py <= cy + lh + 4;
+          // Line segments: a few points along each.
+          if (s.line && i + 1 < s.x.size() && std::isfinite(s.x[i + 1]) && std::isfinite(s.y[i + 1]))
+            for (double t = 0.2; t < 1; t += 0.2) {
+              const double qx = px + t * (sx(s.x[i + 1]) - px), qy = py + t * (sy(s.y[i + 1]) - py);
+              covered += qx >= cx && qx <= cx + lw && qy >= cy && qy <= cy + lh;
+            }
+        }
+      if (fewest < 0 || covered < fewest) fewest = covered, lx = cx, ly = cy;
+    }
     cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
     cairo_rectangle(cr, lx, ly, lw, lh);
     cairo_fill_preserve(cr);
@@ -390,12 +461,11 @@ void render_panels(const std::string& path, const std::string& title, const std:
                    const std::vector<Panel>& panels, int columns, double pw, double ph) {
   columns = std::max(1, std::min(columns, static_cast<int>(panels.size())));
   const int rows = (static_cast<int>(panels.size()) + columns - 1) / columns;
-  const double head = subtitle.empty() ? 34 : 52;
+  if (pw * columns < 640) pw = 640.0 / columns;
+  const double head = header_height(pw * columns + 20, title, subtitle);
   Canvas c(path, pw * columns + 20, ph * rows + head + 10);
   cairo_t* cr = c.cr();
-  cairo_set_source_rgb(cr, 0, 0, 0);
-  text(cr, 0.5 * c.width(), 10, fit_text(cr, title, 15, c.width() - 20, true), 15, HAlign::Centre, VAlign::Top, 0, true);
-  if (!subtitle.empty()) text(cr, 0.5 * c.width(), 31, fit_text(cr, subtitle, 11.5, c.width() - 20), 11.5, HAlign::Centre, VAlign::Top);
+  draw_header(cr, c.width(), title, subtitle);
   for (std::size_t i = 0; i < panels.size(); ++i) {
     const int col = static_cast<int>(i) % columns, row = static_cast<int>(i) / columns;
     draw_panel(cr, Rect{10 + col * pw, head + row * ph, pw, ph}, panels[i]);

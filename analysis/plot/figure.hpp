@@ -58,6 +58,11 @@ double text_width(cairo_t* cr, const std::string& s, double size, bool bold = fa
 /// Shortens s (with "...") to fit into width at this size.
 std::string fit_text(cairo_t* cr, const std::string& s, double size, double width, bool bold = false);
 
+/// Height [pt] that draw_header needs at this canvas width (title line + wrapped subtitle lines).
+double header_height(double width, const std::string& title, const std::string& subtitle);
+/// The title (bold, shrunk to fit) and the subtitle wrapped into lines at spaces, centred.
+void draw_header(cairo_t* cr, double width, const std::string& title, const std::string& subtitle);
+
 /// About `target` round tick values (1, 2, 2.5, 5 x 10^k steps) inside [lo, hi].
 std::vector<double> nice_ticks(double lo, double hi, int target = 5);
 /// Tick label: as few digits as the step needs; scientific for very large / small values.

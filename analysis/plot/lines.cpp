@@ -17,18 +17,22 @@ void render_fundamental(const std::string& path, const std::string& title, const
     for (const auto& line : f.lines) {
       Series s{line.label, {}, {}, line.q_err, category_colour(k), true, false, 1};
       Series pred{k == 0 ? "dq/dlambda (kinematic)" : "", {}, {}, {}, category_colour(k), true, true, 2};
-      Series meas{k == 0 ? "measured" : "", {}, {}, {}, category_colour(k), false, false, 1};
+      Series meas{k == 0 ? "measured, density_waves regime" : "", {}, {}, {}, category_colour(k), false, false, 1};
+      Series pattern{k == 0 ? "measured, other regimes" : "", {}, {}, {}, category_colour(k), false, false, 4};
       for (std::size_t i = 0; i < line.rows.size(); ++i) {
         s.x.push_back(line.rows[i].phi);
         s.y.push_back(line.rows[i].q);
         pred.x.push_back(line.rows[i].phi);
         pred.y.push_back(line.rows[i].c_kin);
-        meas.x.push_back(line.rows[i].phi);
-        meas.y.push_back(i < line.wave_speed.size() ? line.wave_speed[i] : NAN);
+        const double w = i < line.wave_speed.size() ? line.wave_speed[i] : NAN;
+        const bool waves = i < line.waves.size() && line.waves[i];
+        (waves ? meas : pattern).x.push_back(line.rows[i].phi);
+        (waves ? meas : pattern).y.push_back(w);
       }
       q.series.push_back(std::move(s));
       c.series.push_back(std::move(pred));
       c.series.push_back(std::move(meas));
+      c.series.push_back(std::move(pattern));
       ++k;
     }
     top.push_back(std::move(q));

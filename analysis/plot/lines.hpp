@@ -14,6 +14,7 @@ struct FundamentalLine {
   std::vector<analysis::FundamentalRow> rows; ///< sorted by phi
   std::vector<double> q_err;                  ///< standard error per row [kg/s]
   std::vector<double> wave_speed;             ///< measured per row [m/s] (NaN: none)
+  std::vector<bool> waves;                    ///< per row: the run is in the density_waves regime
 };
 
 struct FundamentalFacet {
@@ -22,7 +23,8 @@ struct FundamentalFacet {
 };
 
 /// Top row: q(phi) with error bars per line; bottom row: c_kin = dq/dlambda (dashed, open
-/// triangles) against the measured wave speed (filled circles), one column per facet.
+/// triangles) against the measured wave speed (filled circles: density_waves regime; open:
+/// the pattern speed of runs in other regimes), one column per facet.
 void render_fundamental(const std::string& path, const std::string& title, const std::string& subtitle,
                         const std::vector<FundamentalFacet>& facets);
 

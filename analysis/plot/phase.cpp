@@ -68,8 +68,9 @@ void render_phase(const std::string& path, const PhaseFigure& f) {
   const double aw = std::max(240.0, cell * nx), ah = std::max(200.0, cell * ny);
   const double left = 78, bottom = 52, top = 30, gap = 24, bar = 100;
   const double fw = left + aw + gap, fh = top + ah + bottom;
-  const double head = f.subtitle.empty() ? 36 : 54, legend = 22;
-  Canvas canvas(path, 20 + columns * fw + bar, head + rows * fh + legend + 10);
+  const double width = std::max(640.0, 20 + columns * fw + bar);
+  const double head = header_height(width, f.title, f.subtitle), legend = 22;
+  Canvas canvas(path, width, head + rows * fh + legend + 10);
   cairo_t* cr = canvas.cr();
   double lo = f.lo, hi = f.hi;
   if (!f.fixed_range) {
@@ -78,10 +79,10 @@ void render_phase(const std::string& path, const PhaseFigure& f) {
     finite_range(all, lo, hi);
   }
   auto t_of = [&](double v) { return (v - lo) / (hi - lo); };
-  cairo_set_source_rgb(cr, 0, 0, 0);
-  text(cr, 0.5 * canvas.width(), 10, fit_text(cr, f.title, 15, canvas.width() - 20, true), 15, HAlign::Centre, VAlign::Top, 0, true);
-  if (!f.subtitle.empty())
-    text(cr, 0.5 * canvas.width(), 31, fit_text(cr, f.subtitle, 11.5, canvas.width() - 20), 11.5, HAlign::Centre, VAlign::Top);
+  draw_header(cr, canvas.width(), f.title, f.subtitle);
+  // Centre the facets (and the colour bar) when the canvas is wider than they need.
+  const double shift = 0.5 * (width - (20 + columns * fw + bar));
+  cairo_translate(cr, shift, 0);
   bool any_jam = false, any_missing = false, any_dir = false;
   for (int k = 0; k < static_cast<int>(f.facets.size()); ++k) {
     const PhaseFacet& p = f.facets[static_cast<std::size_t>(k)];
@@ -177,7 +178,7 @@ void render_phase(const std::string& path, const PhaseFigure& f) {
   if (any_missing) legend_text += "hatched = no result";
   if (!legend_text.empty()) {
     cairo_set_source_rgb(cr, 0.15, 0.15, 0.15);
-    text(cr, 10 + left, canvas.height() - 12, legend_text, 10.5, HAlign::Left, VAlign::Bottom);
+    text(cr, 10 + left - shift + 10, canvas.height() - 12, legend_text, 10.5, HAlign::Left, VAlign::Bottom);
   }
   canvas.finish();
 }

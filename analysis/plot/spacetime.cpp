@@ -10,7 +10,7 @@ namespace pipeflow::plot {
 void render_spacetime(const std::string& path, const SpacetimeFigure& f) {
   const int n = std::max<int>(1, static_cast<int>(f.panels.size()));
   const double left = 70, right = 110, pw = 640, ph = 210, ptop = 26, pbottom = 46;
-  const double head = f.subtitle.empty() ? 36 : 54;
+  const double head = header_height(left + pw + right, f.title, f.subtitle);
   Canvas canvas(path, left + pw + right, head + n * (ptop + ph + pbottom) + 6);
   cairo_t* cr = canvas.cr();
   double vmax = f.vmax;
@@ -24,10 +24,7 @@ void render_spacetime(const std::string& path, const SpacetimeFigure& f) {
     }
     if (!(vmax > 0)) vmax = 1;
   }
-  cairo_set_source_rgb(cr, 0, 0, 0);
-  text(cr, 0.5 * canvas.width(), 10, fit_text(cr, f.title, 15, canvas.width() - 20, true), 15, HAlign::Centre, VAlign::Top, 0, true);
-  if (!f.subtitle.empty())
-    text(cr, 0.5 * canvas.width(), 31, fit_text(cr, f.subtitle, 11.5, canvas.width() - 20), 11.5, HAlign::Centre, VAlign::Top);
+  draw_header(cr, canvas.width(), f.title, f.subtitle);
   for (int k = 0; k < static_cast<int>(f.panels.size()); ++k) {
     const auto& m = f.panels[static_cast<std::size_t>(k)].map;
     const Rect a{left, head + k * (ptop + ph + pbottom) + ptop, pw, ph};

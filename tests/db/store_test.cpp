@@ -318,6 +318,21 @@ TEST_F(StoreTest, FinishWritesEverythingAndDropsCheckpoints) {
   EXPECT_TRUE(contains(error_of([&] { store.finish("r2", results()); }), "pending, not running"));
 }
 
+TEST_F(StoreTest, PutScalarsReplacesNamedResultsOfDoneRunsOnly) {
+  EXPECT_TRUE(contains(error_of([&] { store.put_scalars("r1", {{"vfd", 0.5}}); }), "pending, not done"));
+  EXPECT_TRUE(contains(error_of([&] { store.put_scalars("nope", {{"vfd", 0.5}}); }), "nope"));
+  ASSERT_TRUE(store.claim("r1"));
+  store.finish("r1", results());
+  const auto before = store.scalars("r1");
+  store.put_scalars("r1", {{"vfd", 0.5}, {"wave_speed", std::numeric_limits<double>::quiet_NaN()}});
+  store.put_scalars("r1", {{"vfd", 0.25}});  // idempotent replace
+  const auto after = store.scalars("r1");
+  EXPECT_EQ(after.size(), before.size() + 2);
+  EXPECT_DOUBLE_EQ(after.at("vfd"), 0.25);
+  EXPECT_TRUE(std::isnan(after.at("wave_speed")));
+  for (const auto& [k, v] : before) EXPECT_EQ(after.at(k), v) << k;
+}
+
 TEST_F(StoreTest, FinishIsAllOrNothing) {
   ASSERT_TRUE(store.claim("r1"));
   store.save_checkpoint("r1", 100, {1, 2, 3});

@@ -1,0 +1,142 @@
+// Figures: a PNG that is a real picture (signature, not one colour), SVG and PDF from the same code.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cairo.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "analysis/plot/lines.hpp"
+#include "analysis/plot/phase.hpp"
+#include "analysis/plot/spacetime.hpp"
+
+namespace pipeflow::plot {
+namespace {
+
+std::string temp(const std::string& name) {
+  return (std::filesystem::path(::testing::TempDir()) / ("pipeflow_plot_" + std::to_string(getpid()) + "_" + name)).string();
+}
+
+std::string head(const std::string& path, std::size_t n) {
+  std::ifstream f(path, std::ios::binary);
+  std::string s(n, '\0');
+  f.read(s.data(), static_cast<std::streamsize>(n));
+  return s.substr(0, static_cast<std::size_t>(f.gcount()));
+}
+
+/// Number of distinct pixel values of a PNG (0 if it cannot be read).
+int distinct_colours(const std::string& path) {
+  cairo_surface_t* s = cairo_image_surface_create_from_png(path.c_str());
+  if (cairo_surface_status(s) != CAIRO_STATUS_SUCCESS) {
+    cairo_surface_destroy(s);
+    return 0;
+  }
+  const int w = cairo_image_surface_get_width(s), h = cairo_image_surface_get_height(s);
+  const int stride = cairo_image_surface_get_stride(s);
+  const unsigned char* d = cairo_image_surface_get_data(s);
+  std::vector<std::uint32_t> seen;
+  for (int y = 0; y < h && seen.size() < 50; y += 3)
+    for (int x = 0; x < w && seen.size() < 50; x += 3) {
+      const auto px = *reinterpret_cast<const std::uint32_t*>(d + y * stride + 4 * x);
+      if (std::find(seen.begin(), seen.end(), px) == seen.end()) seen.push_back(px);
+    }
+  cairo_surface_destroy(s);
+  return static_cast<int>(seen.size());
+}
+
+PhaseFigure sample_phase() {
+  PhaseFigure f;
+  f.title = "campaign test: mass_flux_mean";
+  f.subtitle = "fixed: L = 1 m";
+  f.xlabel = "volume fraction phi [-]";
+  f.ylabel = "aspect ratio D/d [-]";
+  f.metric_label = "mass_flux_mean [kg/s]";
+  f.contours = true;
+  PhaseFacet p;
+  p.xlevels = {"0.1", "0.2", "0.3", "0.4"};
+  p.ylevels = {"4", "5", "6"};
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 4; ++i) {
+      p.values.push_back(0.01 * (i + 1) * (j + 2));
+      p.marks.push_back(i == 3 && j == 0 ? CellMark::Jammed : i == 0 && j == 2 ? CellMark::Missing : CellMark::None);
+      p.direction.push_back(i == 1 ? 1 : i == 2 ? -1 : 0);
+    }
+  f.facets = {p, p};
+  f.facets[1].title = "pipe.texture = helix";
+  return f;
+}
+
+TEST(Plot, PhasePngIsAPicture) {
+  const std::string path = temp("phase.png");
+  render_phase(path, sample_phase());
+  EXPECT_EQ(head(path, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_GT(distinct_colours(path), 10);
+  std::filesystem::remove(path);
+}
+
+TEST(Plot, SameFigureAsSvgAndPdf) {
+  const std::string svg = temp("phase.svg"), pdf = temp("phase.pdf");
+  render_phase(svg, sample_phase());
+  render_phase(pdf, sample_phase());
+  std::ifstream f(svg);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  EXPECT_EQ(ss.str().rfind("<?xml", 0), 0u);
+  EXPECT_NE(ss.str().find("<svg"), std::string::npos);
+  EXPECT_NE(ss.str().find("</svg>"), std::string::npos);
+  EXPECT_EQ(head(pdf, 5), "%PDF-");
+  std::filesystem::remove(svg);
+  std::filesystem::remove(pdf);
+}
+
+TEST(Plot, SpacetimeAndLinesArePictures) {
+  SpacetimeFigure st;
+  st.title = "run x";
+  analysis::DensityMap m;
+  m.rows = 200;
+  m.cols = 50;
+  m.dt = 1e-3;
+  m.dz = 0.02;
+  for (int r = 0; r < m.rows; ++r)
+    for (int c = 0; c < m.cols; ++c) m.data.push_back(400 + 300 * std::sin(0.3 * c + 0.05 * r));
+  st.panels = {{"species 0", m}, {"species 1", m}};
+  const std::string a = temp("st.png"), b = temp("fd.png"), v = temp("vfd.png");
+  render_spacetime(a, st);
+  EXPECT_GT(distinct_colours(a), 10);
+  FundamentalLine line{"D/d = 5", analysis::fundamental_diagram({{0.1, 0.01, 0.02}, {0.2, 0.03, 0.04}, {0.3, 0.02, 0.06}}),
+                       {0.001, 0.001, 0.002}, {0.5, NAN, -0.2}, {true, false, true}};
+  render_fundamental(b, "fundamental", "", {{"", {line}}});
+  EXPECT_GT(distinct_colours(b), 5);
+  analysis::SegregationSeries s;
+  s.time = {0, 1, 2};
+  s.vfd = {0.1, 0.3, 0.5};
+  s.vfd_random = {0.1, 0.1, 0.1};
+  s.lacey = {1, 0.7, 0.4};
+  render_segregation_time(v, "vfd", "", s);
+  EXPECT_GT(distinct_colours(v), 5);
+  for (const auto& p : {a, b, v}) std::filesystem::remove(p);
+}
+
+TEST(Plot, UnknownExtensionIsRefusedByName) {
+  try {
+    render_phase(temp("phase.bmp"), sample_phase());
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("phase.bmp"), std::string::npos);
+  }
+}
+
+TEST(Plot, NiceTicks) {
+  const auto t = nice_ticks(0, 1, 5);
+  ASSERT_EQ(t.size(), 6u);
+  for (std::size_t i = 0; i < t.size(); ++i) EXPECT_NEAR(t[i], 0.2 * static_cast<double>(i), 1e-12);
+  EXPECT_EQ(nice_ticks(0.013, 0.048, 5).front() >= 0.013, true);
+  EXPECT_EQ(tick_label(0.25, 0.25), "0.25");
+  EXPECT_EQ(tick_label(3, 1), "3");
+}
+
+}  // namespace
+}  // namespace pipeflow::plot
