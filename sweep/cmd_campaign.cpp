@@ -8,6 +8,7 @@
 #include <sstream>
 #include <thread>
 
+#include "analysis/regime.hpp"
 #include "db/store.hpp"
 #include "sweep/commands.hpp"
 #include "sweep/scene_run.hpp"
@@ -112,6 +113,21 @@ void print_table(const db::Table& t, const std::string& format) {
     for (std::size_t c = 0; c < row.size(); ++c) cell(text_of(row[c]), c);
     std::cout << "\n";
   }
+}
+
+/// Adds a text column `regime_name` right after a numeric `regime` column (docs/analysis.md).
+db::Table with_regime_names(db::Table t) {
+  const auto it = std::find(t.columns.begin(), t.columns.end(), "regime");
+  if (it == t.columns.end()) return t;
+  const auto k = static_cast<std::size_t>(it - t.columns.begin());
+  t.columns.insert(t.columns.begin() + static_cast<std::ptrdiff_t>(k + 1), "regime_name");
+  for (auto& row : t.rows) {
+    db::Value name = nullptr;
+    if (const double* d = std::get_if<double>(&row[k]))
+      if (auto r = analysis::regime_from_code(*d)) name = std::string(analysis::regime_name(*r));
+    row.insert(row.begin() + static_cast<std::ptrdiff_t>(k + 1), name);
+  }
+  return t;
 }
 
 void require_db(const std::string& path) {
@@ -303,7 +319,7 @@ void add_campaign_commands(CLI::App& app) {
       } else if (std::find(names.begin(), names.end(), name) == names.end()) {
         throw InputError({{"--campaign", name, "no such campaign in " + o->db}});
       }
-      print_table(store.campaign_table(name), o->format);
+      print_table(with_regime_names(store.campaign_table(name)), o->format);
     });
   }
   // ---------------------------------------------------------------- export

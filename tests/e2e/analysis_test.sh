@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# End-to-end analysis: a tiny binary-mixture campaign, `pipeflow analyze` (idempotent), every
+# `pipeflow plot` kind to PNG/SVG/PDF, and bad arguments exiting 2 with the bad value named.
+# Usage: analysis_test.sh PIPEFLOW_BINARY
+set -uo pipefail
+bin="$1"
+tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
+pass=0; fail=0
+ok()  { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+
+cat >"$tmp/spec.json" <<'J'
+{"name": "e2e-analysis", "base": {
+  "species": [{"diameter": 0.0024, "density": 2650, "volume_share": 0.5},
+              {"diameter": 0.0016, "density": 2650, "volume_share": 0.5}],
+  "pipe": {"length": 0.05, "aspect_ratio": 4},
+  "time": {"duration": 0.06, "transient": 0.02, "sample_interval": 0.002}},
+ "grid": {"volume_fraction": [0.1, 0.2], "pipe.aspect_ratio": [4, 5],
+          "pipe.texture": [{"kind": "none"}, {"kind": "helix", "pitch": 0.025}]}}
+J
+db="$tmp/a.sqlite"
+"$bin" run "$tmp/spec.json" --db "$db" --threads 2 >"$tmp/run.log" 2>&1 || bad "campaign run: $(tail -3 "$tmp/run.log")"
+
+# The scheduler stored the derived scalars when each run finished.
+"$bin" query --db "$db" --format csv >"$tmp/q.csv" || bad "query"
+for name in flux_trend regime regime_name wave_speed wave_coherence vfd lacey_index texture_frequency bulk_speed; do
+  head -1 "$tmp/q.csv" | tr ',' '\n' | grep -qx "$name" && ok || bad "query lacks column $name: $(head -1 "$tmp/q.csv")"
+done
+before="$("$bin" query --db "$db" --sql "SELECT run_id, name, value FROM results ORDER BY run_id, name" --format csv)"
+
+# analyze: recomputes the same values (idempotent), reports progress and a regime count.
+"$bin" analyze --db "$db" >"$tmp/an.out" 2>"$tmp/an.err" && ok || bad "analyze exit: $(cat "$tmp/an.err")"
+grep -q "analyzed 8 done runs" "$tmp/an.out" && ok || bad "analyze summary: $(cat "$tmp/an.out")"
+grep -q "analyzed 8/8 runs" "$tmp/an.err" && ok || bad "analyze progress: $(cat "$tmp/an.err")"
+"$bin" analyze --db "$db" --campaign e2e-analysis --quiet >/dev/null 2>&1 || bad "analyze twice"
+after="$("$bin" query --db "$db" --sql "SELECT run_id, name, value FROM results ORDER BY run_id, name" --format csv)"
+[ "$before" = "$after" ] && ok || bad "analyze changed stored values (not idempotent)"
+run="$("$bin" query --db "$db" --sql "SELECT run_id FROM runs ORDER BY run_id LIMIT 1" --format csv | tail -1)"
+"$bin" analyze --db "$db" --run "$run" --json --quiet >"$tmp/an.json" || bad "analyze --run --json"
+python3 -c "import json,sys; j=json.load(open('$tmp/an.json')); r=j['$run']; sys.exit(0 if r['regime_name'] in ('jammed','steady','density_waves','free_fall') and 0 <= r['vfd'] <= 1 else 1)" \
+  && ok || bad "analyze json: $(head -c 400 "$tmp/an.json")"
+
+# Every plot kind, every format.
+check_png() { [ "$(head -c 8 "$1" | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ] && [ "$(stat -c %s "$1")" -gt 5000 ]; }
+"$bin" plot phase --db "$db" --x volume_fraction --y pipe.aspect_ratio --metric mass_flux_mean --facet pipe.texture \
+  --contours --out "$tmp/phase.png" >/dev/null 2>"$tmp/err" && check_png "$tmp/phase.png" && ok || bad "plot phase png: $(cat "$tmp/err")"
+"$bin" plot phase --db "$db" --x volume_fraction --y pipe.aspect_ratio --metric wave_speed --where pipe.texture=none \
+  --out "$tmp/phase.svg" >/dev/null 2>"$tmp/err" && grep -q "<svg" "$tmp/phase.svg" && ok || bad "plot phase svg: $(cat "$tmp/err")"
+"$bin" plot fundamental --db "$db" --facet pipe.texture --out "$tmp/fd.pdf" --csv "$tmp/fd.csv" >"$tmp/fd.out" 2>"$tmp/err" \
+  && [ "$(head -c 5 "$tmp/fd.pdf")" = "%PDF-" ] && ok || bad "plot fundamental pdf: $(cat "$tmp/err")"
+head -1 "$tmp/fd.csv" | grep -q "dq_dphi,c_kinematic,predicted_direction,wave_speed" && [ "$(wc -l <"$tmp/fd.csv")" -eq 9 ] \
+  && ok || bad "fundamental table: $(cat "$tmp/fd.csv")"
+"$bin" plot spacetime --db "$db" --run "$run" --out "$tmp/st.png" >/dev/null 2>"$tmp/err" && check_png "$tmp/st.png" && ok || bad "plot spacetime: $(cat "$tmp/err")"
+"$bin" plot vfd --db "$db" --run "$run" --out "$tmp/vfd.png" >/dev/null 2>"$tmp/err" && check_png "$tmp/vfd.png" && ok || bad "plot vfd run: $(cat "$tmp/err")"
+"$bin" plot vfd --db "$db" --x volume_fraction --y pipe.aspect_ratio --facet pipe.texture --out "$tmp/vfdc.png" >/dev/null 2>"$tmp/err" \
+  && check_png "$tmp/vfdc.png" && ok || bad "plot vfd campaign: $(cat "$tmp/err")"
+for sub in analyze "plot" "plot phase" "plot fundamental" "plot spacetime" "plot vfd"; do
+  $bin $sub --help 2>&1 | grep -qi usage && ok || bad "--help of $sub"
+done
+
+# Bad arguments: exit 2, the bad value named, no picture written.
+expect2() {
+  local text="$1"; shift
+  "$bin" "$@" >"$tmp/out" 2>"$tmp/err"; local rc=$?
+  if [ $rc -ne 2 ]; then bad "exit $rc (want 2) for: $* : $(cat "$tmp/err")"; return; fi
+  grep -qF -- "$text" "$tmp/err" && ok || bad "error for '$*' lacks '$text': $(cat "$tmp/err")"
+}
+P=(plot phase --db "$db" --x volume_fraction --y pipe.aspect_ratio --facet pipe.texture)
+expect2 "no_such_metric" "${P[@]}" --metric no_such_metric --out "$tmp/bad1.png"
+expect2 "pipe.nonsense" plot phase --db "$db" --x pipe.nonsense --y pipe.aspect_ratio --out "$tmp/bad2.png"
+expect2 "pipe.texture has 2 values" plot phase --db "$db" --x volume_fraction --y pipe.aspect_ratio --out "$tmp/bad3.png"
+expect2 "deadbeef" plot spacetime --db "$db" --run deadbeef --out "$tmp/bad4.png"
+expect2 "deadbeef" analyze --db "$db" --run deadbeef
+expect2 "nocampaign" analyze --db "$db" --campaign nocampaign
+expect2 "$tmp/none.sqlite" plot spacetime --db "$tmp/none.sqlite" --run "$run" --out "$tmp/bad5.png"
+expect2 "bad6.bmp" "${P[@]}" --out "$tmp/bad6.bmp"
+expect2 "volume_fraction=0.7" "${P[@]}" --where volume_fraction=0.7 --out "$tmp/bad7.png"
+expect2 "1:0" "${P[@]}" --range 1:0 --out "$tmp/bad8.png"
+ls "$tmp"/bad*.* >/dev/null 2>&1 && bad "a bad command wrote a file: $(ls "$tmp"/bad*)" || ok
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]
