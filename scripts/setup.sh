@@ -7,7 +7,8 @@ PIPEFLOW_BUILD="${PIPEFLOW_BUILD:-$PIPEFLOW_ROOT/build}"
 
 # Debian packages the build and the tests need (by name; nothing is downloaded at build time).
 PIPEFLOW_PACKAGES=(g++ cmake make libeigen3-dev libtbb-dev nlohmann-json3-dev libsqlite3-dev
-                   libgtest-dev libgmock-dev libcli11-dev libbenchmark-dev libssl-dev python3)
+                   libgtest-dev libgmock-dev libcli11-dev libbenchmark-dev libssl-dev python3
+                   pkg-config libcairo2-dev fonts-dejavu-core)
 
 source "$(dirname "${BASH_SOURCE[0]}")/ensure_packages.sh"
 ensure_packages "${PIPEFLOW_PACKAGES[@]}"
