@@ -182,7 +182,8 @@ def run_digest(con, run_id):
     return h.hexdigest()
 
 
-def check_invariants(db, species=2, series=11, results=11, previous=None, allow_failed=False):
+# 11 results from the run summary + 15 derived by analysis::analyze_run (docs/analysis.md).
+def check_invariants(db, species=2, series=11, results=26, previous=None, allow_failed=False):
     """The invariants that must hold in a results file at ANY moment, e.g. right after a SIGKILL
     (read-only; returns (problems, snapshot)):
     - PRAGMA integrity_check = ok, foreign_key_check empty;
