@@ -29,6 +29,26 @@ find_package(CLI11 REQUIRED)
 find_package(OpenSSL REQUIRED)  # SHA-256 of canonical run parameters
 find_package(SQLite3 REQUIRED)
 
+# MPI mode of `pipeflow run|resume --mpi` (issue 7, docs/cluster.md): AUTO builds it when an MPI
+# library is found (Debian: libopenmpi-dev), ON requires one, OFF never builds it. Without it the
+# binary refuses --mpi (exit 2) and everything else is the same. The C API is used; FindMPI's CXX
+# component supplies it to a C++-only project (MPI_CXX_SKIP_MPICXX: no deprecated C++ bindings).
+set(PIPEFLOW_MPI AUTO CACHE STRING "Build the MPI mode (run --mpi): AUTO (if MPI is found), ON, OFF")
+set_property(CACHE PIPEFLOW_MPI PROPERTY STRINGS AUTO ON OFF)
+set(PIPEFLOW_HAVE_MPI OFF)
+if(NOT PIPEFLOW_MPI STREQUAL "OFF")
+  set(MPI_CXX_SKIP_MPICXX ON)
+  if(PIPEFLOW_MPI STREQUAL "ON")
+    find_package(MPI REQUIRED COMPONENTS CXX)
+  else()
+    find_package(MPI COMPONENTS CXX)
+  endif()
+  if(MPI_CXX_FOUND)
+    set(PIPEFLOW_HAVE_MPI ON)
+  endif()
+endif()
+message(STATUS "pipeflow: MPI mode (run --mpi): ${PIPEFLOW_HAVE_MPI}")
+
 add_subdirectory(engine)
 add_subdirectory(analysis)
 add_subdirectory(db)

@@ -10,6 +10,7 @@
 
 #include "db/store.hpp"
 #include "sweep/commands.hpp"
+#include "sweep/mpi_campaign.hpp"
 #include "sweep/scene_run.hpp"
 #include "sweep/scheduler.hpp"
 #include "sweep/spec.hpp"
@@ -137,6 +138,21 @@ int finish_report(const SchedulerReport& r, const std::string& db_path) {
   return 0;
 }
 
+void add_mpi_flag(CLI::App* cmd, bool& flag) {
+  cmd->add_flag("--mpi", flag,
+                std::string("Run as one rank of an MPI job: mpirun -n N pipeflow ... --mpi. Rank 0 keeps the database and "
+                            "hands out runs; ranks 1..N-1 each run --threads engines (docs/cluster.md)") +
+                    (mpi_built() ? "" : " [not in this build: no MPI found]"));
+}
+
+/// `run`/`resume --mpi`: this process is one rank; only rank 0 reports and sets the exit code.
+void run_mpi(const std::function<MpiTarget()>& prepare, const SchedulerOptions& opt) {
+  install_stop_handlers();
+  const MpiOutcome r = run_campaign_mpi(prepare, opt);
+  if (!r.coordinator) return;
+  if (int code = finish_report(r.report, r.db_path)) throw CLI::RuntimeError(code);
+}
+
 }  // namespace
 
 void add_campaign_commands(CLI::App& app) {
@@ -193,7 +209,7 @@ void add_campaign_commands(CLI::App& app) {
   }
   // ---------------------------------------------------------------- run
   {
-    struct O { std::string spec, db; int threads = 0; long max_runs = -1; double ck = 60; };
+    struct O { std::string spec, db; int threads = 0; long max_runs = -1; double ck = 60; bool mpi = false; };
     auto o = std::make_shared<O>();
     auto* cmd = app.add_subcommand("run", "Register a campaign and run every run not yet done");
     cmd->add_option("spec", o->spec, "Campaign spec (JSON; see docs/campaigns.md)")->required();
@@ -201,24 +217,32 @@ void add_campaign_commands(CLI::App& app) {
     cmd->add_option("--threads", o->threads, "Engines at once (default: all cores)")->check(CLI::NonNegativeNumber);
     cmd->add_option("--max-runs", o->max_runs, "Run at most this many runs now")->check(CLI::NonNegativeNumber);
     cmd->add_option("--checkpoint-every", o->ck, "Wall seconds between checkpoints of a run")->check(CLI::PositiveNumber);
+    add_mpi_flag(cmd, o->mpi);
     cmd->callback([o]() {
-      const Campaign c = load_campaign(o->spec);  // validated before anything is written
-      const std::string path = o->db.empty() ? default_db(c) : o->db;
-      const auto parent = std::filesystem::path(path).parent_path();
-      if (!parent.empty()) std::filesystem::create_directories(parent);
-      RunLock lock(path);
-      {
-        db::Store store = db::Store::open(path, true);
-        store.register_campaign(c.name, c.spec.dump(), axis_paths(c), new_runs(c));
-      }
+      // Validate, lock, register (on rank 0 only in MPI mode).
+      auto prepare = [o]() {
+        const Campaign c = load_campaign(o->spec);  // validated before anything is written
+        const std::string path = o->db.empty() ? default_db(c) : o->db;
+        const auto parent = std::filesystem::path(path).parent_path();
+        if (!parent.empty()) std::filesystem::create_directories(parent);
+        auto lock = std::make_shared<RunLock>(path);
+        {
+          db::Store store = db::Store::open(path, true);
+          store.register_campaign(c.name, c.spec.dump(), axis_paths(c), new_runs(c));
+        }
+        return MpiTarget{path, c.name, lock};
+      };
+      const SchedulerOptions opt = scheduler_options(o->threads, o->max_runs, o->ck);
+      if (o->mpi) return run_mpi(prepare, opt);
+      const MpiTarget t = prepare();
       install_stop_handlers();
-      SchedulerReport r = run_campaign(path, c.name, scheduler_options(o->threads, o->max_runs, o->ck));
-      if (int code = finish_report(r, path)) throw CLI::RuntimeError(code);
+      SchedulerReport r = run_campaign(t.db_path, t.campaign, opt);
+      if (int code = finish_report(r, t.db_path)) throw CLI::RuntimeError(code);
     });
   }
   // ---------------------------------------------------------------- resume
   {
-    struct O { std::string db, campaign; int threads = 0; long max_runs = -1; double ck = 60; };
+    struct O { std::string db, campaign; int threads = 0; long max_runs = -1; double ck = 60; bool mpi = false; };
     auto o = std::make_shared<O>();
     auto* cmd = app.add_subcommand("resume", "Continue whatever is unfinished in a results database");
     cmd->add_option("--db", o->db, "Results database")->required();
@@ -226,18 +250,25 @@ void add_campaign_commands(CLI::App& app) {
     cmd->add_option("--threads", o->threads, "Engines at once (default: all cores)")->check(CLI::NonNegativeNumber);
     cmd->add_option("--max-runs", o->max_runs, "Run at most this many runs now")->check(CLI::NonNegativeNumber);
     cmd->add_option("--checkpoint-every", o->ck, "Wall seconds between checkpoints of a run")->check(CLI::PositiveNumber);
+    add_mpi_flag(cmd, o->mpi);
     cmd->callback([o]() {
-      require_db(o->db);
-      RunLock lock(o->db);
-      if (!o->campaign.empty()) {
-        db::Store store = db::Store::open(o->db, false);
-        auto names = store.campaigns();
-        if (std::find(names.begin(), names.end(), o->campaign) == names.end())
-          throw InputError({{"--campaign", o->campaign, "no such campaign in " + o->db}});
-      }
+      auto prepare = [o]() {
+        require_db(o->db);
+        auto lock = std::make_shared<RunLock>(o->db);
+        if (!o->campaign.empty()) {
+          db::Store store = db::Store::open(o->db, false);
+          auto names = store.campaigns();
+          if (std::find(names.begin(), names.end(), o->campaign) == names.end())
+            throw InputError({{"--campaign", o->campaign, "no such campaign in " + o->db}});
+        }
+        return MpiTarget{o->db, o->campaign, lock};
+      };
+      const SchedulerOptions opt = scheduler_options(o->threads, o->max_runs, o->ck);
+      if (o->mpi) return run_mpi(prepare, opt);
+      const MpiTarget t = prepare();
       install_stop_handlers();
-      SchedulerReport r = run_campaign(o->db, o->campaign, scheduler_options(o->threads, o->max_runs, o->ck));
-      if (int code = finish_report(r, o->db)) throw CLI::RuntimeError(code);
+      SchedulerReport r = run_campaign(t.db_path, t.campaign, opt);
+      if (int code = finish_report(r, t.db_path)) throw CLI::RuntimeError(code);
     });
   }
   // ---------------------------------------------------------------- status

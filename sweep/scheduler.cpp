@@ -130,6 +130,8 @@ class Writer {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
+}  // namespace
+
 db::RunResults results_of(const SceneRunner& r, const Scene& scene) {
   db::RunResults out;
   const RunSummary s = r.summary();
@@ -181,6 +183,8 @@ db::RunResults results_of(const SceneRunner& r, const Scene& scene) {
   }
   return out;
 }
+
+namespace {
 
 struct Progress {
   std::atomic<long> done{0}, failed{0}, running{0};

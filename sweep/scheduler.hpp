@@ -23,6 +23,12 @@ struct SchedulerReport {
 /// Version string stored with every run.
 inline constexpr const char* kEngineVersion = "pipeflow 0.2.0";
 
+class SceneRunner;
+struct Scene;
+/// The results stored for a finished run (scalars, series, maps); the local scheduler and the MPI
+/// workers store exactly these.
+db::RunResults results_of(const SceneRunner& runner, const Scene& scene);
+
 /// Runs every pending run of `campaign` (all campaigns when empty) in the database at `db_path`
 /// (failed runs with attempts left and stale `running` runs are requeued first). The caller must
 /// hold the database's run lock (see RunLock).

@@ -20,7 +20,7 @@ target_link_libraries(db_unit_tests PRIVATE pipeflow_db)
 add_test(NAME e2e_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/cli_test.sh $<TARGET_FILE:pipeflow>
          ${PROJECT_SOURCE_DIR})
 set_tests_properties(e2e_cli PROPERTIES LABELS unit)
-pipeflow_test(sweep_unit_tests unit sweep/spec_test.cpp sweep/scene_run_test.cpp)
+pipeflow_test(sweep_unit_tests unit sweep/spec_test.cpp sweep/scene_run_test.cpp sweep/wire_test.cpp)
 
 # End-to-end: a campaign killed with SIGKILL and resumed equals an uninterrupted one.
 add_test(NAME e2e_campaign COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/campaign_test.sh $<TARGET_FILE:pipeflow>)
@@ -44,3 +44,11 @@ add_test(NAME faults_threads_repro COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faul
 set_tests_properties(faults_kill_resume faults_scenarios faults_threads_repro PROPERTIES
                      LABELS stress TIMEOUT 400 RUN_SERIAL TRUE)
 # ---- end fault injection -------------------------------------------------------------------------
+
+# ---- MPI mode (issue 7; docs/cluster.md "MPI"), only when built with MPI: mpirun --oversubscribe
+# -n 3 equals a local run byte for byte; a worker rank killed with SIGKILL, then resume --mpi,
+# equals it too; a bad spec under --mpi exits 2 and writes nothing.
+if(PIPEFLOW_HAVE_MPI)
+  add_test(NAME e2e_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/mpi_test.sh $<TARGET_FILE:pipeflow> ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(e2e_mpi PROPERTIES LABELS unit TIMEOUT 300 RUN_SERIAL TRUE)
+endif()

@@ -1,0 +1,99 @@
+#!/usr/bin/env bash
+# MPI mode (issue 7): `mpirun --oversubscribe -n 3 pipeflow run SPEC --mpi` (rank 0 keeps the
+# database, 2 worker ranks) gives exactly the results of a local run, byte for byte; a worker rank
+# killed with SIGKILL part-way (mpirun then ends the job), followed by `resume --mpi`, continues the
+# runs from their checkpoints and equals the local run too; a bad spec or a single rank under --mpi
+# exits 2 and writes nothing; --help documents --mpi.
+# Usage: mpi_test.sh PIPEFLOW_BINARY [MPIEXEC]
+set -uo pipefail
+export LC_ALL=C  # sort and SQLite order run ids alike
+bin="$1"
+mpiexec="${2:-mpirun}"
+tmp="$(mktemp -d)"; trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
+pass=0; fail=0
+ok()  { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+mpi=("$mpiexec" --oversubscribe -n 3)
+[ "$(id -u)" -eq 0 ] && mpi+=(--allow-run-as-root)   # containers often run tests as root
+q() { "$bin" query --db "$1" --sql "$2" --format csv | tail -1; }
+
+cat >"$tmp/spec.json" <<'J'
+{"name": "mp", "base": {"pipe": {"length": 0.05, "aspect_ratio": 4}, "initial": {"radial_speed": 0.2},
+  "time": {"duration": 0.06, "transient": 0.02, "sample_interval": 0.002}},
+ "grid": {"volume_fraction": [0.15, 0.3, 0.45], "initial.seed": [1, 2]}}
+J
+same_as_local() {  # same_as_local DB LABEL: results, series and maps equal the local run's bytes
+  local sql
+  for sql in "SELECT run_id, name, value FROM results ORDER BY 1, 2" "SELECT run_id, name, hex(data) FROM series ORDER BY 1, 2" \
+             "SELECT run_id, name, hex(data) FROM maps ORDER BY 1, 2"; do
+    "$bin" query --db "$tmp/local.sqlite" --sql "$sql" --format csv >"$tmp/a.csv"
+    "$bin" query --db "$1" --sql "$sql" --format csv >"$tmp/b.csv"
+    cmp -s "$tmp/a.csv" "$tmp/b.csv" && [ "$(wc -l <"$tmp/a.csv")" -gt 6 ] && ok || bad "$2 differs from local: ${sql:0:40}"
+  done
+}
+
+t0=$SECONDS
+"$bin" run "$tmp/spec.json" --db "$tmp/local.sqlite" --threads 1 >"$tmp/local.log" 2>&1 || bad "local run: $(cat "$tmp/local.log")"
+
+# 1. An MPI run equals the local run.
+"${mpi[@]}" "$bin" run "$tmp/spec.json" --mpi --db "$tmp/mpi.sqlite" --threads 1 >"$tmp/mpi.log" 2>&1
+rc=$?
+[ $rc = 0 ] && grep -q "6 runs to do on 2 MPI worker ranks" "$tmp/mpi.log" && ok || bad "mpi run (exit $rc): $(tail -20 "$tmp/mpi.log")"
+[ "$(grep -c "worker pid" "$tmp/mpi.log")" = 2 ] && ok || bad "expected 2 worker ranks: $(grep worker "$tmp/mpi.log")"
+[ "$(q "$tmp/mpi.sqlite" "SELECT count(*) FROM runs WHERE state = 'done'")" = 6 ] && ok || bad "mpi run: not 6 runs done"
+[ "$(q "$tmp/mpi.sqlite" "SELECT count(*) FROM checkpoints")" = 0 ] && ok || bad "mpi run: checkpoints left after finish"
+same_as_local "$tmp/mpi.sqlite" "mpi run"
+echo "mpi run: $((SECONDS - t0)) s so far"
+
+# 2. A worker rank killed with SIGKILL while both workers' runs have checkpoints; mpirun then ends
+# the job (the other ranks get SIGTERM). The killed rank's run stays `running` with its checkpoints;
+# resume --mpi continues every unfinished run from its newest checkpoint and ends equal to local.
+"${mpi[@]}" "$bin" run "$tmp/spec.json" --mpi --db "$tmp/kill.sqlite" --threads 1 --checkpoint-every 0.2 >"$tmp/kill.log" 2>&1 &
+job=$!
+victim=""
+uncheckpointed="SELECT count(*) FROM runs r WHERE state = 'running' AND NOT EXISTS (SELECT 1 FROM checkpoints c WHERE c.run_id = r.run_id)"
+for _ in $(seq 1 600); do
+  sleep 0.05
+  victim="$(sed -n 's/^pipeflow\[rank 1\]: worker pid \([0-9]*\),.*/\1/p' "$tmp/kill.log" | head -1)"
+  [ -n "$victim" ] && [ -f "$tmp/kill.sqlite" ] || continue
+  [ "$(q "$tmp/kill.sqlite" "SELECT count(*) FROM runs WHERE state = 'running'" 2>/dev/null)" = 2 ] &&
+    [ "$(q "$tmp/kill.sqlite" "$uncheckpointed" 2>/dev/null)" = 0 ] && break
+done
+done_before="$(q "$tmp/kill.sqlite" "SELECT count(*) FROM runs WHERE state = 'done'")"
+[ -n "$victim" ] && kill -9 "$victim" && ok || bad "no worker pid to kill: $(cat "$tmp/kill.log")"
+wait $job; rc=$?
+[ $rc != 0 ] && ok || bad "mpirun exited 0 although a worker was killed"
+running="$(q "$tmp/kill.sqlite" "SELECT count(*) FROM runs WHERE state = 'running'")"
+[ "$running" -ge 1 ] && [ "$(q "$tmp/kill.sqlite" "$uncheckpointed")" = 0 ] && ok ||
+  bad "the killed rank's run is not left running with its checkpoints ($running running): $(cat "$tmp/kill.log")"
+"$bin" query --db "$tmp/kill.sqlite" --format csv \
+  --sql "SELECT run_id, max(step) FROM checkpoints JOIN runs USING (run_id) WHERE state != 'done' GROUP BY run_id ORDER BY 1" |
+  tail -n +2 >"$tmp/newest.csv"
+echo "killed rank 1 (pid $victim) with $done_before runs done; mpirun exit $rc; $running running, checkpoints of unfinished runs (run,step): $(tr '\n' ' ' <"$tmp/newest.csv")"
+"${mpi[@]}" "$bin" resume --db "$tmp/kill.sqlite" --mpi --threads 1 >"$tmp/resume.log" 2>&1
+rc=$?
+[ $rc = 0 ] && ok || bad "resume --mpi (exit $rc): $(tail -20 "$tmp/resume.log")"
+sed -n 's/^pipeflow: run \([0-9a-f]*\) resumes from its checkpoint at step \([0-9]*\) on rank.*/\1,\2/p' "$tmp/resume.log" | sort >"$tmp/resumed.csv"
+[ -s "$tmp/newest.csv" ] && cmp -s "$tmp/newest.csv" "$tmp/resumed.csv" && ok ||
+  bad "runs did not all resume from their newest checkpoints: expected $(cat "$tmp/newest.csv"), got $(cat "$tmp/resumed.csv")"
+echo "resume --mpi: $(wc -l <"$tmp/resumed.csv") runs continued from their newest checkpoints"
+[ "$(q "$tmp/kill.sqlite" "SELECT count(*) FROM runs WHERE state = 'done'")" = 6 ] && ok || bad "after resume: not 6 runs done"
+same_as_local "$tmp/kill.sqlite" "killed + resumed"
+
+# 3. Bad input under --mpi: exit 2, the field named, nothing written; one rank is refused too.
+sed 's/"aspect_ratio": 4/"aspect_ratio": 0.5/' "$tmp/spec.json" >"$tmp/bad.json"
+"${mpi[@]}" "$bin" run "$tmp/bad.json" --mpi --db "$tmp/bad.sqlite" --threads 1 >"$tmp/bad.log" 2>&1
+rc=$?
+[ $rc = 2 ] && grep -q "aspect_ratio" "$tmp/bad.log" && [ ! -e "$tmp/bad.sqlite" ] && ok || bad "bad spec under --mpi: exit $rc, $(cat "$tmp/bad.log")"
+"${mpi[@]}" "$bin" resume --db "$tmp/missing.sqlite" --mpi >"$tmp/missing.log" 2>&1
+rc=$?
+[ $rc = 2 ] && grep -q "no such results database" "$tmp/missing.log" && [ ! -e "$tmp/missing.sqlite" ] && ok || bad "resume --mpi of a missing db: exit $rc, $(cat "$tmp/missing.log")"
+one=("$mpiexec" -n 1); [ "$(id -u)" -eq 0 ] && one+=(--allow-run-as-root)
+"${one[@]}" "$bin" run "$tmp/spec.json" --mpi --db "$tmp/one.sqlite" >"$tmp/one.log" 2>&1
+rc=$?
+[ $rc = 2 ] && grep -q "needs at least 2 MPI ranks" "$tmp/one.log" && [ ! -e "$tmp/one.sqlite" ] && ok || bad "one rank: exit $rc, $(cat "$tmp/one.log")"
+
+# 4. --help documents it.
+"$bin" run --help | grep -q -- "--mpi" && "$bin" resume --help | grep -q -- "--mpi" && ok || bad "--help does not document --mpi"
+echo "$pass passed, $fail failed ($((SECONDS - t0)) s)"
+[ $fail -eq 0 ]
