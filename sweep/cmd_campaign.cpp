@@ -119,8 +119,9 @@ void require_db(const std::string& path) {
   if (!std::filesystem::exists(path)) throw InputError({{"--db", path, "no such results database"}});
 }
 
-SchedulerOptions scheduler_options(int threads, long max_runs, double ck) {
+SchedulerOptions scheduler_options(int threads, long max_runs, double ck, double worker_timeout = 60) {
   SchedulerOptions o;
+  o.worker_timeout = worker_timeout;
   o.threads = threads;
   o.max_runs = max_runs;
   o.checkpoint_every = ck;
@@ -138,11 +139,15 @@ int finish_report(const SchedulerReport& r, const std::string& db_path) {
   return 0;
 }
 
-void add_mpi_flag(CLI::App* cmd, bool& flag) {
+void add_mpi_flag(CLI::App* cmd, bool& flag, double& worker_timeout) {
   cmd->add_flag("--mpi", flag,
                 std::string("Run as one rank of an MPI job: mpirun -n N pipeflow ... --mpi. Rank 0 keeps the database and "
                             "hands out runs; ranks 1..N-1 each run --threads engines (docs/cluster.md)") +
                     (mpi_built() ? "" : " [not in this build: no MPI found]"));
+  cmd->add_option("--worker-timeout", worker_timeout,
+                  "With --mpi: a worker rank silent this many seconds is taken for dead and its runs are handed out "
+                  "again from their checkpoints (needs mpirun --enable-recovery; default 60)")
+      ->check(CLI::PositiveNumber);
 }
 
 /// `run`/`resume --mpi`: this process is one rank; only rank 0 reports and sets the exit code.
@@ -209,7 +214,7 @@ void add_campaign_commands(CLI::App& app) {
   }
   // ---------------------------------------------------------------- run
   {
-    struct O { std::string spec, db; int threads = 0; long max_runs = -1; double ck = 60; bool mpi = false; };
+    struct O { std::string spec, db; int threads = 0; long max_runs = -1; double ck = 60; bool mpi = false; double worker_timeout = 60; };
     auto o = std::make_shared<O>();
     auto* cmd = app.add_subcommand("run", "Register a campaign and run every run not yet done");
     cmd->add_option("spec", o->spec, "Campaign spec (JSON; see docs/campaigns.md)")->required();
@@ -217,7 +222,7 @@ void add_campaign_commands(CLI::App& app) {
     cmd->add_option("--threads", o->threads, "Engines at once (default: all cores)")->check(CLI::NonNegativeNumber);
     cmd->add_option("--max-runs", o->max_runs, "Run at most this many runs now")->check(CLI::NonNegativeNumber);
     cmd->add_option("--checkpoint-every", o->ck, "Wall seconds between checkpoints of a run")->check(CLI::PositiveNumber);
-    add_mpi_flag(cmd, o->mpi);
+    add_mpi_flag(cmd, o->mpi, o->worker_timeout);
     cmd->callback([o]() {
       // Validate, lock, register (on rank 0 only in MPI mode).
       auto prepare = [o]() {
@@ -232,7 +237,7 @@ void add_campaign_commands(CLI::App& app) {
         }
         return MpiTarget{path, c.name, lock};
       };
-      const SchedulerOptions opt = scheduler_options(o->threads, o->max_runs, o->ck);
+      const SchedulerOptions opt = scheduler_options(o->threads, o->max_runs, o->ck, o->worker_timeout);
       if (o->mpi) return run_mpi(prepare, opt);
       const MpiTarget t = prepare();
       install_stop_handlers();
@@ -242,7 +247,7 @@ void add_campaign_commands(CLI::App& app) {
   }
   // ---------------------------------------------------------------- resume
   {
-    struct O { std::string db, campaign; int threads = 0; long max_runs = -1; double ck = 60; bool mpi = false; };
+    struct O { std::string db, campaign; int threads = 0; long max_runs = -1; double ck = 60; bool mpi = false; double worker_timeout = 60; };
     auto o = std::make_shared<O>();
     auto* cmd = app.add_subcommand("resume", "Continue whatever is unfinished in a results database");
     cmd->add_option("--db", o->db, "Results database")->required();
@@ -250,7 +255,7 @@ void add_campaign_commands(CLI::App& app) {
     cmd->add_option("--threads", o->threads, "Engines at once (default: all cores)")->check(CLI::NonNegativeNumber);
     cmd->add_option("--max-runs", o->max_runs, "Run at most this many runs now")->check(CLI::NonNegativeNumber);
     cmd->add_option("--checkpoint-every", o->ck, "Wall seconds between checkpoints of a run")->check(CLI::PositiveNumber);
-    add_mpi_flag(cmd, o->mpi);
+    add_mpi_flag(cmd, o->mpi, o->worker_timeout);
     cmd->callback([o]() {
       auto prepare = [o]() {
         require_db(o->db);
@@ -263,7 +268,7 @@ void add_campaign_commands(CLI::App& app) {
         }
         return MpiTarget{o->db, o->campaign, lock};
       };
-      const SchedulerOptions opt = scheduler_options(o->threads, o->max_runs, o->ck);
+      const SchedulerOptions opt = scheduler_options(o->threads, o->max_runs, o->ck, o->worker_timeout);
       if (o->mpi) return run_mpi(prepare, opt);
       const MpiTarget t = prepare();
       install_stop_handlers();

@@ -15,7 +15,8 @@
 //                INTERRUPTED(id, step, blob)  save_checkpoint + release (back to pending)
 //                RELEASE(id)                  a RUN that arrived after STOP: release
 //                BYE                          no engine left and no request open
-//   0 -> worker  BYE                          acknowledged: rank 0 will send nothing more
+//   0 -> worker  BYE(died)                    at the end, to every rank that said BYE: nothing more
+//                                             will come; died = 1: a rank died, skip MPI_Finalize
 #include "sweep/mpi_campaign.hpp"
 
 #include <mpi.h>
@@ -30,6 +31,7 @@
 #include <deque>
 #include <functional>
 #include <list>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -50,7 +52,7 @@ bool mpi_built() { return true; }
 namespace {
 
 enum Tag : int {
-  kRequest = 1, kRun, kNone, kStop, kCheckpoint, kProgress, kResult, kFailed, kInterrupted, kRelease, kBye
+  kRequest = 1, kRun, kNone, kStop, kCheckpoint, kProgress, kResult, kFailed, kInterrupted, kRelease, kBye, kAlive
 };
 
 using Clock = std::chrono::steady_clock;
@@ -79,7 +81,12 @@ class MpiSession {
       throw std::runtime_error("MPI: the library does not support MPI_THREAD_FUNNELED");
     }
   }
-  ~MpiSession() { MPI_Finalize(); }
+  /// MPI_Finalize waits for every rank of the job; after a rank has died (mpirun --enable-recovery)
+  /// it can wait for ever, so the survivors then leave without it (all results are written by then).
+  ~MpiSession() {
+    if (finalize_) MPI_Finalize();
+  }
+  void skip_finalize() { finalize_ = false; }
   MpiSession(const MpiSession&) = delete;
   MpiSession& operator=(const MpiSession&) = delete;
   int rank() const { return rank_; }
@@ -87,13 +94,14 @@ class MpiSession {
 
  private:
   int rank_ = 0, size_ = 1;
+  bool finalize_ = true;
 };
 
 /// Non-blocking sends whose buffers live until they complete.
 class Outbox {
  public:
   void send(int dest, Tag tag, wire::Bytes bytes = {}) {
-    pending_.push_back({MPI_REQUEST_NULL, std::move(bytes)});
+    pending_.push_back({MPI_REQUEST_NULL, dest, std::move(bytes)});
     auto& p = pending_.back();
     static std::uint8_t dummy = 0;
     check(MPI_Isend(p.bytes.empty() ? &dummy : p.bytes.data(), static_cast<int>(p.bytes.size()), MPI_BYTE, dest,
@@ -110,13 +118,21 @@ class Outbox {
   void drain() {
     for (progress(); !pending_.empty(); progress()) nap();
   }
+  /// Sends to a rank taken for dead are never waited for (their buffers are kept, unused).
+  void abandon(int dest) {
+    for (auto it = pending_.begin(); it != pending_.end();) {
+      if (it->dest == dest) abandoned_.splice(abandoned_.end(), pending_, it++);
+      else ++it;
+    }
+  }
 
  private:
   struct Pending {
     MPI_Request request;
+    int dest;
     wire::Bytes bytes;
   };
-  std::list<Pending> pending_;
+  std::list<Pending> pending_, abandoned_;
 };
 
 struct Message {
@@ -141,17 +157,30 @@ bool poll(int source, Message& m) {
 }
 
 // ------------------------------------------------------------------------------ rank 0
-/// Serves the workers until every one has said BYE: hands out `queue` (claiming each run in
-/// `store`) and writes what comes back. With store == nullptr (rank 0 could not prepare) it only
-/// sends the workers home.
+/// Serves the workers until every one has said BYE (or is taken for dead): hands out `queue`
+/// (claiming each run in `store`) and writes what comes back. With store == nullptr (rank 0 could
+/// not prepare) it only sends the workers home.
+///
+/// A request is answered with RUN when a run is queued, with NONE once nothing is queued and no
+/// run is out (or when stopping); until then it waits, because a run out on a worker that dies
+/// comes back to the queue. A worker silent for opt.worker_timeout seconds (workers send a
+/// heartbeat every second) is taken for dead: its runs go back to pending and to the queue, and
+/// are handed out again from their last checkpoints. This needs the MPI launcher to keep the job
+/// alive when a rank dies (Open MPI: mpirun --enable-recovery); otherwise the launcher ends the
+/// job and `resume` continues it (docs/cluster.md).
 SchedulerReport coordinate(int workers, db::Store* store, std::deque<db::RunInfo> queue, const std::string& db_path,
-                           const SchedulerOptions& opt) {
+                           const SchedulerOptions& opt, bool* a_rank_died = nullptr) {
   SchedulerReport report;
   Outbox out;
   const long total = static_cast<long>(queue.size());
-  long running = 0;
   int active = workers;
-  std::vector<bool> gone(static_cast<std::size_t>(workers) + 1, false);  // said BYE
+  const auto n = static_cast<std::size_t>(workers) + 1;
+  std::vector<bool> gone(n, false), dead(n, false), told_to_stop(n, false);  // said BYE / taken for dead
+  std::vector<Clock::time_point> heard(n, Clock::now());
+  std::map<std::string, std::pair<int, db::RunInfo>> out_on;  // runs handed out: run id -> (rank, run)
+  std::deque<int> waiting;                                     // ranks whose request is not answered yet
+  std::vector<int> said_bye;  // acknowledged at the end, when it is known whether a rank died
+  bool died = false;
   bool stop_sent = false, broken = false;
   auto halted = [&] { return stop_requested() || broken; };
   auto store_failed = [&](const std::string& id, const char* what, const std::exception& e) {
@@ -162,9 +191,10 @@ SchedulerReport coordinate(int workers, db::Store* store, std::deque<db::RunInfo
                  "pipeflow: stopping all runs; free space or fix the file, then: pipeflow resume --db %s\n",
                  id.c_str(), what, e.what(), db_path.c_str());
   };
+  // Sends `worker` the next runnable run of the queue; false if the queue has none.
   auto hand_out = [&](int worker) {
     while (store && !halted() && !queue.empty()) {
-      const db::RunInfo info = std::move(queue.front());
+      db::RunInfo info = std::move(queue.front());
       queue.pop_front();
       try {
         scene_from_json(parse_json_text(info.params_json, "run " + info.run_id));  // as the local scheduler
@@ -181,20 +211,62 @@ SchedulerReport coordinate(int workers, db::Store* store, std::deque<db::RunInfo
         std::string warning;
         const auto ck = store->latest_checkpoint(info.run_id, &warning);
         if (!warning.empty()) std::fprintf(stderr, "pipeflow: warning: run %s: %s\n", info.run_id.c_str(), warning.c_str());
-        if (ck)
+        if (ck)  // one line per run handed out: which rank has it (for the cluster log)
           std::fprintf(stderr, "pipeflow: run %s resumes from its checkpoint at step %lld on rank %d\n",
                        info.run_id.c_str(), static_cast<long long>(ck->step), worker);
+        else
+          std::fprintf(stderr, "pipeflow: run %s starts on rank %d\n", info.run_id.c_str(), worker);
         wire::Writer w;
         w.str(info.run_id).str(info.params_json).bytes(ck ? ck->blob : wire::Bytes{});
         out.send(worker, kRun, w.take());
-        ++running;
-        return;
+        const std::string id = info.run_id;
+        out_on[id] = {worker, std::move(info)};
+        return true;
       } catch (const db::StoreError& e) {
         store_failed(info.run_id, "claiming it", e);
         ++report.failed;
       }
     }
-    out.send(worker, kNone);
+    return false;
+  };
+  auto answer_waiting = [&] {
+    while (!waiting.empty()) {
+      if (!halted() && hand_out(waiting.front())) {
+        waiting.pop_front();
+        continue;
+      }
+      if (!halted() && !out_on.empty()) return;  // a run out may come back; let them wait
+      for (int w : waiting) out.send(w, kNone);
+      waiting.clear();
+    }
+  };
+  auto returned = [&](const std::string& id) { out_on.erase(id); };
+  auto take_for_dead = [&](int w) {
+    dead[static_cast<std::size_t>(w)] = true;
+    gone[static_cast<std::size_t>(w)] = true;
+    died = true;
+    --active;
+    out.abandon(w);
+    waiting.erase(std::remove(waiting.begin(), waiting.end(), w), waiting.end());
+    std::string ids;
+    for (auto it = out_on.begin(); it != out_on.end();) {
+      if (it->second.first != w) {
+        ++it;
+        continue;
+      }
+      ids += " " + it->first;
+      try {
+        if (!broken) store->release(it->first);  // back to pending, the attempt given back
+      } catch (const db::StoreError& e) {
+        store_failed(it->first, "releasing it", e);
+      }
+      queue.push_front(std::move(it->second.second));
+      it = out_on.erase(it);
+    }
+    std::fprintf(stderr,
+                 "\npipeflow: error: rank %d silent for %.0f s: taken for dead; its runs go to other ranks from "
+                 "their last checkpoints:%s\n",
+                 w, opt.worker_timeout, ids.empty() ? " (none)" : ids.c_str());
   };
 
   const auto t_start = Clock::now();
@@ -206,22 +278,38 @@ SchedulerReport coordinate(int workers, db::Store* store, std::deque<db::RunInfo
         if (!gone[static_cast<std::size_t>(w)]) out.send(w, kStop);
       stop_sent = true;
     }
+    answer_waiting();
     if (since(last_log) >= opt.log_every && total > 0) {
       last_log = Clock::now();
-      std::fprintf(stderr, "pipeflow: done %ld/%ld, running %ld, failed %ld, %s elapsed\n", report.done, total, running,
-                   report.failed, eta_text(since(t_start)).c_str());
+      std::fprintf(stderr, "pipeflow: done %ld/%ld, out on workers %zu, failed %ld, %s elapsed\n", report.done, total,
+                   out_on.size(), report.failed, eta_text(since(t_start)).c_str());
     }
     Message m;
     if (!poll(MPI_ANY_SOURCE, m)) {
+      // Only with nothing left to read (a busy rank 0 has not missed anyone's heartbeat).
+      for (int w = 1; w <= workers; ++w)
+        if (!gone[static_cast<std::size_t>(w)] && since(heard[static_cast<std::size_t>(w)]) > opt.worker_timeout)
+          take_for_dead(w);
       nap();
+      continue;
+    }
+    const auto src = static_cast<std::size_t>(m.source);
+    heard[src] = Clock::now();
+    if (dead[src]) {  // it was not dead after all: stop it and ignore its results (its runs went elsewhere)
+      if (!told_to_stop[src]) out.send(m.source, kStop);
+      told_to_stop[src] = true;
+      if (m.tag == kRequest) out.send(m.source, kNone);
+      if (m.tag == kBye) out.send(m.source, kBye, wire::Writer().i64(1).take());
       continue;
     }
     wire::Reader rd(m.bytes, "message from rank " + std::to_string(m.source));
     std::string id;
     try {
       switch (m.tag) {
+        case kAlive:
+          break;
         case kRequest:
-          hand_out(m.source);
+          waiting.push_back(m.source);
           break;
         case kCheckpoint: {
           id = rd.str();
@@ -245,7 +333,7 @@ SchedulerReport coordinate(int workers, db::Store* store, std::deque<db::RunInfo
           id = rd.str();
           const db::RunResults res = rd.results();
           rd.expect_end();
-          --running;
+          returned(id);
           if (broken) {
             ++report.failed;  // as the local scheduler: not written, left `running` for resume
             break;
@@ -257,7 +345,7 @@ SchedulerReport coordinate(int workers, db::Store* store, std::deque<db::RunInfo
         case kFailed: {
           id = rd.str();
           const std::string what = rd.str();
-          --running;
+          returned(id);
           std::fprintf(stderr, "\npipeflow: run %s failed (rank %d): %s\n", id.c_str(), m.source, what.c_str());
           ++report.failed;
           if (!broken) store->fail(id, what);
@@ -268,7 +356,7 @@ SchedulerReport coordinate(int workers, db::Store* store, std::deque<db::RunInfo
           const std::int64_t step = rd.i64();
           const wire::Bytes blob = rd.bytes();
           rd.expect_end();
-          --running;
+          returned(id);
           ++report.interrupted;
           if (!broken) {
             store->save_checkpoint(id, step, blob);
@@ -278,12 +366,12 @@ SchedulerReport coordinate(int workers, db::Store* store, std::deque<db::RunInfo
         }
         case kRelease:
           id = rd.str();
-          --running;
+          returned(id);
           if (!broken) store->release(id);
           break;
         case kBye:
-          gone[static_cast<std::size_t>(m.source)] = true;
-          out.send(m.source, kBye);
+          gone[src] = true;
+          said_bye.push_back(m.source);
           --active;
           break;
         default:
@@ -299,7 +387,9 @@ SchedulerReport coordinate(int workers, db::Store* store, std::deque<db::RunInfo
       broken = true;
     }
   }
+  for (int w : said_bye) out.send(w, kBye, wire::Writer().i64(died ? 1 : 0).take());  // 1: skip MPI_Finalize
   out.drain();
+  if (a_rank_died) *a_rank_died = died;
   return report;
 }
 
@@ -371,7 +461,8 @@ void run_engine(int rank, const std::string& id, const std::string& params, cons
   }
 }
 
-void work(int rank, const SchedulerOptions& opt) {
+/// Runs engines for rank 0 until it says BYE; returns true if rank 0 reports that a rank died.
+bool work(int rank, const SchedulerOptions& opt) {
   const int threads = opt.threads > 0 ? opt.threads
                                       : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   std::fprintf(stderr, "pipeflow[rank %d]: worker pid %d, %d engine%s\n", rank, static_cast<int>(getpid()), threads,
@@ -384,10 +475,18 @@ void work(int rank, const SchedulerOptions& opt) {
   std::atomic<int> engines{0};
   std::atomic<bool> stop{false};
   const std::function<bool()> halted = [&stop] { return stop.load() || stop_requested(); };
-  bool asked = false, no_more = false, said_bye = false;
+  bool asked = false, no_more = false, said_bye = false, a_rank_died = false;
   long runs = 0;
+  auto last_sent = Clock::now();
   while (true) {
-    for (auto& [tag, bytes] : mail.take()) out.send(0, tag, std::move(bytes));
+    for (auto& [tag, bytes] : mail.take()) {
+      out.send(0, tag, std::move(bytes));
+      last_sent = Clock::now();
+    }
+    if (!said_bye && since(last_sent) >= 1.0) {  // heartbeat: rank 0 takes a silent rank for dead
+      out.send(0, kAlive);
+      last_sent = Clock::now();
+    }
     out.progress();
     if (stop_requested()) stop = true;
     if (stop) no_more = true;
@@ -406,7 +505,11 @@ void work(int rank, const SchedulerOptions& opt) {
       nap();
       continue;
     }
-    if (m.tag == kBye) break;
+    if (m.tag == kBye) {
+      wire::Reader rd(m.bytes, "BYE from rank 0");
+      a_rank_died = rd.i64() != 0;
+      break;
+    }
     if (m.tag == kNone) {
       asked = false;
       no_more = true;
@@ -434,6 +537,7 @@ void work(int rank, const SchedulerOptions& opt) {
   }
   out.drain();
   std::fprintf(stderr, "pipeflow[rank %d]: %ld run%s handled\n", rank, runs, runs == 1 ? "" : "s");
+  return a_rank_died;
 }
 
 }  // namespace
@@ -442,7 +546,7 @@ MpiOutcome run_campaign_mpi(const std::function<MpiTarget()>& prepare, const Sch
   MpiSession mpi;
   MpiOutcome outcome;
   if (mpi.rank() != 0) {
-    work(mpi.rank(), opt);
+    if (work(mpi.rank(), opt)) mpi.skip_finalize();
     return outcome;
   }
   outcome.coordinator = true;
@@ -474,7 +578,12 @@ MpiOutcome run_campaign_mpi(const std::function<MpiTarget()>& prepare, const Sch
   }
   std::fprintf(stderr, "pipeflow: %zu runs to do on %d MPI worker rank%s (rank 0 keeps the database %s)\n", queue.size(),
                workers, workers == 1 ? "" : "s", target.db_path.c_str());
-  outcome.report = coordinate(workers, &*store, std::move(queue), target.db_path, opt);
+  bool died = false;
+  outcome.report = coordinate(workers, &*store, std::move(queue), target.db_path, opt, &died);
+  if (died) {
+    std::fprintf(stderr, "pipeflow: a worker rank died; the other ranks leave without MPI_Finalize (which would wait for it)\n");
+    mpi.skip_finalize();
+  }
   return outcome;
 }
 

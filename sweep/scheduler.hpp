@@ -14,6 +14,7 @@ struct SchedulerOptions {
   int max_attempts = 3;           ///< a failed run is retried until it has this many attempts
   bool live = false;              ///< live progress line (a terminal) instead of log lines
   double log_every = 10;          ///< seconds between log lines when not live
+  double worker_timeout = 60;     ///< MPI mode: a worker rank silent this long [s] is taken for dead
 };
 
 struct SchedulerReport {

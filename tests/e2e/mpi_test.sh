@@ -2,8 +2,9 @@
 # MPI mode (issue 7): `mpirun --oversubscribe -n 3 pipeflow run SPEC --mpi` (rank 0 keeps the
 # database, 2 worker ranks) gives exactly the results of a local run, byte for byte; a worker rank
 # killed with SIGKILL part-way (mpirun then ends the job), followed by `resume --mpi`, continues the
-# runs from their checkpoints and equals the local run too; a bad spec or a single rank under --mpi
-# exits 2 and writes nothing; --help documents --mpi.
+# runs from their newest checkpoints and equals the local run too; under mpirun --enable-recovery
+# the same kill is survived in-session (rank 0 hands the dead rank's run to the other worker); a
+# bad spec or a single rank under --mpi exits 2 and writes nothing; --help documents --mpi.
 # Usage: mpi_test.sh PIPEFLOW_BINARY [MPIEXEC]
 set -uo pipefail
 export LC_ALL=C  # sort and SQLite order run ids alike
@@ -13,7 +14,7 @@ tmp="$(mktemp -d)"; trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
 pass=0; fail=0
 ok()  { pass=$((pass + 1)); }
 bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-mpi=("$mpiexec" --oversubscribe -n 3)
+mpi=(timeout 120 "$mpiexec" --oversubscribe -n 3)  # timeout: a hung job fails the test instead of stalling ctest
 [ "$(id -u)" -eq 0 ] && mpi+=(--allow-run-as-root)   # containers often run tests as root
 q() { "$bin" query --db "$1" --sql "$2" --format csv | tail -1; }
 
@@ -29,6 +30,23 @@ same_as_local() {  # same_as_local DB LABEL: results, series and maps equal the 
     "$bin" query --db "$tmp/local.sqlite" --sql "$sql" --format csv >"$tmp/a.csv"
     "$bin" query --db "$1" --sql "$sql" --format csv >"$tmp/b.csv"
     cmp -s "$tmp/a.csv" "$tmp/b.csv" && [ "$(wc -l <"$tmp/a.csv")" -gt 6 ] && ok || bad "$2 differs from local: ${sql:0:40}"
+  done
+}
+
+# kill_rank1_once_checkpointed LOG DB: waits until rank 1's current run (the last one rank 0 handed
+# it, from LOG) has a checkpoint in DB and is still running, then SIGKILLs rank 1; sets victim
+# (pid) and victim_run.
+kill_rank1_once_checkpointed() {
+  local log="$1" db="$2" pid="" run="" _
+  victim=""; victim_run=""
+  for _ in $(seq 1 1200); do
+    sleep 0.05
+    pid="$(sed -n 's/^pipeflow\[rank 1\]: worker pid \([0-9]*\),.*/\1/p' "$log" | head -1)"
+    run="$(sed -n 's/^pipeflow: run \([0-9a-f]*\) \(starts\|resumes from .*\) on rank 1$/\1/p' "$log" | tail -1)"
+    [ -n "$pid" ] && [ -n "$run" ] && [ -f "$db" ] || continue
+    [ "$(q "$db" "SELECT count(*) FROM runs JOIN checkpoints USING (run_id) WHERE run_id = '$run' AND state = 'running'" 2>/dev/null)" -gt 0 ] 2>/dev/null || continue
+    kill -9 "$pid" && victim="$pid" && victim_run="$run"
+    return
   done
 }
 
@@ -50,35 +68,40 @@ echo "mpi run: $((SECONDS - t0)) s so far"
 # resume --mpi continues every unfinished run from its newest checkpoint and ends equal to local.
 "${mpi[@]}" "$bin" run "$tmp/spec.json" --mpi --db "$tmp/kill.sqlite" --threads 1 --checkpoint-every 0.2 >"$tmp/kill.log" 2>&1 &
 job=$!
-victim=""
-uncheckpointed="SELECT count(*) FROM runs r WHERE state = 'running' AND NOT EXISTS (SELECT 1 FROM checkpoints c WHERE c.run_id = r.run_id)"
-for _ in $(seq 1 600); do
-  sleep 0.05
-  victim="$(sed -n 's/^pipeflow\[rank 1\]: worker pid \([0-9]*\),.*/\1/p' "$tmp/kill.log" | head -1)"
-  [ -n "$victim" ] && [ -f "$tmp/kill.sqlite" ] || continue
-  [ "$(q "$tmp/kill.sqlite" "SELECT count(*) FROM runs WHERE state = 'running'" 2>/dev/null)" = 2 ] &&
-    [ "$(q "$tmp/kill.sqlite" "$uncheckpointed" 2>/dev/null)" = 0 ] && break
-done
-done_before="$(q "$tmp/kill.sqlite" "SELECT count(*) FROM runs WHERE state = 'done'")"
-[ -n "$victim" ] && kill -9 "$victim" && ok || bad "no worker pid to kill: $(cat "$tmp/kill.log")"
+kill_rank1_once_checkpointed "$tmp/kill.log" "$tmp/kill.sqlite"
+[ -n "$victim" ] && ok || bad "rank 1 was not killed: $(cat "$tmp/kill.log")"
 wait $job; rc=$?
 [ $rc != 0 ] && ok || bad "mpirun exited 0 although a worker was killed"
-running="$(q "$tmp/kill.sqlite" "SELECT count(*) FROM runs WHERE state = 'running'")"
-[ "$running" -ge 1 ] && [ "$(q "$tmp/kill.sqlite" "$uncheckpointed")" = 0 ] && ok ||
-  bad "the killed rank's run is not left running with its checkpoints ($running running): $(cat "$tmp/kill.log")"
+[ "$(q "$tmp/kill.sqlite" "SELECT count(*) FROM runs JOIN checkpoints USING (run_id) WHERE run_id = '$victim_run' AND state = 'running'")" -gt 0 ] && ok ||
+  bad "the killed rank's run $victim_run is not left running with its checkpoints: $(cat "$tmp/kill.log")"
 "$bin" query --db "$tmp/kill.sqlite" --format csv \
   --sql "SELECT run_id, max(step) FROM checkpoints JOIN runs USING (run_id) WHERE state != 'done' GROUP BY run_id ORDER BY 1" |
   tail -n +2 >"$tmp/newest.csv"
-echo "killed rank 1 (pid $victim) with $done_before runs done; mpirun exit $rc; $running running, checkpoints of unfinished runs (run,step): $(tr '\n' ' ' <"$tmp/newest.csv")"
+echo "killed rank 1 (pid $victim, run $victim_run); mpirun exit $rc; checkpoints of unfinished runs (run,step): $(tr '\n' ' ' <"$tmp/newest.csv")"
 "${mpi[@]}" "$bin" resume --db "$tmp/kill.sqlite" --mpi --threads 1 >"$tmp/resume.log" 2>&1
 rc=$?
 [ $rc = 0 ] && ok || bad "resume --mpi (exit $rc): $(tail -20 "$tmp/resume.log")"
 sed -n 's/^pipeflow: run \([0-9a-f]*\) resumes from its checkpoint at step \([0-9]*\) on rank.*/\1,\2/p' "$tmp/resume.log" | sort >"$tmp/resumed.csv"
-[ -s "$tmp/newest.csv" ] && cmp -s "$tmp/newest.csv" "$tmp/resumed.csv" && ok ||
+grep -q "^$victim_run," "$tmp/newest.csv" && cmp -s "$tmp/newest.csv" "$tmp/resumed.csv" && ok ||
   bad "runs did not all resume from their newest checkpoints: expected $(cat "$tmp/newest.csv"), got $(cat "$tmp/resumed.csv")"
 echo "resume --mpi: $(wc -l <"$tmp/resumed.csv") runs continued from their newest checkpoints"
 [ "$(q "$tmp/kill.sqlite" "SELECT count(*) FROM runs WHERE state = 'done'")" = 6 ] && ok || bad "after resume: not 6 runs done"
 same_as_local "$tmp/kill.sqlite" "killed + resumed"
+
+# 2b. The same kill under mpirun --enable-recovery (Open MPI keeps the job when a rank dies): rank 0
+# takes the silent rank for dead after --worker-timeout, hands its run to the other worker from its
+# last checkpoint, and the session ends with every run done (exit 0), equal to local.
+"${mpi[@]}" --enable-recovery "$bin" run "$tmp/spec.json" --mpi --db "$tmp/rec.sqlite" --threads 1 --checkpoint-every 0.2 \
+  --worker-timeout 3 >"$tmp/rec.log" 2>&1 &
+job=$!
+kill_rank1_once_checkpointed "$tmp/rec.log" "$tmp/rec.sqlite"
+[ -n "$victim" ] && ok || bad "recovery: rank 1 was not killed: $(cat "$tmp/rec.log")"
+wait $job; rc=$?
+[ $rc = 0 ] && grep -q "rank 1 silent for 3 s: taken for dead" "$tmp/rec.log" && grep -q "run $victim_run resumes from its checkpoint at step [1-9][0-9]* on rank 2" "$tmp/rec.log" &&
+  ok || bad "recovery: exit $rc: $(cat "$tmp/rec.log")"
+[ "$(q "$tmp/rec.sqlite" "SELECT count(*) FROM runs WHERE state = 'done'")" = 6 ] && ok || bad "recovery: not 6 runs done"
+same_as_local "$tmp/rec.sqlite" "recovered in-session"
+echo "recovery in-session: killed rank 1 (run $victim_run); $(grep "run $victim_run resumes" "$tmp/rec.log") ($((SECONDS - t0)) s so far)"
 
 # 3. Bad input under --mpi: exit 2, the field named, nothing written; one rank is refused too.
 sed 's/"aspect_ratio": 4/"aspect_ratio": 0.5/' "$tmp/spec.json" >"$tmp/bad.json"
@@ -88,7 +111,7 @@ rc=$?
 "${mpi[@]}" "$bin" resume --db "$tmp/missing.sqlite" --mpi >"$tmp/missing.log" 2>&1
 rc=$?
 [ $rc = 2 ] && grep -q "no such results database" "$tmp/missing.log" && [ ! -e "$tmp/missing.sqlite" ] && ok || bad "resume --mpi of a missing db: exit $rc, $(cat "$tmp/missing.log")"
-one=("$mpiexec" -n 1); [ "$(id -u)" -eq 0 ] && one+=(--allow-run-as-root)
+one=(timeout 60 "$mpiexec" -n 1); [ "$(id -u)" -eq 0 ] && one+=(--allow-run-as-root)
 "${one[@]}" "$bin" run "$tmp/spec.json" --mpi --db "$tmp/one.sqlite" >"$tmp/one.log" 2>&1
 rc=$?
 [ $rc = 2 ] && grep -q "needs at least 2 MPI ranks" "$tmp/one.log" && [ ! -e "$tmp/one.sqlite" ] && ok || bad "one rank: exit $rc, $(cat "$tmp/one.log")"
