@@ -7,7 +7,8 @@ PIPEFLOW_BUILD="${PIPEFLOW_BUILD:-$PIPEFLOW_ROOT/build}"
 
 # Debian packages the build and the tests need (by name; nothing is downloaded at build time).
 PIPEFLOW_PACKAGES=(g++ cmake make libeigen3-dev libtbb-dev nlohmann-json3-dev libsqlite3-dev
-                   libgtest-dev libgmock-dev libcli11-dev libbenchmark-dev libssl-dev python3)
+                   libgtest-dev libgmock-dev libcli11-dev libbenchmark-dev libssl-dev python3
+                   openmpi-bin libopenmpi-dev)  # MPI: optional for the build (run --mpi), used by e2e_mpi
 
 source "$(dirname "${BASH_SOURCE[0]}")/ensure_packages.sh"
 ensure_packages "${PIPEFLOW_PACKAGES[@]}"
