@@ -387,6 +387,10 @@ SchedulerReport coordinate(int workers, db::Store* store, std::deque<db::RunInfo
       broken = true;
     }
   }
+  if (store && !queue.empty() && !halted()) {  // every worker died: the rest waits for `resume`
+    std::fprintf(stderr, "\npipeflow: error: no worker rank left; %zu runs stay pending\n", queue.size());
+    report.interrupted += static_cast<long>(queue.size());
+  }
   for (int w : said_bye) out.send(w, kBye, wire::Writer().i64(died ? 1 : 0).take());  // 1: skip MPI_Finalize
   out.drain();
   if (a_rank_died) *a_rank_died = died;
