@@ -183,7 +183,7 @@ def run_digest(con, run_id):
 
 
 # 11 results from the run summary + 15 derived by analysis::analyze_run (docs/analysis.md).
-def check_invariants(db, species=2, series=11, results=26, previous=None, allow_failed=False):
+def check_invariants(db, species=2, series=11, results=27, previous=None, allow_failed=False):
     """The invariants that must hold in a results file at ANY moment, e.g. right after a SIGKILL
     (read-only; returns (problems, snapshot)):
     - PRAGMA integrity_check = ok, foreign_key_check empty;
