@@ -46,6 +46,7 @@ class Simulation final : public Engine {
     for (const auto& s : scene_.species) rmax = std::max(rmax, 0.5 * s.diameter);
     nl_.configure({scene_.pipe_radius(), scene_.pipe.length, rmax, neighbor_skin(scene_)}, texture_);
     nl_.build(p_);
+    for (std::size_t i = 0; i < p_.size(); ++i) reset_force(i);
     compute_forces();
     // Stored velocities are half-step velocities v_{n-1/2} (see step()); start from v_0 - dt/2 a_0.
     const double h = 0.5 * dt_;
@@ -76,15 +77,21 @@ class Simulation final : public Engine {
     const std::size_t n = p_.size();
     const double L = scene_.pipe.length, halfL = 0.5 * L;
     const double limit2 = 0.25 * nl_.skin() * nl_.skin();
+    // Raw array pointers: the arrays do not alias, and std::vector's data pointer need not be
+    // reloaded after every store (measured: fewer instructions per grain-step, docs/performance.md).
+    Vec3* __restrict x = p_.x.data();
+    Vec3* __restrict v = p_.v.data();
+    const Vec3* __restrict x0 = nl_.x_at_build.data();
+    const double* __restrict inv_mass = p_.inv_mass.data();
     bool rebuild = false;
     for (std::size_t i = 0; i < n; ++i) {
-      p_.v[i] += (dt_ * p_.inv_mass[i]) * p_.f[i];
+      v[i] += (dt_ * inv_mass[i]) * p_.f[i];
       if constexpr (F::friction) p_.omega[i] += (dt_ * p_.inv_inertia[i]) * p_.tau[i];
-      Vec3& x = p_.x[i];
-      x += dt_ * p_.v[i];
-      if (x.z() >= L) x.z() -= L;
-      else if (x.z() < 0) x.z() += L;
-      Vec3 d = x - nl_.x_at_build[i];
+      reset_force(i);  // a_n is used: start a_{n+1} (same pass over f, tau)
+      x[i] += dt_ * v[i];
+      if (x[i].z() >= L) x[i].z() -= L;
+      else if (x[i].z() < 0) x[i].z() += L;
+      Vec3 d = x[i] - x0[i];
       if (d.z() > halfL) d.z() -= L;
       else if (d.z() < -halfL) d.z() += L;
       rebuild |= d.squaredNorm() > limit2;
@@ -117,38 +124,52 @@ class Simulation final : public Engine {
     return v;
   }
 
+  /// Force and torque of grain i before contacts: gravity only, f = (0, 0, -m g).
+  void reset_force(std::size_t i) {
+    p_.f[i] = Vec3(0, 0, -kGravity * p_.mass[i]);
+    if constexpr (F::friction) p_.tau[i].setZero();
+  }
+
+  /// Adds every contact force and torque to f and tau (which hold gravity, see reset_force).
   void compute_forces() {
     const std::size_t n = p_.size();
     const double L = scene_.pipe.length, halfL = 0.5 * L, R = scene_.pipe_radius();
     StepCounters c;
     double max_ratio = max_overlap_ratio_;
+    // Raw array pointers (see step()).
+    const Vec3* __restrict x = p_.x.data();
+    const Vec3* __restrict v = p_.v.data();
+    const double* __restrict radius = p_.radius.data();
+    const std::uint32_t* __restrict start = nl_.start.data();
+    const std::uint32_t* __restrict partner = nl_.partner.data();
+    Vec3* __restrict f = p_.f.data();
+    Vec3* __restrict spring = nl_.spring.data();
     for (std::size_t i = 0; i < n; ++i) {
-      p_.f[i] = Vec3(0, 0, -kGravity * p_.mass[i]);
-      if constexpr (F::friction) p_.tau[i].setZero();
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vec3 xi = p_.x[i], vi = p_.v[i];
+      const Vec3 xi = x[i], vi = v[i];
       const Vec3 wi = F::friction ? p_.omega[i] : Vec3::Zero();
-      const double ri = p_.radius[i];
+      const double ri = radius[i];
       Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
-      for (std::uint32_t k = nl_.start[i]; k < nl_.start[i + 1]; ++k) {
-        const std::uint32_t j = nl_.partner[k];
-        Vec3 d = xi - p_.x[j];
+      for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
+        const std::uint32_t j = partner[k];
+        Vec3 d = xi - x[j];
         if (d.z() > halfL) d.z() -= L;
         else if (d.z() < -halfL) d.z() += L;
-        const double rj = p_.radius[j], rsum = ri + rj, r2 = d.squaredNorm();
+        const double rj = F::poly ? radius[j] : ri, rsum = ri + rj, r2 = d.squaredNorm();
         if (r2 >= rsum * rsum) {
-          if constexpr (F::friction) nl_.spring[k].setZero();
+          // Contact over (or never made): forget its history. Read before writing: most
+          // neighbour pairs are apart and their history is already zero.
+          if constexpr (F::friction)
+            if (spring[k].x() != 0 || spring[k].y() != 0 || spring[k].z() != 0) spring[k].setZero();
           continue;
         }
         const double dist = std::sqrt(r2);
         const Vec3 nrm = d / dist;
-        const Vec3 vrel = contact_velocity(vi, p_.v[j], wi, F::friction ? p_.omega[j] : Vec3::Zero(),
+        const Vec3 vrel = contact_velocity(vi, v[j], wi, F::friction ? p_.omega[j] : Vec3::Zero(),
                                            ri, rj, nrm);
         const double vn = vrel.dot(nrm);
         const ContactKinematics ck{rsum - dist, -vn, nrm, vrel - vn * nrm};
         const ContactForce cf =
-            Law::template evaluate<F::friction>(pair_params(i, j), ck, nl_.spring[k], dt_);
+            Law::template evaluate<F::friction>(pair_params(i, j), ck, spring[k], dt_);
         Vec3 force = cf.fn * nrm;
         if constexpr (F::friction) {
           force += cf.ft;
@@ -158,7 +179,7 @@ class Simulation final : public Engine {
           p_.tau[j] -= rj * nxf;
         }
         fi += force;
-        p_.f[j] -= force;
+        f[j] -= force;
         ++c.pair_contacts;
         max_ratio = std::max(max_ratio, ck.xi / (2 * std::min(ri, rj)));
       }
@@ -194,7 +215,10 @@ class Simulation final : public Engine {
           else if (d.z() < -halfL) d.z() += L;
           const double rsum = ri + t.radius, r2 = d.squaredNorm();
           if (r2 >= rsum * rsum) {
-            if constexpr (F::friction) nl_.tspring[k].setZero();
+            if constexpr (F::friction) {
+              Vec3& h = nl_.tspring[k];
+              if (h.x() != 0 || h.y() != 0 || h.z() != 0) h.setZero();
+            }
             continue;
           }
           const double dist = std::sqrt(r2);
@@ -215,7 +239,7 @@ class Simulation final : public Engine {
           max_ratio = std::max(max_ratio, ck.xi / (2 * std::min(ri, t.radius)));
         }
       }
-      p_.f[i] += fi;
+      f[i] += fi;
       if constexpr (F::friction) p_.tau[i] += ti;
     }
     counters_ = c;
