@@ -40,6 +40,16 @@ if(PIPEFLOW_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
+# Benchmark programs (not tests, not in ctest; docs/performance.md). pipeflow_micro_bench needs
+# Google Benchmark (Debian libbenchmark-dev) and is skipped without it.
+if(PIPEFLOW_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(NOT benchmark_FOUND)
+    message(STATUS "pipeflow: Google Benchmark not found, pipeflow_micro_bench is not built")
+  endif()
+  add_subdirectory(tests/bench/micro)
+endif()
+
 # ---- PIPEFLOW_SANITIZE --------------------------------------------------------------------------
 # -DPIPEFLOW_SANITIZE=address,undefined (or thread, or any list -fsanitize= accepts) builds every
 # target of the project with -fsanitize=<list> -fno-omit-frame-pointer -g; UBSan findings abort

@@ -25,6 +25,14 @@ Engine::Engine(Scene scene, Particles p, std::vector<TextureSphere> texture, dou
 
 std::int64_t Engine::neighbor_builds() const { return neighbors().builds; }
 
+RebuildCriterion Engine::rebuild_criterion() const { return neighbors().criterion; }
+
+void Engine::set_rebuild_criterion(RebuildCriterion c) {
+  if (c == RebuildCriterion::BulkRelative && !texture_.empty())
+    throw std::invalid_argument("the bulk-relative rebuild criterion needs a wall without texture");
+  neighbors().criterion = c;
+}
+
 double neighbor_skin(const Scene& scene) {
   // 0.1 d_min: a grain falling at ~1 m/s keeps its list for ~240 steps at dt = 5e-7 s.
   // Measured (docs/performance.md): throughput is flat within noise for skins 0.05-0.15 d and
@@ -86,7 +94,7 @@ struct CheckpointHeader {
   double skin;
   double dt;
   std::uint32_t variant;  // law, texture, friction, polydisperse bits
-  std::uint32_t reserved;
+  std::uint32_t criterion;  // RebuildCriterion (0 = Absolute in checkpoints written before it)
 };
 
 std::uint32_t variant_bits(const EngineVariant& v) {
@@ -151,7 +159,8 @@ CheckpointHeader get_head(std::istream& in, std::int64_t& step, double& overlap,
 
 void Engine::save(std::ostream& o) const {
   put(o, kCheckpointMagic);
-  put(o, CheckpointHeader{p_.size(), texture_.size(), neighbor_skin(scene_), dt_, variant_bits(variant()), 0});
+  put(o, CheckpointHeader{p_.size(), texture_.size(), neighbor_skin(scene_), dt_, variant_bits(variant()),
+                           static_cast<std::uint32_t>(neighbors().criterion)});
   put(o, step_);
   put(o, max_overlap_ratio_);
   put(o, wall_impulse_z_);
@@ -184,6 +193,8 @@ void Engine::restore(std::istream& i) {
   if (head.particles != p_.size() || head.texture_spheres != texture_.size() ||
       head.skin != neighbor_skin(scene_) || head.dt != dt_ || head.variant != variant_bits(variant()))
     throw std::runtime_error("checkpoint was written by a different engine configuration");
+  if (head.criterion > 1 || (head.criterion == 1 && !texture_.empty()))
+    throw std::runtime_error("checkpoint names an unknown or invalid rebuild criterion");
   Particles q;
   get_particles(i, q);
   if (q.size() != p_.size()) throw std::runtime_error("checkpoint is for a different particle count");
@@ -204,6 +215,7 @@ void Engine::restore(std::istream& i) {
   for (std::size_t k = 0; ok && k < nl.tpartner.size(); ++k) ok = nl.tpartner[k] < texture_.size();
   for (std::size_t k = 0; ok && k < n; ++k) ok = q.id[k] < n && q.species[k] < scene_.species.size();
   if (!ok) throw std::runtime_error("checkpoint is inconsistent (corrupt or from another scene)");
+  nl.criterion = static_cast<RebuildCriterion>(head.criterion);
   p_ = std::move(q);
 }
 

@@ -6,6 +6,7 @@
 #include <memory>
 #include <vector>
 
+#include "engine/neighbors.hpp"
 #include "engine/particles.hpp"
 #include "engine/scene.hpp"
 
@@ -59,6 +60,11 @@ class Engine {
     wall_impulse_z_ = 0;
   }
   std::int64_t neighbor_builds() const;
+  /// Neighbour-list rebuild criterion of this run (neighbors.hpp). Default: BulkRelative when the
+  /// wall has no texture, else Absolute. Setting BulkRelative on a textured wall throws
+  /// std::invalid_argument. Absolute is the general path the bulk criterion is tested against.
+  RebuildCriterion rebuild_criterion() const;
+  void set_rebuild_criterion(RebuildCriterion c);
 
   /// Bit-exact checkpoint of the full dynamic state (particles, histories, neighbour list).
   void save(std::ostream& out) const;

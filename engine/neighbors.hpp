@@ -3,12 +3,23 @@
 // entries and carried across rebuilds by permanent particle id. Texture spheres are binned
 // along z once and never re-binned.
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
 #include "engine/particles.hpp"
 
 namespace pipeflow {
+
+/// When the Verlet list is rebuilt (chosen once per run; see rebuild_needed()).
+enum class RebuildCriterion : std::uint32_t {
+  /// Some grain moved more than skin/2 since the last build (valid for any wall).
+  Absolute = 0,
+  /// Some grain moved more than skin/2 relative to a uniform shift of the whole column along z
+  /// (the bulk). Valid only when nothing is listed against a fixed body (no wall texture): a
+  /// uniform shift changes no pair distance, and the smooth cylinder depends on r only.
+  BulkRelative = 1,
+};
 
 struct NeighborSettings {
   double pipe_radius;   ///< R [m]
@@ -34,6 +45,7 @@ class NeighborList {
   /// Positions at the last build (for the skin/2 rebuild criterion).
   std::vector<Vec3> x_at_build;
   std::int64_t builds = 0;
+  RebuildCriterion criterion = RebuildCriterion::Absolute;
 
   const std::vector<TextureSphere>& texture() const { return texture_; }
   double skin() const { return s_.skin; }
@@ -55,6 +67,43 @@ class NeighborList {
   // History by permanent id (CSR): pair history stored under the smaller id, value as seen by it.
   std::vector<std::uint32_t> hist_start_, thist_start_;
   std::vector<History> hist_, thist_;
+};
+
+/// Running reduction of the rebuild criterion over the grains of one step: feed every grain's
+/// displacement since the last build (z by minimum image), then ask needed().
+///
+/// Absolute: rebuild when max_i |u_i| > skin/2, so no pair distance changed by more than the skin.
+/// BulkRelative: the list stays valid if |u_i - s| <= skin/2 for every i, for any one shift s
+/// (|u_i - u_j| <= skin). With s = (0, 0, s_z) and s_z the mid-range of u_z, max_i |u_i - s|^2 <=
+/// max_i (u_x^2 + u_y^2) + ((max u_z - min u_z) / 2)^2, which needs only maxima and minima
+/// accumulated in the same pass as the drift (no extra state, so checkpoints are unchanged).
+/// The minimum image of u_z is right while the bulk has moved less than L/2: a rebuild is also
+/// forced once any |u_z| exceeds L/4 (grains move far less than L/4 in one step).
+struct RebuildCheck {
+  double max_r2 = 0;                 ///< Absolute: max |u|^2; BulkRelative: max u_x^2 + u_y^2
+  double max_z = -1e300, min_z = 1e300;  ///< BulkRelative: extremes of u_z
+
+  template <RebuildCriterion C>
+  void add(const Vec3& u) {
+    if constexpr (C == RebuildCriterion::Absolute) {
+      max_r2 = std::max(max_r2, u.squaredNorm());
+    } else {
+      max_r2 = std::max(max_r2, u.x() * u.x() + u.y() * u.y());
+      max_z = std::max(max_z, u.z());
+      min_z = std::min(min_z, u.z());
+    }
+  }
+  template <RebuildCriterion C>
+  bool needed(double skin, double length) const {
+    const double limit2 = 0.25 * skin * skin;
+    if constexpr (C == RebuildCriterion::Absolute) {
+      return max_r2 > limit2;
+    } else {
+      if (max_z < min_z) return false;  // no grains
+      const double h = 0.5 * (max_z - min_z);
+      return max_r2 + h * h > limit2 || max_z > 0.25 * length || min_z < -0.25 * length;
+    }
+  }
 };
 
 }  // namespace pipeflow

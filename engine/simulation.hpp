@@ -45,6 +45,8 @@ class Simulation final : public Engine {
     double rmax = 0;
     for (const auto& s : scene_.species) rmax = std::max(rmax, 0.5 * s.diameter);
     nl_.configure({scene_.pipe_radius(), scene_.pipe.length, rmax, neighbor_skin(scene_)}, texture_);
+    // Without texture nothing is listed against a fixed body: follow motion relative to the bulk.
+    nl_.criterion = texture_.empty() ? RebuildCriterion::BulkRelative : RebuildCriterion::Absolute;
     nl_.build(p_);
     compute_forces();
     // Stored velocities are half-step velocities v_{n-1/2} (see step()); start from v_0 - dt/2 a_0.
@@ -73,10 +75,16 @@ class Simulation final : public Engine {
   /// (x_{n+1}, v_{n+1/2}). Mathematically the same scheme as LIGGGHTS nve/sphere; synchronised
   /// velocities v_n = v_{n-1/2} + dt/2 a_n come from Engine::velocity().
   void step() {
+    // The criterion is fixed for the run: one branch per step, none per grain.
+    if (nl_.criterion == RebuildCriterion::BulkRelative) step_with<RebuildCriterion::BulkRelative>();
+    else step_with<RebuildCriterion::Absolute>();
+  }
+
+  template <RebuildCriterion C>
+  void step_with() {
     const std::size_t n = p_.size();
     const double L = scene_.pipe.length, halfL = 0.5 * L;
-    const double limit2 = 0.25 * nl_.skin() * nl_.skin();
-    bool rebuild = false;
+    RebuildCheck check;
     for (std::size_t i = 0; i < n; ++i) {
       p_.v[i] += (dt_ * p_.inv_mass[i]) * p_.f[i];
       if constexpr (F::friction) p_.omega[i] += (dt_ * p_.inv_inertia[i]) * p_.tau[i];
@@ -87,9 +95,9 @@ class Simulation final : public Engine {
       Vec3 d = x - nl_.x_at_build[i];
       if (d.z() > halfL) d.z() -= L;
       else if (d.z() < -halfL) d.z() += L;
-      rebuild |= d.squaredNorm() > limit2;
+      check.add<C>(d);
     }
-    if (rebuild) nl_.build(p_);
+    if (check.needed<C>(nl_.skin(), L)) nl_.build(p_);
     const double fw_old = counters_.wall_force_z;
     compute_forces();
     wall_impulse_z_ += 0.5 * dt_ * (fw_old + counters_.wall_force_z);

@@ -10,7 +10,7 @@ endfunction()
 
 pipeflow_test(engine_unit_tests unit
   engine/scene_test.cpp engine/texture_test.cpp engine/init_test.cpp engine/neighbors_test.cpp
-  engine/material_test.cpp engine/checkpoint_test.cpp)
+  engine/material_test.cpp engine/checkpoint_test.cpp engine/rebuild_criterion_test.cpp)
 pipeflow_test(engine_validation_tests validation
   engine/impact_validation_test.cpp engine/chung_ooi_test.cpp engine/pipe_validation_test.cpp)
 pipeflow_test(db_unit_tests unit db/sqlite_test.cpp db/store_test.cpp)
