@@ -1,6 +1,6 @@
 // Per-pair cost of each contact law: Law::evaluate<Friction>() on a batch of prepared contacts
 // (overlaps, rates, normals, tangential velocities and springs of the size met in the pipe
-// scenes), with and without friction. Counter ns_per_pair = wall time of one evaluation.
+// scenes), with and without friction. Counter t_per_pair = CPU time of one evaluation (printed in s with an SI prefix).
 // The kinematics (distance, normal, relative velocity) are not included: see BM_Step for the
 // whole contact loop.
 #include <benchmark/benchmark.h>
@@ -64,8 +64,8 @@ void BM_Contact(benchmark::State& state) {
     benchmark::DoNotOptimize(sum);
     benchmark::ClobberMemory();
   }
-  state.counters["ns_per_pair"] = benchmark::Counter(
-      static_cast<double>(kBatch) * 1e9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["t_per_pair"] = benchmark::Counter(
+      static_cast<double>(kBatch), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(kBatch));
 }
 

@@ -1,6 +1,6 @@
 // Neighbour search: cell-grid counting sort + CSR Verlet list (NeighborList::build) on the plain
 // D/d = 5, phi = 0.2 scene at 1e3, 1e4 and 1e5 grains (pipe length 0.32, 3.2 and 32 m).
-// Counter ns_per_grain = wall time of one build / grains. Two cases: a rebuild of an already
+// Counter t_per_grain = wall time of one build / grains. Two cases: a rebuild of an already
 // cell-sorted state (what a run does: grains moved less than skin/2 since the last sort), and a
 // build from the placement order (the first build of a run).
 #include <benchmark/benchmark.h>
@@ -24,8 +24,8 @@ NeighborList configured(const Scene& s) {
 void set_counters(benchmark::State& state, const Particles& p, const NeighborList& nl) {
   state.counters["grains"] = static_cast<double>(p.size());
   state.counters["pairs_per_grain"] = static_cast<double>(nl.partner.size()) / static_cast<double>(p.size());
-  state.counters["ns_per_grain"] = benchmark::Counter(
-      static_cast<double>(p.size()) * 1e9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["t_per_grain"] = benchmark::Counter(
+      static_cast<double>(p.size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 void BM_NeighborRebuild(benchmark::State& state) {

@@ -11,14 +11,18 @@
 //   all        make_engine (specialised) vs EngineChoice::General (every feature on)
 //   rebuild    bulk-relative vs absolute neighbour-rebuild criterion (both specialised)
 //   early-stop a run with stop.flux_stderr that converges vs the same run to its full duration
-//              (SceneRunner, as `pipeflow simulate` runs it; the small quickstart-like pipe)
+//              (SceneRunner, as `pipeflow simulate` runs it, sampling included; the quickstart
+//              helix pipe, 469 grains, 0.6 s; the count column is the steps run)
 // Every timed run starts from one warmed-up state (W steps of the general engine from the
 // initial placement, so that the grains are in contact with each other and the wall), steps N
-// steps, and reports the stepping wall time. The R runs of a case alternate A, B, A, B, ... so
-// that a change of machine load hits both sides; the median of each side and their ratio
-// (general / specialised: > 1 means the specialisation is faster) are printed as Markdown.
+// steps, and reports the stepping CPU time of the thread (and the wall time: on a loaded machine
+// the wall time includes waiting for a core). The R runs of a case alternate in pairs A B, B A,
+// A B, ... so that a change of machine load hits both sides; printed as Markdown: the median of
+// each side and their ratio (general / specialised: > 1 means the specialisation is faster),
+// the median of the paired ratios B_k / A_k, the ratio of the minima, the ratio of wall medians.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -44,16 +48,33 @@ double median(std::vector<double> v) {
 }
 
 struct Timed {
-  double seconds;
+  double seconds;      ///< wall time [s]
+  double cpu_seconds;  ///< CPU time of this thread [s] (less sensitive to a loaded machine)
   std::int64_t builds;
 };
 
-/// Steps an engine N steps and returns the wall time and the list builds during them.
+double thread_cpu() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+/// Times f(); returns wall and CPU seconds and the count f() returns.
+template <class Fn>
+Timed timed(Fn&& f) {
+  const auto t0 = Clock::now();
+  const double c0 = thread_cpu();
+  const std::int64_t count = f();
+  return {std::chrono::duration<double>(Clock::now() - t0).count(), thread_cpu() - c0, count};
+}
+
+/// Steps an engine N steps; the count is the number of list builds during them.
 Timed time_steps(Engine& e, std::int64_t steps) {
   const std::int64_t b0 = e.neighbor_builds();
-  const auto t0 = Clock::now();
-  e.advance(steps);
-  return {std::chrono::duration<double>(Clock::now() - t0).count(), e.neighbor_builds() - b0};
+  return timed([&] {
+    e.advance(steps);
+    return e.neighbor_builds() - b0;
+  });
 }
 
 template <bool T, bool Fr, bool P>
@@ -81,19 +102,26 @@ struct Case {
   std::function<Timed()> b;
 };
 
-void report(const Case& c, const std::vector<Timed>& ta, const std::vector<Timed>& tb, const std::string& unit_note) {
-  std::vector<double> sa, sb;
-  for (const auto& t : ta) sa.push_back(t.seconds);
-  for (const auto& t : tb) sb.push_back(t.seconds);
-  const double ma = median(sa), mb = median(sb);
-  std::printf("| %s | %s | %.3f | %s | %.3f | **%.3f** | %lld / %lld |\n", c.name.c_str(), c.a_label.c_str(), ma,
-              c.b_label.c_str(), mb, mb / ma, static_cast<long long>(ta.front().builds),
-              static_cast<long long>(tb.front().builds));
-  std::fprintf(stderr, "%s all runs (s): A", c.name.c_str());
-  for (double x : sa) std::fprintf(stderr, " %.3f", x);
-  std::fprintf(stderr, "; B");
-  for (double x : sb) std::fprintf(stderr, " %.3f", x);
-  std::fprintf(stderr, "%s\n", unit_note.c_str());
+void report(const Case& c, const std::vector<Timed>& ta, const std::vector<Timed>& tb) {
+  std::vector<double> ca, cb, wa, wb;
+  for (const auto& t : ta) ca.push_back(t.cpu_seconds), wa.push_back(t.seconds);
+  for (const auto& t : tb) cb.push_back(t.cpu_seconds), wb.push_back(t.seconds);
+  const double ma = median(ca), mb = median(cb), mwa = median(wa), mwb = median(wb);
+  std::vector<double> paired;  // B_k / A_k of runs taken back to back (similar machine load)
+  for (std::size_t k = 0; k < ca.size(); ++k) paired.push_back(cb[k] / ca[k]);
+  const double mina = *std::min_element(ca.begin(), ca.end()), minb = *std::min_element(cb.begin(), cb.end());
+  std::printf("| %s | %s | %.3f | %s | %.3f | **%.3f** | %.3f | %.3f | %.3f | %lld / %lld |\n", c.name.c_str(),
+              c.a_label.c_str(), ma, c.b_label.c_str(), mb, mb / ma, median(paired), minb / mina, mwb / mwa,
+              static_cast<long long>(ta.front().builds), static_cast<long long>(tb.front().builds));
+  std::fprintf(stderr, "%s: CPU s A", c.name.c_str());
+  for (double x : ca) std::fprintf(stderr, " %.3f", x);
+  std::fprintf(stderr, ", B");
+  for (double x : cb) std::fprintf(stderr, " %.3f", x);
+  std::fprintf(stderr, "; wall s A");
+  for (double x : wa) std::fprintf(stderr, " %.3f", x);
+  std::fprintf(stderr, ", B");
+  for (double x : wb) std::fprintf(stderr, " %.3f", x);
+  std::fprintf(stderr, "\n");
   std::fflush(stdout);
 }
 
@@ -140,34 +168,47 @@ int main(int argc, char** argv) {
          return time_steps(*e, steps);
        }},
   };
-  // Early stop: a short plain pipe (L = 0.1 m, phi = 0.3, ~470 grains) whose flux converges.
+  // Early stop: a short helix pipe (the quickstart shape: L = 0.1 m, 50 mm helix, phi = 0.3,
+  // 469 grains, 0.6 s) whose flux is steady (~0.047 kg/s) after ~0.15 s; stop once the standard
+  // error of the mean flux over [0.2 s, t] is 1 % of it. (A plain pipe accelerates: no steady flux.)
   Scene es = scene_from_json(Json::parse(R"({"contact_model":"liggghts-hertz","volume_fraction":0.3,
-      "pipe":{"length":0.1,"aspect_ratio":5},"time":{"duration":1.0,"transient":0.2,"sample_interval":0.001}})"));
+      "pipe":{"length":0.1,"aspect_ratio":5,"texture":{"kind":"helix","pitch":0.05}},
+      "time":{"duration":0.6,"transient":0.2,"sample_interval":0.001}})"));
   Scene es_stop = es;
-  es_stop.stop.flux_stderr = 2e-4;
+  es_stop.stop.flux_stderr = 5e-4;
   auto run_of = [](const Scene& sc) {
-    SceneRunner r(sc);
-    while (r.advance()) {
-    }
-    const RunSummary sum = r.summary();
+    SceneRunner r(sc);  // placement and engine construction: not timed
+    RunSummary sum;
+    Timed t = timed([&] {
+      while (r.advance()) {
+      }
+      sum = r.summary();
+      return sum.steps;
+    });
     std::fprintf(stderr, "  early-stop run: stop %s at t = %.3f s, %.4g s stepping, flux %.4g +- %.2g kg/s\n",
                  sum.stop_reason.c_str(), sum.sim_time, sum.wall_seconds, sum.mass_flux.mean, sum.mass_flux.stderr_);
-    return Timed{sum.wall_seconds, sum.steps};
+    return t;
   };
   if (early)
-    cases.push_back({"early stop (flux_stderr 2e-4 kg/s; L = 0.1 m, phi = 0.3, 1 s)", "stops when converged",
+    cases.push_back({"early stop (flux_stderr 5e-4 kg/s; helix L = 0.1 m, phi = 0.3, 0.6 s)", "stops when converged",
                      [&] { return run_of(es_stop); }, "full duration", [&] { return run_of(es); }});
 
-  std::printf("| case | A (specialised) | A median [s] | B (general) | B median [s] | **B / A** | builds (or steps) A / B |\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
+  std::printf("| case | A (specialised) | A median CPU [s] | B (general) | B median CPU [s] | **B / A** (medians, CPU) |"
+              " median of paired B_k / A_k | B / A (minima) | B / A (wall medians) | builds (or steps) A / B |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& c : cases) {
     if (!only.empty() && c.name.rfind(only, 0) != 0) continue;
     std::vector<Timed> ta, tb;
-    for (int r = 0; r < runs; ++r) {
-      ta.push_back(c.a());
-      tb.push_back(c.b());
+    for (int r = 0; r < runs; ++r) {  // A B, B A, A B, ...: neither side always goes first
+      if (r % 2 == 0) {
+        ta.push_back(c.a());
+        tb.push_back(c.b());
+      } else {
+        tb.push_back(c.b());
+        ta.push_back(c.a());
+      }
     }
-    report(c, ta, tb, "");
+    report(c, ta, tb);
   }
   std::printf("\n%ld grains, %lld steps per timed run after %lld warm-up steps, median of %d alternating runs\n", grains,
               static_cast<long long>(steps), static_cast<long long>(warm), runs);

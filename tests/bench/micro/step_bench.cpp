@@ -1,6 +1,6 @@
 // One full step (kick, drift, rebuild check, occasional rebuild, contact loop) of the engine as a
 // run builds it, on the plain D/d = 5, phi = 0.2 scene (liggghts-hertz, dt = 5e-7 s, mu = 0.5)
-// at 1e3, 1e4 and 1e5 grains. Counter ns_per_grain_step = wall time of one step / grains.
+// at 1e3, 1e4 and 1e5 grains. Counter t_per_grain_step = wall time of one step / grains.
 // The engine is built once per size and then stepped through the benchmark's iterations, so the
 // state moves on (early free fall with the first wall and pair contacts, as in a run's start).
 #include <benchmark/benchmark.h>
@@ -22,8 +22,8 @@ void BM_Step(benchmark::State& state) {
   state.counters["grains"] = n;
   state.counters["builds_per_1000_steps"] =
       1000.0 * static_cast<double>(e->neighbor_builds() - b0) / static_cast<double>(e->step_count() - s0);
-  state.counters["ns_per_grain_step"] = benchmark::Counter(
-      n * 1e9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["t_per_grain_step"] = benchmark::Counter(
+      n, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 }  // namespace
