@@ -11,7 +11,7 @@
 
 namespace pipeflow {
 
-/// When the Verlet list is rebuilt (chosen once per run; see rebuild_needed()).
+/// When the Verlet list is rebuilt (chosen once per run; the test itself is RebuildCheck below).
 enum class RebuildCriterion : std::uint32_t {
   /// Some grain moved more than skin/2 since the last build (valid for any wall).
   Absolute = 0,
@@ -76,7 +76,7 @@ class NeighborList {
 /// BulkRelative: the list stays valid if |u_i - s| <= skin/2 for every i, for any one shift s
 /// (|u_i - u_j| <= skin). With s = (0, 0, s_z) and s_z the mid-range of u_z, max_i |u_i - s|^2 <=
 /// max_i (u_x^2 + u_y^2) + ((max u_z - min u_z) / 2)^2, which needs only maxima and minima
-/// accumulated in the same pass as the drift (no extra state, so checkpoints are unchanged).
+/// accumulated in the same pass as the drift (no state beyond x_at_build, which checkpoints hold).
 /// The minimum image of u_z is right while the bulk has moved less than L/2: a rebuild is also
 /// forced once any |u_z| exceeds L/4 (grains move far less than L/4 in one step).
 struct RebuildCheck {
