@@ -8,11 +8,12 @@
 
 namespace pipeflow::bench {
 
-Scene plain_scene(long grains, double friction) {
+Scene plain_scene(long grains, double friction, bool helix) {
   Json j = Json::parse(R"({"contact_model":"liggghts-hertz","volume_fraction":0.2,
       "pipe":{"aspect_ratio":5},"time":{"dt":5e-7,"duration":1,"transient":0}})");
   j["pipe"]["length"] = static_cast<double>(grains) / 3125.0;
   j["material"]["friction"] = friction;
+  if (helix) j["pipe"]["texture"] = Json::parse(R"({"kind":"helix","pitch":0.05})");
   return scene_from_json(j);
 }
 

@@ -9,7 +9,8 @@ namespace pipeflow::bench {
 
 /// Plain pipe, D/d = 5, phi = 0.2, liggghts-hertz, dt = 5e-7 s (the scene A of
 /// docs/performance.md: 3125 grains per metre), with the length chosen for about `grains` grains.
-Scene plain_scene(long grains, double friction = 0.5);
+/// helix: the 50 mm helix texture of scene B instead (the length must then be a multiple of 0.05 m).
+Scene plain_scene(long grains, double friction = 0.5, bool helix = false);
 
 /// The initial state of a scene (cached by grain count, friction and texture: placement of 1e5
 /// grains takes seconds).

@@ -1,7 +1,7 @@
 // "Skip what a scene doesn't need, measured" (issue 5 item 5): the wall time of each compile-time
 // specialisation against the more general build on the same scene, from the same state.
 //
-//   pipeflow_specialisation_bench [--runs R] [--steps N] [--warm W] [--grains G]
+//   pipeflow_specialisation_bench [--runs R] [--steps N] [--warm W] [--grains G] [--helix]
 //                                 [--early-stop 0|1] [--only CASE]
 //
 // Cases (liggghts-hertz, dt = 5e-7 s, plain pipe D/d = 5, phi = 0.2, G grains, default 3125):
@@ -10,11 +10,13 @@
 //   species    one species: Features<monodisperse> vs Features<polydisperse> (species table)
 //   all        make_engine (specialised) vs EngineChoice::General (every feature on)
 //   rebuild    bulk-relative vs absolute neighbour-rebuild criterion (both specialised)
+//   --helix    the 50 mm helix wall of scene B instead (friction, species and all only; the
+//              texture list and the absolute rebuild criterion on both sides): more contacts
 //   early-stop a run with stop.flux_stderr that converges vs the same run to its full duration
 //              (SceneRunner, as `pipeflow simulate` runs it, sampling included; the quickstart
 //              helix pipe, 469 grains, 0.6 s; the count column is the steps run)
 // Every timed run starts from one warmed-up state (W steps of the general engine from the
-// initial placement, so that the grains are in contact with each other and the wall), steps N
+// initial placement; its contact counts are printed: the plain column is still dilute), steps N
 // steps, and reports the stepping CPU time of the thread (and the wall time: on a loaded machine
 // the wall time includes waiting for a core). The R runs of a case alternate in pairs A B, B A,
 // A B, ... so that a change of machine load hits both sides; printed as Markdown: the median of
@@ -79,13 +81,23 @@ Timed time_steps(Engine& e, std::int64_t steps) {
 
 template <bool T, bool Fr, bool P>
 std::unique_ptr<Engine> make(const Scene& s, const Particles& p) {
-  return std::make_unique<Simulation<LiggghtsHertzLaw, Features<T, Fr, P>>>(s, p, std::vector<TextureSphere>{}, 0.0);
+  return std::make_unique<Simulation<LiggghtsHertzLaw, Features<T, Fr, P>>>(s, p, bench::texture_of(s), 0.0);
 }
 
-/// The state after `warm` steps of the general engine, with synchronised velocities.
+/// The state after `warm` steps of the general engine, with synchronised velocities; prints the
+/// contacts per grain and step over the last 1000 of them.
 Particles warmed(const Scene& s, std::int64_t warm) {
   auto e = make_engine(s, bench::initial_state(s), bench::texture_of(s), EngineChoice::General);
-  e->advance(warm);
+  e->advance(std::max<std::int64_t>(0, warm - 1000));
+  double pairs = 0, walls = 0;
+  for (int k = 0; k < 1000 && e->step_count() < warm; ++k) {
+    e->advance(1);
+    pairs += static_cast<double>(e->last_counters().pair_contacts);
+    walls += static_cast<double>(e->last_counters().wall_contacts + e->last_counters().texture_contacts);
+  }
+  const double per = 1000.0 * static_cast<double>(e->particles().size());
+  std::fprintf(stderr, "warm state (mu = %g): %.4f grain-grain and %.4f wall/texture contacts per grain\n",
+               s.material.friction, pairs / per, walls / per);
   Particles p = e->particles();
   for (std::size_t i = 0; i < p.size(); ++i) {
     p.v[i] = e->velocity(i);
@@ -131,7 +143,7 @@ int main(int argc, char** argv) {
   int runs = 3;
   std::int64_t steps = 20000, warm = 100000;
   long grains = 3125;
-  bool early = true;
+  bool early = true, helix = false;
   std::string only;
   for (int k = 1; k < argc; ++k) {
     auto next = [&]() -> const char* {
@@ -144,15 +156,25 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[k], "--grains")) grains = std::atol(next());
     else if (!std::strcmp(argv[k], "--early-stop")) early = std::atoi(next()) != 0;
     else if (!std::strcmp(argv[k], "--only")) only = next();
-    else { std::fprintf(stderr, "usage: %s [--runs R] [--steps N] [--warm W] [--grains G] [--early-stop 0|1] [--only CASE]\n", argv[0]); return 2; }
+    else if (!std::strcmp(argv[k], "--helix")) helix = true;
+    else { std::fprintf(stderr, "usage: %s [--runs R] [--steps N] [--warm W] [--grains G] [--helix] [--early-stop 0|1] [--only CASE]\n", argv[0]); return 2; }
   }
   if (runs < 1 || steps < 1) return 2;
 
-  const Scene s = bench::plain_scene(grains, 0.5), s0 = bench::plain_scene(grains, 0.0);
+  const Scene s = bench::plain_scene(grains, 0.5, helix), s0 = bench::plain_scene(grains, 0.0, helix);
   std::fprintf(stderr, "warming up %ld grains for %lld steps...\n", grains, static_cast<long long>(warm));
   const Particles p = warmed(s, warm), p0 = warmed(s0, warm);
 
-  std::vector<Case> cases = {
+  std::vector<Case> cases;
+  if (helix) cases = {
+      {"friction (helix, mu = 0 scene)", "frictionless", [&] { auto e = make<true, false, false>(s0, p0); return time_steps(*e, steps); },
+       "friction-capable", [&] { auto e = make<true, true, false>(s0, p0); return time_steps(*e, steps); }},
+      {"species (helix, one species)", "monodisperse", [&] { auto e = make<true, true, false>(s, p); return time_steps(*e, steps); },
+       "polydisperse path", [&] { auto e = make<true, true, true>(s, p); return time_steps(*e, steps); }},
+      {"all (helix, mu = 0.5, one species)", "make_engine", [&] { auto e = make_engine(s, p, bench::texture_of(s)); return time_steps(*e, steps); },
+       "EngineChoice::General", [&] { auto e = make_engine(s, p, bench::texture_of(s), EngineChoice::General); return time_steps(*e, steps); }},
+  };
+  else cases = {
       {"texture (plain scene, mu = 0.5)", "no texture", [&] { auto e = make<false, true, false>(s, p); return time_steps(*e, steps); },
        "texture-capable", [&] { auto e = make<true, true, false>(s, p); return time_steps(*e, steps); }},
       {"friction (mu = 0 scene)", "frictionless", [&] { auto e = make<false, false, false>(s0, p0); return time_steps(*e, steps); },

@@ -3,7 +3,11 @@
 // at 1e3, 1e4 and 1e5 grains. Counter t_per_grain_step = wall time of one step / grains.
 // The engine is built once per size and then stepped through the benchmark's iterations, so the
 // state moves on (early free fall with the first wall and pair contacts, as in a run's start).
+// BM_StepWarm/<0|1>: the same on scene A (3125 grains) from a state after 0.05 s of flow, with
+// the Brilliantov (0) or the liggghts-hertz (1) law: the contact-rich step.
 #include <benchmark/benchmark.h>
+
+#include <map>
 
 #include "engine/engine.hpp"
 #include "tests/bench/micro/bench_scenes.hpp"
@@ -26,6 +30,47 @@ void BM_Step(benchmark::State& state) {
       n, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
+/// Scene A (3125 grains) after 0.05 s of flow (1e5 steps of the general engine from the
+/// placement), velocities synchronised: the grains are in contact with each other and the wall.
+const Particles& warm_state(const Scene& s) {
+  static std::map<int, Particles> cache;
+  const int key = static_cast<int>(s.contact_model);
+  auto it = cache.find(key);
+  if (it == cache.end()) {
+    auto e = make_engine(s, bench::initial_state(s), bench::texture_of(s), EngineChoice::General);
+    e->advance(100000);
+    Particles p = e->particles();
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      p.v[i] = e->velocity(i);
+      p.omega[i] = e->angular_velocity(i);
+    }
+    it = cache.emplace(key, std::move(p)).first;
+  }
+  return it->second;
+}
+
+/// One step from the warmed state; range(0) = 0: brilliantov, 1: liggghts-hertz (mu = 0.5).
+void BM_StepWarm(benchmark::State& state) {
+  Scene s = bench::plain_scene(3125);
+  s.contact_model = state.range(0) ? ContactModel::LiggghtsHertz : ContactModel::Brilliantov;
+  auto e = make_engine(s, warm_state(s), {});
+  const std::int64_t b0 = e->neighbor_builds(), s0 = e->step_count();
+  std::int64_t contacts = 0;
+  for (auto _ : state) {
+    e->advance(1);
+    contacts += e->last_counters().pair_contacts + e->last_counters().wall_contacts;
+  }
+  const double n = static_cast<double>(e->particles().size());
+  const double steps = static_cast<double>(e->step_count() - s0);
+  state.SetLabel(to_string(s.contact_model));
+  state.counters["grains"] = n;
+  state.counters["contacts_per_grain"] = static_cast<double>(contacts) / steps / n;
+  state.counters["builds_per_1000_steps"] = 1000.0 * static_cast<double>(e->neighbor_builds() - b0) / steps;
+  state.counters["t_per_grain_step"] = benchmark::Counter(
+      n, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
 }  // namespace
 
 BENCHMARK(BM_Step)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_StepWarm)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
