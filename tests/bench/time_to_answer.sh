@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# Time to answer (issue 5 item 3): the steady 50 mm-helix run (scene B: D/d = 5, phi = 0.2,
+# L = 1 m) for T = 0.3 s simulated, pipeflow with its defaults (brilliantov, "dt": "auto")
+# against LIGGGHTS 3.8 at the paper's dt = 5e-7 s, both serial, from the same initial state.
+#
+# Usage: tests/bench/time_to_answer.sh [--runs R] [--sim-time T] [--out DIR] [--pipeflow BIN]
+# Times (median of R runs, default 3):
+#   pipeflow: the whole `pipeflow simulate` process (setup, initial packing, stepping, output)
+#             and its stepping alone (summary.json wall_seconds)
+#   LIGGGHTS: its "Loop time" (stepping only; reading the data file and setup excluded)
+# The ratio LIGGGHTS loop / pipeflow whole process is the conservative speed-up.
+# The flux accuracy of "auto" is measured separately over 8 seeds (tests/bench/dt/, see
+# docs/performance.md "Time step against error"): a single chaotic run cannot resolve 1 %.
+# Debian packages: liggghts, python3-numpy, python3-scipy (installed with apt-get if missing).
+set -euo pipefail
+# shellcheck source=tests/bench/bench_common.sh
+source "$(dirname "${BASH_SOURCE[0]}")/bench_common.sh"
+ROOT="$BENCH_ROOT"
+runs=3 simtime=0.3 out=/tmp/pipeflow_bench/time_to_answer pf="$ROOT/build/pipeflow"
+while (($#)); do
+  case "$1" in
+    --runs) runs="$2"; shift 2;;
+    --sim-time) simtime="$2"; shift 2;;
+    --out) out="$2"; shift 2;;
+    --pipeflow) pf="$2"; shift 2;;
+    -h|--help) sed -n '2,15p' "$0"; exit 0;;
+    *) echo "time_to_answer: unknown argument $1 (see --help)" >&2; exit 2;;
+  esac
+done
+[[ -x "$pf" ]] || { echo "no pipeflow binary at $pf" >&2; exit 1; }
+ensure_deps
+mkdir -p "$out"
+sf="$(scene_file B)"
+whole=() stepping=() lg=()
+for ((k = 1; k <= runs; k++)); do
+  rm -rf "$out/pf-$k"
+  t0=$(date +%s.%N)
+  "$pf" simulate "$sf" --json --out "$out/pf-$k" --quiet --set time.dt=auto \
+    --set time.duration="$simtime" --set time.transient=0.1 > "$out/pf-$k.json"
+  t1=$(date +%s.%N)
+  whole+=("$(awk -v a="$t0" -v b="$t1" 'BEGIN{print b - a}')")
+  stepping+=("$(json_num "$out/pf-$k/summary.json" wall_seconds)")
+  echo "pipeflow run $k: whole ${whole[-1]} s, stepping ${stepping[-1]} s" >&2
+done
+dt=$(json_num "$out/pf-1/summary.json" dt)
+data="$out/liggghts.data"
+"$PY" "$ROOT/tests/liggghts/make_data.py" --aspect 5 --from-csv "$out/pf-1/initial.csv" \
+  --texture-csv "$out/pf-1/texture.csv" --out "$data" >&2
+for ((k = 1; k <= runs; k++)); do
+  line=$("$ROOT/scripts/liggghts_compare.sh" --scene B --sim-time "$simtime" --data "$data" \
+           --out "$out/lg-$k" 2>/dev/null | grep '^liggghts scene=')
+  lg+=("$(sed -n 's/.*loop_seconds=\([^ ]*\).*/\1/p' <<<"$line")")
+  echo "LIGGGHTS run $k: loop ${lg[-1]} s" >&2
+done
+mw=$(median "${whole[@]}") ms=$(median "${stepping[@]}") ml=$(median "${lg[@]}")
+{
+  echo "### Time to answer: scene B, T = $simtime s (median of $runs runs, serial)"
+  echo
+  echo "Machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p' | head -1); load: $(cut -d' ' -f1-3 /proc/loadavg);" \
+       "pipeflow $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo '?')"
+  echo
+  echo "| code | dt [s] | time [s] | LIGGGHTS / this |"
+  echo "|---|---|---|---|"
+  awk -v d="$dt" -v w="$mw" -v s="$ms" -v l="$ml" 'BEGIN{
+    printf "| pipeflow brilliantov, dt auto, whole process | %.4g | %.3g | %.1fx |\n", d, w, l / w
+    printf "| pipeflow brilliantov, dt auto, stepping only | %.4g | %.3g | %.1fx |\n", d, s, l / s
+    printf "| LIGGGHTS 3.8 hertz, loop time | 5e-07 | %.3g | 1 |\n", l }'
+  echo
+  echo "All runs: pipeflow whole ${whole[*]} s; stepping ${stepping[*]} s; LIGGGHTS loop ${lg[*]} s"
+} | tee "$out/time_to_answer.md"
