@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """Flux error against the time step (issue 5 item 2b), from a finished dt campaign.
 
-Usage: tests/bench/dt/flux_dt_report.py DB [--campaign NAME]
-Reads every done run of the campaign (grid axes contact_model, time.dt, initial.seed), and per
-(model, dt) prints the ensemble mean of mass_flux_mean over the seeds with its standard error
+Usage: tests/bench/dt/flux_dt_report.py DB [--campaign NAME ...]
+Reads every done run of the campaigns (default dt-flux and dt-flux-auto; grid axes contact_model,
+initial.seed and time.dt, or a base "dt": "auto" -- then the dt result of the runs is used and
+the row is marked auto), and per (model, dt) prints the ensemble mean of mass_flux_mean over the seeds with its standard error
 (sample std / sqrt(n)), the relative difference to the smallest dt of the same model with its
 1-sigma error bar (both standard errors combined), the steps per run, the relative cost (steps
 ratio: the per-step cost does not depend on dt) and the median wall time of the stepping.
@@ -17,19 +18,21 @@ from collections import defaultdict
 
 ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 ap.add_argument("db")
-ap.add_argument("--campaign", default="dt-flux")
+ap.add_argument("--campaign", action="append", help="campaign name (repeatable)")
 a = ap.parse_args()
 con = sqlite3.connect(f"file:{a.db}?mode=ro", uri=True)
 grid = defaultdict(dict)
-for run, path, value in con.execute(
-        "SELECT g.run_id, g.path, g.value FROM campaign_grid g JOIN runs r ON r.run_id = g.run_id "
-        "WHERE g.campaign = ? AND r.state = 'done'", (a.campaign,)):
-    grid[run][path] = value
+for campaign in a.campaign or ["dt-flux", "dt-flux-auto"]:
+    for run, path, value in con.execute(
+            "SELECT g.run_id, g.path, g.value FROM campaign_grid g JOIN runs r ON r.run_id = g.run_id "
+            "WHERE g.campaign = ? AND r.state = 'done'", (campaign,)):
+        grid[run][path] = value
 groups = defaultdict(list)
 for run, axes in grid.items():
     res = dict(con.execute("SELECT name, value FROM results WHERE run_id = ?", (run,)))
     wall = con.execute("SELECT wall_seconds FROM runs WHERE run_id = ?", (run,)).fetchone()[0]
-    groups[(axes["contact_model"], float(axes["time.dt"]))].append(
+    dt = (float(axes["time.dt"]), "") if "time.dt" in axes else (res["dt"], " (auto)")
+    groups[(axes["contact_model"], dt)].append(
         (res["mass_flux_mean"], res["steps"], wall or float("nan")))
 
 print("| model | dt [s] | seeds | mean flux [kg/s] | rel. difference to smallest dt | steps | cost ratio | median wall [s] |")
@@ -47,5 +50,5 @@ for model in sorted({m for m, _ in groups}):
         rel_se = math.hypot(se, ref_se) / ref if dt != dts[0] else se / ref
         steps = statistics.median(x[1] for x in groups[(model, dt)])
         wall = statistics.median(x[2] for x in groups[(model, dt)])
-        print(f"| {model} | {dt:.1e} | {n} | {m:.5f} ± {se:.5f} | {100 * rel:+.2f} % ± {100 * rel_se:.2f} % "
+        print(f"| {model} | {dt[0]:.3g}{dt[1]} | {n} | {m:.5f} ± {se:.1e} | {100 * rel:+.2f} % ± {100 * rel_se:.2f} % "
               f"| {steps:.0f} | {ref_steps / steps:.1f}x fewer | {wall:.1f} |")
