@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Set up (missing Debian packages, Release build), then run the quick-start campaign
 # (campaigns/quickstart.json: 8 short runs over volume fraction x texture, about 1-2 minutes on
-# 2 cores) into results/quickstart.sqlite, and print where the results are and their table.
+# 2 cores) into results/quickstart.sqlite, print their table, draw the phase diagram
+# (results/quickstart-phase.png) and print where the database and the figure are.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 cd "$PIPEFLOW_ROOT"
@@ -14,6 +15,11 @@ echo
 echo
 "$bin" query --db "$db" --campaign quickstart
 echo
+fig="$PIPEFLOW_ROOT/results/quickstart-phase.png"
+"$bin" plot phase --db "$db" --campaign quickstart --x volume_fraction --y pipe.texture \
+  --metric mass_flux_mean --out "$fig"
+echo
 echo "Database: $db"
+echo "Figure:   $fig  (mass flux over volume fraction x texture; more in docs/analysis.md)"
 echo "  e.g.  sqlite3 $db 'SELECT * FROM campaign_status'"
 echo "        $bin query --db $db --format csv"

@@ -190,12 +190,12 @@ std::string metric_title(const std::string& name) {
 }
 
 namespace {
-/// "none", "helix pitch 50 mm", "helix pitch 10 mm x 2 starts", "rings pitch 10 mm", "random".
+/// "none", "helix 50 mm", "helix 10 mm x 2 starts", "rings 10 mm" (pitch or spacing), "random".
 std::string texture_text(const Json& t) {
   const std::string kind = t.value("kind", "none");
   if (kind != "helix" && kind != "rings") return kind;
   char buf[96];
-  std::snprintf(buf, sizeof buf, "%s pitch %g mm", kind.c_str(), 1e3 * t.value("pitch", 0.0));
+  std::snprintf(buf, sizeof buf, "%s %g mm", kind.c_str(), 1e3 * t.value("pitch", 0.0));
   std::string s = buf;
   if (kind == "helix" && t.value("starts", 1) > 1) s += " x " + std::to_string(t.value("starts", 1)) + " starts";
   return s;

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Draws the reproduction figures of docs/reproduction.md from a database holding the campaigns of
+# campaigns/paper/ (run them first: see docs/reproduction.md), and prints the numbers the report
+# quotes (scripts/paper_numbers.py).
+#
+# Usage: scripts/paper_figures.sh DB [OUTDIR]      (OUTDIR default: docs/figures)
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+PF="${PIPEFLOW:-$ROOT/build/pipeflow}"
+[[ "${1:-}" == "-h" || "${1:-}" == "--help" || $# -lt 1 ]] && { sed -n '2,6p' "$0"; exit $(( $# < 1 ? 2 : 0 )); }
+DB="$1" OUT="${2:-$ROOT/docs/figures}"
+mkdir -p "$OUT"
+have() { sqlite3 "file:$DB?mode=ro" "SELECT count(*) FROM campaigns WHERE name = '$1'" 2>/dev/null | grep -qv '^0$'; }
+run_of() {  # run_of CAMPAIGN TEXTURE_JSON SEED: the run id of that grid point
+  sqlite3 "file:$DB?mode=ro" "SELECT a.run_id FROM campaign_grid a JOIN campaign_grid b ON a.run_id = b.run_id
+    WHERE a.campaign = '$1' AND a.path = 'pipe.texture' AND a.value = '$2'
+      AND b.path = 'initial.seed' AND b.value = '$3'"
+}
+if have fig2-mono-plain; then
+  "$PF" plot phase --db "$DB" --campaign fig2-mono-plain --x volume_fraction --y pipe.aspect_ratio \
+    --metric mass_flux_mean --out "$OUT/fig2-flux.png"
+  "$PF" plot phase --db "$DB" --campaign fig2-mono-plain --x volume_fraction --y pipe.aspect_ratio \
+    --metric flux_trend_relative --out "$OUT/fig2-trend.png"
+  "$PF" plot fundamental --db "$DB" --campaign fig2-mono-plain \
+    --out "$OUT/fig2-fundamental.png" --csv "$OUT/fig2-fundamental.csv"
+fi
+if have fig3-mono-helix; then
+  "$PF" plot phase --db "$DB" --campaign fig3-mono-helix --x volume_fraction --y pipe.aspect_ratio \
+    --facet pipe.texture --metric mass_flux_mean --out "$OUT/fig3-flux.png"
+  "$PF" plot fundamental --db "$DB" --campaign fig3-mono-helix --facet pipe.texture \
+    --out "$OUT/fig3-fundamental.png" --csv "$OUT/fig3-fundamental.csv"
+fi
+if have fig4-binary-textures; then
+  for tex in '{"kind":"none"}:none' '{"kind":"helix","pitch":0.05}:helix50' '{"kind":"helix","pitch":0.01}:helix10' \
+             '{"kind":"rings","pitch":0.025}:rings' '{"count":522,"kind":"random"}:random'; do
+    json="${tex%:*}" name="${tex##*:}"
+    id="$(run_of fig4-binary-textures "$json" 1)"
+    [[ -n "$id" ]] || continue
+    state="$(sqlite3 "file:$DB?mode=ro" "SELECT state FROM runs WHERE run_id = '$id'")"
+    [[ "$state" == done ]] || { echo "fig4 $name: run $id is $state, no figure" >&2; continue; }
+    "$PF" plot spacetime --db "$DB" --run "$id" --out "$OUT/fig4-spacetime-$name.png"
+    "$PF" plot vfd --db "$DB" --run "$id" --out "$OUT/fig4-vfd-$name.png"
+  done
+fi
+if have fig5-6-binary-grid; then
+  "$PF" plot phase --db "$DB" --campaign fig5-6-binary-grid --x volume_fraction --y pipe.aspect_ratio \
+    --facet pipe.texture --metric mass_flux_mean --out "$OUT/fig5-flux.png"
+  "$PF" plot vfd --db "$DB" --campaign fig5-6-binary-grid --x volume_fraction --y pipe.aspect_ratio \
+    --facet pipe.texture --out "$OUT/fig6-vfd.png"
+fi
+/usr/bin/python3 "$ROOT/scripts/paper_numbers.py" "$DB"
+echo "figures in $OUT"
