@@ -14,7 +14,7 @@ have() { sqlite3 "file:$DB?mode=ro" "SELECT count(*) FROM campaigns WHERE name =
 run_of() {  # run_of CAMPAIGN TEXTURE_JSON SEED: the run id of that grid point
   sqlite3 "file:$DB?mode=ro" "SELECT a.run_id FROM campaign_grid a JOIN campaign_grid b ON a.run_id = b.run_id
     WHERE a.campaign = '$1' AND a.path = 'pipe.texture' AND a.value = '$2'
-      AND b.path = 'initial.seed' AND b.value = '$3'"
+      AND b.path = 'initial.seed' AND b.value = $3"
 }
 if have fig2-mono-plain; then
   "$PF" plot phase --db "$DB" --campaign fig2-mono-plain --x volume_fraction --y pipe.aspect_ratio \
@@ -33,11 +33,14 @@ fi
 if have fig4-binary-textures; then
   for tex in '{"kind":"none"}:none' '{"kind":"helix","pitch":0.05}:helix50' '{"kind":"helix","pitch":0.01}:helix10' \
              '{"kind":"rings","pitch":0.025}:rings' '{"count":522,"kind":"random"}:random'; do
-    json="${tex%:*}" name="${tex##*:}"
-    id="$(run_of fig4-binary-textures "$json" 1)"
-    [[ -n "$id" ]] || continue
-    state="$(sqlite3 "file:$DB?mode=ro" "SELECT state FROM runs WHERE run_id = '$id'")"
-    [[ "$state" == done ]] || { echo "fig4 $name: run $id is $state, no figure" >&2; continue; }
+    json="${tex%:*}" name="${tex##*:}" id=""
+    for seed in 1 2; do  # the first seed whose run is done
+      cand="$(run_of fig4-binary-textures "$json" "$seed")"
+      [[ -n "$cand" && "$(sqlite3 "file:$DB?mode=ro" "SELECT state FROM runs WHERE run_id = '$cand'")" == done ]] \
+        && { id="$cand"; break; }
+      [[ -n "$cand" ]] && echo "fig4 $name: seed $seed run $cand is not done, trying the next seed" >&2
+    done
+    [[ -n "$id" ]] || { echo "fig4 $name: no done run, no figure" >&2; continue; }
     "$PF" plot spacetime --db "$DB" --run "$id" --out "$OUT/fig4-spacetime-$name.png"
     "$PF" plot vfd --db "$DB" --run "$id" --out "$OUT/fig4-vfd-$name.png"
   done

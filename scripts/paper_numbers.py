@@ -8,6 +8,8 @@ is typed in.
 """
 import json
 import math
+
+import numpy as np
 import sqlite3
 import sys
 from collections import defaultdict
@@ -30,6 +32,39 @@ def load(con, campaign):
         runs[rid]["state"] = con.execute("SELECT state FROM runs WHERE run_id = ?", (rid,)).fetchone()[0]
         runs[rid]["res"] = dict(con.execute("SELECT name, value FROM results WHERE run_id = ?", (rid,)))
     return runs
+
+
+def vfd_scales(con, run_id, widths=(0.012, 0.05, 0.1, 0.33)):
+    """Axial VFD over the second half of a run at coarser cells than the stored `vfd` (cell ~ D),
+    from the stored maps n_s(z, t): per width w, VFD = 1/2 sum_c |a_c/N_a - b_c/N_b| averaged over
+    samples, and its random-mixture floor: the same with each cell's grains re-drawn as species a
+    with probability N_a/(N_a+N_b) (binomial, 3 draws, fixed seed). Returns [(w, vfd, floor)]."""
+    m = {}
+    for name, rows, cols, dz, data in con.execute(
+            "SELECT name, rows, cols, dz, data FROM maps WHERE run_id = ?", (run_id,)):
+        m[name] = np.frombuffer(data, dtype="<f4").reshape(rows, cols) * dz  # grains per bin
+    if "density_s0" not in m or "density_s1" not in m:
+        return []
+    dz = con.execute("SELECT dz FROM maps WHERE run_id = ? LIMIT 1", (run_id,)).fetchone()[0]
+    a, b = m["density_s0"], m["density_s1"]
+    late = slice(a.shape[0] // 2, a.shape[0])
+    rng = np.random.default_rng(1)
+    out = []
+    for w in widths:
+        k = max(1, int(round(w / dz)))
+        nc = a.shape[1] // k
+        A = a[late, :nc * k].reshape(-1, nc, k).sum(2)
+        B = b[late, :nc * k].reshape(-1, nc, k).sum(2)
+        vfd = (0.5 * np.abs(A / A.sum(1, keepdims=True) - B / B.sum(1, keepdims=True)).sum(1)).mean()
+        M = np.rint(A + B).astype(int)
+        p = A.sum() / (A.sum() + B.sum())
+        floor = []
+        for _ in range(3):
+            Ar = rng.binomial(M, p)
+            Br = M - Ar
+            floor.append((0.5 * np.abs(Ar / Ar.sum(1, keepdims=True) - Br / Br.sum(1, keepdims=True)).sum(1)).mean())
+        out.append((k * dz, float(vfd), float(np.mean(floor))))
+    return out
 
 
 def tex_name(t):
@@ -168,8 +203,55 @@ def main():
                   f"| {fmt(res.get('vfd_final'), '.3f')} | {fmt(fl, '.3f')} | {fmt(res['vfd'] / fl if fl else None, '.2f')} "
                   f"| {fmt(res.get('lacey_index'), '.2f')} | {fmt(res.get('texture_frequency'), '.1f')} |")
         print()
+        print("Axial VFD at coarser cells, second half of each run, against its random-mixture floor "
+              "(VFD / floor; 1 = mixed within noise):\n")
+        rows = [r for r in sorted(f4.items(), key=lambda kv: (tex_name(kv[1]["axes"].get("pipe.texture")),
+                                                             kv[1]["axes"].get("initial.seed"))) if r[1]["state"] == "done"]
+        if rows:
+            widths = [w for w, _, _ in vfd_scales(con, rows[0][0])]
+            print("| texture | seed | " + " | ".join(f"{100 * w:.1f} cm cells" for w in widths) + " |")
+            print("|---|---|" + "---|" * len(widths))
+            for rid, r in rows:
+                cells = " | ".join(f"{v:.3f} / {f:.3f} = {v / f:.2f}" for _, v, f in vfd_scales(con, rid))
+                print(f"| {tex_name(r['axes'].get('pipe.texture'))} | {r['axes'].get('initial.seed')} | {cells} |")
+        print()
+    if "fig4b-binary-ratio2" in names:
+        f4b = load(con, "fig4b-binary-ratio2")
+        print("### Size ratio 2 (2.4 mm + 1.2 mm), φ = 0.2, D/d = 5, 1.5 s\n")
+        print("| texture | state | flux [kg/s] | VFD | floor | Lacey M | VFD / floor at 1.2 / 5 / 10 / 33 cm |")
+        print("|---|---|---|---|---|---|---|")
+        for rid, r in sorted(f4b.items(), key=lambda kv: tex_name(kv[1]["axes"].get("pipe.texture"))):
+            res = r["res"]
+            if r["state"] != "done":
+                print(f"| {tex_name(r['axes'].get('pipe.texture'))} | {r['state']} | | | | | |")
+                continue
+            sc = " / ".join(f"{v / f:.2f}" for _, v, f in vfd_scales(con, rid))
+            print(f"| {tex_name(r['axes'].get('pipe.texture'))} | done | {fmt(res['mass_flux_mean'])} | {fmt(res.get('vfd'), '.3f')} "
+                  f"| {fmt(res.get('vfd_random'), '.3f')} | {fmt(res.get('lacey_index'), '.2f')} | {sc} |")
+        print()
+    print("### Cost: wall time on this machine against LIGGGHTS at dt = 5e-7 s\n")
+    print(f"LIGGGHTS estimate: Σ grains × (simulated time / 5e-7 s) / ({LIGGGHTS_RATE:.2g} particle-steps/s per core "
+          "× 2 cores); the rate is the issue's figure for LIGGGHTS 3.8 on this machine (we measured 2.0–3.8e7, "
+          "performance.md).\n")
+    print("| campaign | runs done | grains × steps (ours) | wall [min], first start to last finish | LIGGGHTS estimate [h] | ratio |")
+    print("|---|---|---|---|---|---|")
+    for name in sorted(names):
+        runs = load(con, name)
+        done = [r for r in runs.values() if r["state"] == "done"]
+        if not done:
+            continue
+        work = sum(r["res"]["particles"] * r["res"]["steps"] for r in done)
+        lig = sum(r["res"]["particles"] * r["res"]["sim_time"] / 5e-7 for r in done) / (2 * LIGGGHTS_RATE)
+        t0, t1 = con.execute(
+            "SELECT min(julianday(r.started_at)), max(julianday(r.finished_at)) FROM runs r "
+            "JOIN campaign_runs c ON c.run_id = r.run_id WHERE c.campaign = ?", (name,)).fetchone()
+        wall = (t1 - t0) * 86400 if t0 and t1 else float("nan")
+        print(f"| {name} | {len(done)} / {len(runs)} | {work:.3g} | {wall / 60:.1f} | {lig / 3600:.2f} | {lig / wall:.0f}× |")
+    print()
     return 0
 
+
+LIGGGHTS_RATE = 2.5e7  # particle-steps/s per core (issue 5's measured figure for LIGGGHTS 3.8)
 
 if __name__ == "__main__":
     sys.exit(main())
