@@ -51,5 +51,5 @@ if have fig5-6-binary-grid; then
   "$PF" plot vfd --db "$DB" --campaign fig5-6-binary-grid --x volume_fraction --y pipe.aspect_ratio \
     --facet pipe.texture --out "$OUT/fig6-vfd.png"
 fi
-/usr/bin/python3 "$ROOT/scripts/paper_numbers.py" "$DB"
+/usr/bin/python3 "$ROOT/scripts/paper_numbers.py" "$DB" | tee "$OUT/numbers.md"
 echo "figures in $OUT"
