@@ -41,9 +41,19 @@ if have fig4-binary-textures; then
       [[ -n "$cand" ]] && echo "fig4 $name: seed $seed run $cand is not done, trying the next seed" >&2
     done
     [[ -n "$id" ]] || { echo "fig4 $name: no done run, no figure" >&2; continue; }
-    "$PF" plot spacetime --db "$DB" --run "$id" --out "$OUT/fig4-spacetime-$name.png"
+    # Space-time maps are ~1 MB each: the report embeds the 50 mm helix one only.
+    [[ "$name" == helix50 ]] && "$PF" plot spacetime --db "$DB" --run "$id" --out "$OUT/fig4-spacetime-$name.png"
     "$PF" plot vfd --db "$DB" --run "$id" --out "$OUT/fig4-vfd-$name.png"
   done
+fi
+if have fig4b-binary-ratio2; then
+  id="$(sqlite3 "file:$DB?mode=ro" "SELECT g.run_id FROM campaign_grid g JOIN runs r ON r.run_id = g.run_id
+    WHERE g.campaign = 'fig4b-binary-ratio2' AND g.path = 'pipe.texture' AND g.value = '{\"kind\":\"none\"}'
+      AND r.state = 'done'")"
+  if [[ -n "$id" ]]; then
+    "$PF" plot spacetime --db "$DB" --run "$id" --out "$OUT/fig4b-spacetime-none.png"
+    "$PF" plot vfd --db "$DB" --run "$id" --out "$OUT/fig4b-vfd-none.png"
+  fi
 fi
 if have fig5-6-binary-grid; then
   "$PF" plot phase --db "$DB" --campaign fig5-6-binary-grid --x volume_fraction --y pipe.aspect_ratio \
