@@ -124,8 +124,9 @@ void NeighborList::build(Particles& p) {
                 const int x2 = cx + dx;
                 if (x2 < 0 || x2 >= ncx_) continue;
                 const int c2 = (z2 * ncx_ + y2) * ncx_ + x2;
-                for (std::uint32_t j = cell_start_[c2]; j < cell_start_[c2 + 1]; ++j) {
-                  if (j <= i) continue;
+                // Only j > i by slot: start past i (slots are sorted by cell, so whole cells
+                // below i are skipped without a distance check; same pairs, same order).
+                for (std::uint32_t j = std::max(cell_start_[c2], i + 1); j < cell_start_[c2 + 1]; ++j) {
                   Vec3 d = xi - p.x[j];
                   if (d.z() > halfL) d.z() -= L;
                   else if (d.z() < -halfL) d.z() += L;
