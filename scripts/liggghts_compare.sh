@@ -3,9 +3,10 @@
 # report its throughput; the flux time series (time s, q kg/s every 1e-3 s) is left
 # in the output directory for a side-by-side comparison with the pipeflow engine.
 #
-# Usage: scripts/liggghts_compare.sh --scene A|B|C --sim-time T [--data FILE]
+# Usage: scripts/liggghts_compare.sh --scene A|B|C|D --sim-time T [--data FILE]
 #          [--from-csv FILE] [--texture-csv FILE] [--grains N] [--seed S] [--out DIR]
 #   A: plain pipe D/d=5, phi=0.2      B: helix pitch 0.05 m, D/d=5, phi=0.2
+#   D: helix pitch 0.05 m, D/d=5, phi=0.4 (contact-dense)
 #   C: plain pipe D/d=8, phi=0.4
 #   --data FILE     ready LIGGGHTS data file (else made by tests/liggghts/make_data.py)
 #   --from-csv FILE grains' x,y,z,radius[,vx,vy,vz] from a CSV (engine initial.csv),
@@ -42,7 +43,8 @@ case "$scene" in
   A) aspect=5; phi=0.2; pitch=0;;
   B) aspect=5; phi=0.2; pitch=0.05;;
   C) aspect=8; phi=0.4; pitch=0;;
-  *) echo "liggghts_compare: scene must be A, B or C" >&2; exit 2;;
+  D) aspect=5; phi=0.4; pitch=0.05;;
+  *) echo "liggghts_compare: scene must be A, B, C or D" >&2; exit 2;;
 esac
 out="${out:-/tmp/liggghts_runs/$scene}"
 mkdir -p "$out"

@@ -14,7 +14,8 @@ scene_file() {
     A) echo "$BENCH_ROOT/campaigns/scenes/plain-D5-phi0.2.json";;
     B) echo "$BENCH_ROOT/campaigns/scenes/helix50-D5-phi0.2.json";;
     C) echo "$BENCH_ROOT/campaigns/scenes/plain-D8-phi0.4.json";;
-    *) echo "unknown scene '$1' (expected A, B or C)" >&2; return 2;;
+    D) echo "$BENCH_ROOT/campaigns/scenes/helix50-D5-phi0.4.json";;  # contact-dense
+    *) echo "unknown scene '$1' (expected A, B, C or D)" >&2; return 2;;
   esac
 }
 

@@ -6,7 +6,8 @@
 #          [--brilliantov-runs RB] [--out DIR] [--pipeflow BIN]
 #   --scenes LIST   scene letters (default "A B C"): A plain-D5-phi0.2 (3125 grains),
 #                   B helix50-D5-phi0.2 (3125 grains + 522 texture spheres),
-#                   C plain-D8-phi0.4 (16000 grains)
+#                   C plain-D8-phi0.4 (16000 grains), D helix50-D5-phi0.4 (6250 grains +
+#                   522 texture spheres, contact-dense; not in the default list)
 #   --sim-time T    simulated seconds per run (default 0.05 = 100000 steps)
 #   --runs R        runs of each code per scene (default 3); the median is reported
 #   --brilliantov-runs RB  pipeflow runs with its default brilliantov law (default 1;
