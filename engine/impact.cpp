@@ -14,7 +14,7 @@ namespace {
 template <class Law>
 ImpactResult run(const ImpactSetup& s, double a_n) {
   const double r = 0.5 * s.diameter;
-  const double m = s.density * 4.0 / 3.0 * kPi * r * r * r;
+  const double m = sphere_mass(r, s.density);
   const double inv_i = 1.0 / (0.4 * m * r * r);
   const bool wall = s.target == ImpactTarget::Wall;
   const ContactPair pair = wall ? ContactPair{r, m} : ContactPair{0.5 * r, 0.5 * m};

@@ -69,7 +69,7 @@ double brilliantov_b_for_restitution(double e) {
 
 double brilliantov_dissipation(const Material& m, double diameter, double density) {
   const double r = 0.5 * diameter;
-  const double mass = density * 4.0 / 3.0 * kPi * r * r * r;
+  const double mass = sphere_mass(r, density);
   const double r_eff = 0.5 * r, m_eff = 0.5 * mass;
   const double k = hertz_k(m, r_eff);
   const double b = brilliantov_b_for_restitution(m.restitution);

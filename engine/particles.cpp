@@ -4,7 +4,7 @@ namespace pipeflow {
 
 void Particles::add(const Vec3& pos, const Vec3& vel, double r, double density,
                     std::uint16_t sp) {
-  const double m = density * 4.0 / 3.0 * kPi * r * r * r;  // [kg]
+  const double m = sphere_mass(r, density);  // [kg]
   x.push_back(pos);
   v.push_back(vel);
   omega.push_back(Vec3::Zero());

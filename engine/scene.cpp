@@ -67,7 +67,7 @@ double Scene::auto_time_step() const {
   for (const auto& x : species)
     if (x.diameter < small->diameter) small = &x;
   const double r = 0.5 * small->diameter;
-  const double m = small->density * 4.0 / 3.0 * kPi * r * r * r;
+  const double m = sphere_mass(r, small->density);
   const double v_s = std::sqrt(kGravity * pipe_diameter());  // [m/s]
   const double t_c = hertz_contact_time(hertz_k(material, 0.5 * r), 0.5 * m, v_s);
   const double steps = contact_model == ContactModel::LiggghtsHertz ? kAutoStepsPerContactLiggghts

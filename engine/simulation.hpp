@@ -29,7 +29,7 @@ class Simulation final : public Engine {
     const std::size_t ns = scene_.species.size();
     auto mass_of = [&](std::size_t s) {
       const double r = 0.5 * scene_.species[s].diameter;
-      return scene_.species[s].density * 4.0 / 3.0 * kPi * r * r * r;
+      return sphere_mass(r, scene_.species[s].density);
     };
     const double rg = 0.5 * scene_.texture_diameter();
     for (std::size_t a = 0; a < ns; ++a) {
