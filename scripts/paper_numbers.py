@@ -92,6 +92,41 @@ def table(grid_runs, texture_filter=None):
     return out
 
 
+def wave_check(grid, label):
+    """Kinematic-wave check (paper Sec. III) on one texture's (D/d, phi) grid: predicted
+    c = dq/dlambda (central differences over phi) against the measured wave_speed."""
+    ars = sorted({k[0] for k in grid})
+    phis = sorted({k[1] for k in grid})
+    print(f"\nKinematic-wave check, {label} (paper Sec. III): predicted c = dq/dλ (λ = ρ φ π R², central "
+          "differences over φ; + = downward, with the flow) against the measured wave_speed:\n")
+    print("| D/d | φ | dq/dφ [kg/s] | predicted c [m/s] | measured wave_speed [m/s] | coherence | regime | signs agree |")
+    print("|---|---|---|---|---|---|---|---|")
+    agree = total = held_agree = held_total = 0
+    for ar in ars:
+        row = [p for p in phis if (ar, p) in grid and grid[(ar, p)]["state"] == "done"]
+        for i, p in enumerate(row):
+            lo, hi = row[max(i - 1, 0)], row[min(i + 1, len(row) - 1)]
+            if lo == hi:
+                continue
+            dq = (grid[(ar, hi)]["res"]["mass_flux_mean"] - grid[(ar, lo)]["res"]["mass_flux_mean"]) / (hi - lo)
+            R = 0.5 * ar * 0.0024
+            c = dq / (RHO * math.pi * R * R)
+            res = grid[(ar, p)]["res"]
+            w = res.get("wave_speed")
+            regime = REGIME.get(int(res.get("regime", -1)), "?")
+            ok = "" if w is None or math.isnan(w) else ("yes" if (w > 0) == (c > 0) else "no")
+            if ok:
+                total += 1
+                agree += ok == "yes"
+                if regime in ("steady", "waves"):
+                    held_total += 1
+                    held_agree += ok == "yes"
+            print(f"| {ar} | {p} | {dq:+.4f} | {c:+.3f} | {fmt(w, '+.3f')} | {fmt(res.get('wave_coherence'), '.2f')} "
+                  f"| {regime} | {ok} |")
+    print(f"\nSigns agree in {agree} of {total} grid points; in the held regimes (steady, waves) "
+          f"{held_agree} of {held_total}.\n")
+
+
 def main():
     if len(sys.argv) != 2 or sys.argv[1] in ("-h", "--help"):
         print(__doc__)
@@ -124,29 +159,8 @@ def main():
             print(f"| {ar} | " + " | ".join(fmt(f2[(ar, p)]["res"].get("flux_trend_relative"), "+.2f")
                                           if (ar, p) in f2 and f2[(ar, p)]["state"] == "done" else "—"
                                           for p in phis) + " |")
-        print("\nKinematic-wave check (paper Sec. III): predicted c = dq/dλ (λ = ρ φ π R², central "
-              "differences over φ; + = downward, with the flow) against the measured wave_speed:\n")
-        print("| D/d | φ | dq/dφ [kg/s] | predicted c [m/s] | measured wave_speed [m/s] | coherence | regime | signs agree |")
-        print("|---|---|---|---|---|---|---|---|")
-        agree = total = 0
-        for ar in ars:
-            row = [p for p in phis if (ar, p) in f2 and f2[(ar, p)]["state"] == "done"]
-            for i, p in enumerate(row):
-                lo, hi = row[max(i - 1, 0)], row[min(i + 1, len(row) - 1)]
-                if lo == hi:
-                    continue
-                dq = (f2[(ar, hi)]["res"]["mass_flux_mean"] - f2[(ar, lo)]["res"]["mass_flux_mean"]) / (hi - lo)
-                R = 0.5 * ar * 0.0024
-                c = dq / (RHO * math.pi * R * R)
-                res = f2[(ar, p)]["res"]
-                w = res.get("wave_speed")
-                ok = "" if w is None or math.isnan(w) else ("yes" if (w > 0) == (c > 0) else "no")
-                if ok:
-                    total += 1
-                    agree += ok == "yes"
-                print(f"| {ar} | {p} | {dq:+.4f} | {c:+.3f} | {fmt(w, '+.3f')} | {fmt(res.get('wave_coherence'), '.2f')} "
-                      f"| {REGIME.get(int(res.get('regime', -1)), '?')} | {ok} |")
-        print(f"\nSigns agree in {agree} of {total} grid points.\n")
+        wave_check(f2, "plain pipe")
+
 
     mono = {}
     if "fig2-mono-plain" in names:
@@ -165,6 +179,8 @@ def main():
             print(f"| {key[0]} | {key[1]} | {fmt(q.get('none'))} | {fmt(q['helix 10 mm'])} | {fmt(q['helix 50 mm'])} "
                   f"| {ratio('helix 10 mm', 'none')} | {ratio('helix 50 mm', 'none')} | {ratio('helix 50 mm', 'helix 10 mm')} |")
         print()
+        for t in ("helix 10 mm", "helix 50 mm"):
+            wave_check(mono[t], t)
 
     if "fig5-6-binary-grid" in names:
         b = load(con, "fig5-6-binary-grid")
