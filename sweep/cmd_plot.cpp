@@ -166,7 +166,7 @@ std::string scene_text(const Scene& s) {
   char buf[256];
   std::string tex = to_string(s.pipe.texture.kind);
   if (s.pipe.texture.kind == TextureKind::Helix || s.pipe.texture.kind == TextureKind::Rings) {
-    std::snprintf(buf, sizeof buf, " pitch %g mm", 1e3 * s.pipe.texture.pitch);
+    std::snprintf(buf, sizeof buf, " %g mm", 1e3 * s.pipe.texture.pitch);
     tex += buf;
   }
   std::string species;
