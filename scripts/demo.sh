@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Set up (missing Debian packages, Release build), then run the quick-start campaign
-# (campaigns/quickstart.json: 8 short runs over volume fraction x texture, about 1-2 minutes on
+# (campaigns/quickstart.json: 8 short runs over volume fraction x texture, dt auto, about 10 s on
 # 2 cores) into results/quickstart.sqlite, print their table, draw the phase diagram
 # (results/quickstart-phase.png) and print where the database and the figure are.
 set -euo pipefail
