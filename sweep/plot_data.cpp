@@ -7,6 +7,7 @@
 #include <set>
 
 #include "engine/json_reader.hpp"
+#include "engine/scene.hpp"
 #include "engine/scene_error.hpp"
 
 namespace pipeflow {
@@ -45,6 +46,25 @@ CampaignData load_campaign_data(const db::Store& store, const std::string& name,
   return c;
 }
 
+namespace {
+/// "none", "helix 50 mm", "helix 10 mm x 2 starts", "rings 10 mm" (pitch or spacing), "random 522" (count) or "random 10 %" (coverage).
+std::string texture_text(const Json& t) {
+  const std::string kind = t.value("kind", "none");
+  if (kind == "random") {
+    char r[64];
+    if (t.contains("count")) std::snprintf(r, sizeof r, "random %g", t.value("count", 0.0));
+    else std::snprintf(r, sizeof r, "random %g %%", 100 * t.value("coverage", 0.0));
+    return r;
+  }
+  if (kind != "helix" && kind != "rings") return kind;
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%s %g mm", kind.c_str(), 1e3 * t.value("pitch", Texture{}.pitch));
+  std::string s = buf;
+  if (kind == "helix" && t.value("starts", 1) > 1) s += " x " + std::to_string(t.value("starts", 1)) + " starts";
+  return s;
+}
+}  // namespace
+
 std::string value_label(const db::Value& v) {
   char buf[64];
   if (std::holds_alternative<std::nullptr_t>(v)) return "";
@@ -58,6 +78,7 @@ std::string value_label(const db::Value& v) {
   try {
     const Json j = Json::parse(s);
     if (!j.is_object()) return s;
+    if (j.contains("kind") && j["kind"].is_string()) return texture_text(j);  // a wall texture
     std::string out = j.contains("kind") && j["kind"].is_string() ? j["kind"].get<std::string>() : "";
     for (const auto& [k, x] : j.items()) {
       if (k == "kind") continue;
@@ -189,18 +210,6 @@ std::string metric_title(const std::string& name) {
   return it != units.end() ? name + " [" + it->second + "]" : name;
 }
 
-namespace {
-/// "none", "helix 50 mm", "helix 10 mm x 2 starts", "rings 10 mm" (pitch or spacing), "random".
-std::string texture_text(const Json& t) {
-  const std::string kind = t.value("kind", "none");
-  if (kind != "helix" && kind != "rings") return kind;
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "%s %g mm", kind.c_str(), 1e3 * t.value("pitch", 0.0));
-  std::string s = buf;
-  if (kind == "helix" && t.value("starts", 1) > 1) s += " x " + std::to_string(t.value("starts", 1)) + " starts";
-  return s;
-}
-}  // namespace
 
 std::string fixed_text(const CampaignData& c, const Selection& s, const std::vector<std::string>& varying) {
   std::vector<std::string> parts;

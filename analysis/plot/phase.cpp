@@ -66,7 +66,12 @@ void render_phase(const std::string& path, const PhaseFigure& f) {
   // Cells at least 34 pt, facets at least 300 x 240.
   const double cell = std::clamp(360.0 / std::max(nx, ny), 34.0, 70.0);
   const double aw = std::max(240.0, cell * nx), ah = std::max(200.0, cell * ny);
-  const double left = 78, bottom = 52, top = 30, gap = 24, bar = 100;
+  // Left margin: room for the widest y level label (≈ 6.2 pt per character at 10.5 pt), at least 78.
+  std::size_t widest = 0;
+  for (const auto& x : f.facets)
+    for (const auto& l : x.ylevels) widest = std::max(widest, l.size());
+  const double left = std::clamp(30.0 + 6.2 * static_cast<double>(widest), 78.0, 160.0);
+  const double bottom = 52, top = 30, gap = 24, bar = 100;
   const double fw = left + aw + gap, fh = top + ah + bottom;
   const double width = std::max(640.0, 20 + columns * fw + bar);
   const double head = header_height(width, f.title, f.subtitle), legend = 22;
