@@ -164,10 +164,7 @@ class Simulation final : public Engine {
         else if (d.z() < -halfL) d.z() += L;
         const double rj = F::poly ? radius[j] : ri, rsum = ri + rj, r2 = d.squaredNorm();
         if (r2 >= rsum * rsum) {
-          // Contact over (or never made): forget its history. Read before writing: most
-          // neighbour pairs are apart and their history is already zero.
-          if constexpr (F::friction)
-            if (spring[k].x() != 0 || spring[k].y() != 0 || spring[k].z() != 0) spring[k].setZero();
+          if constexpr (F::friction) clear_history(spring[k]);
           continue;
         }
         const double dist = std::sqrt(r2);
@@ -223,10 +220,7 @@ class Simulation final : public Engine {
           else if (d.z() < -halfL) d.z() += L;
           const double rsum = ri + t.radius, r2 = d.squaredNorm();
           if (r2 >= rsum * rsum) {
-            if constexpr (F::friction) {
-              Vec3& h = nl_.tspring[k];
-              if (h.x() != 0 || h.y() != 0 || h.z() != 0) h.setZero();
-            }
+            if constexpr (F::friction) clear_history(nl_.tspring[k]);
             continue;
           }
           const double dist = std::sqrt(r2);

@@ -164,11 +164,7 @@ void plot_phase(const PhaseOptions& o, const std::string& metric, const std::str
 
 std::string scene_text(const Scene& s) {
   char buf[256];
-  std::string tex = to_string(s.pipe.texture.kind);
-  if (s.pipe.texture.kind == TextureKind::Helix || s.pipe.texture.kind == TextureKind::Rings) {
-    std::snprintf(buf, sizeof buf, " %g mm", 1e3 * s.pipe.texture.pitch);
-    tex += buf;
-  }
+  const std::string tex = texture_text(scene_to_json(s)["pipe"]["texture"]);
   std::string species;
   for (const auto& sp : s.species) {
     std::snprintf(buf, sizeof buf, "%s%g mm", species.empty() ? "" : " + ", 1e3 * sp.diameter);

@@ -46,7 +46,6 @@ CampaignData load_campaign_data(const db::Store& store, const std::string& name,
   return c;
 }
 
-namespace {
 /// "none", "helix 50 mm", "helix 10 mm x 2 starts", "rings 10 mm" (pitch or spacing), "random 522" (count) or "random 10 %" (coverage).
 std::string texture_text(const Json& t) {
   const std::string kind = t.value("kind", "none");
@@ -63,7 +62,6 @@ std::string texture_text(const Json& t) {
   if (kind == "helix" && t.value("starts", 1) > 1) s += " x " + std::to_string(t.value("starts", 1)) + " starts";
   return s;
 }
-}  // namespace
 
 std::string value_label(const db::Value& v) {
   char buf[64];

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "db/store.hpp"
+#include "engine/json_reader.hpp"
 
 namespace pipeflow {
 
@@ -27,6 +28,8 @@ CampaignData load_campaign_data(const db::Store& store, const std::string& name,
 
 /// Human label of a grid value: numbers as %g, texture objects as "helix pitch=0.05", text as is.
 std::string value_label(const db::Value& v);
+/// Short label of a wall texture's JSON: "none", "helix 50 mm", "rings 25 mm", "random 522", ...
+std::string texture_text(const Json& texture);
 /// Numeric value of a cell (NaN if not a number).
 double value_number(const db::Value& v);
 

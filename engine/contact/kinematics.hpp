@@ -21,6 +21,12 @@ struct ContactForce {
   Vec3 ft;
 };
 
+/// Forgets the tangential history of a contact that is over (or never made). Reads before it
+/// writes: most listed pairs are apart and their history is already zero.
+inline void clear_history(Vec3& h) {
+  if (h.x() != 0 || h.y() != 0 || h.z() != 0) h.setZero();
+}
+
 /// Rotates a stored tangential history vector into the plane normal to n, keeping its length
 /// (the contact plane turns as the bodies roll or slide round each other).
 inline void rotate_into_tangent_plane(Vec3& h, const Vec3& n) {
