@@ -85,18 +85,28 @@ class Simulation final : public Engine {
   void step_with() {
     const std::size_t n = p_.size();
     const double L = scene_.pipe.length, halfL = 0.5 * L;
-    // Raw array pointers: the arrays do not alias (a promise to the compiler; the measured
-    // effect is small, docs/performance.md "Contact loop").
+    // Raw array pointers and a local dt: the arrays do not alias each other or this object (a
+    // promise to the compiler; without it every store reloads dt_ and the array bases,
+    // docs/performance.md "Contact loop shape").
+    const double dt = dt_;
     Vec3* __restrict x = p_.x.data();
     Vec3* __restrict v = p_.v.data();
+    Vec3* __restrict f = p_.f.data();
+    Vec3* __restrict w = p_.omega.data();
+    Vec3* __restrict tau = p_.tau.data();
     const Vec3* __restrict x0 = nl_.x_at_build.data();
     const double* __restrict inv_mass = p_.inv_mass.data();
+    const double* __restrict inv_inertia = p_.inv_inertia.data();
+    const double* __restrict mass = p_.mass.data();
     RebuildCheck check;
     for (std::size_t i = 0; i < n; ++i) {
-      v[i] += (dt_ * inv_mass[i]) * p_.f[i];
-      if constexpr (F::friction) p_.omega[i] += (dt_ * p_.inv_inertia[i]) * p_.tau[i];
-      reset_force(i);  // a_n is used: start a_{n+1} (same pass over f, tau)
-      x[i] += dt_ * v[i];
+      v[i] += (dt * inv_mass[i]) * f[i];
+      if constexpr (F::friction) {
+        w[i] += (dt * inv_inertia[i]) * tau[i];
+        tau[i].setZero();
+      }
+      f[i] = Vec3(0, 0, -kGravity * mass[i]);  // a_n is used: start a_{n+1} (see reset_force)
+      x[i] += dt * v[i];
       if (x[i].z() >= L) x[i].z() -= L;
       else if (x[i].z() < 0) x[i].z() += L;
       Vec3 d = x[i] - x0[i];
@@ -138,114 +148,153 @@ class Simulation final : public Engine {
     if constexpr (F::friction) p_.tau[i].setZero();
   }
 
+  /// What the force loop accumulates for grain i and for the whole step.
+  struct GrainSums {
+    Vec3 f = Vec3::Zero(), tau = Vec3::Zero();  ///< contact force and torque on grain i
+    bool touched = false;                        ///< some contact acted on i
+  };
+  struct StepSums {
+    StepCounters c;
+    double max_ratio;
+  };
+
   /// Adds every contact force and torque to f and tau (which hold gravity, see reset_force).
+  ///
+  /// Shape: most listed entries are not in contact, so the scan over a grain's list is a tight
+  /// loop on plain doubles (distance test, history clearing); a contact found is handed to
+  /// pair_contact / wall_contact / texture_contact, kept out of line so that the scan's registers
+  /// stay free (measured: docs/performance.md "Contact loop shape").
   void compute_forces() {
     const std::size_t n = p_.size();
     const double L = scene_.pipe.length, halfL = 0.5 * L, R = scene_.pipe_radius();
-    StepCounters c;
-    double max_ratio = max_overlap_ratio_;
-    // Raw array pointers (see step()).
-    const Vec3* __restrict x = p_.x.data();
-    const Vec3* __restrict v = p_.v.data();
+    StepSums sums{StepCounters{}, max_overlap_ratio_};
+    // Raw array pointers: the arrays do not alias (a promise to the compiler).
+    const double* __restrict x = p_.x.data()->data();
     const double* __restrict radius = p_.radius.data();
     const std::uint32_t* __restrict start = nl_.start.data();
     const std::uint32_t* __restrict partner = nl_.partner.data();
-    Vec3* __restrict f = p_.f.data();
     Vec3* __restrict spring = nl_.spring.data();
     for (std::size_t i = 0; i < n; ++i) {
-      const Vec3 xi = x[i], vi = v[i];
-      const Vec3 wi = F::friction ? p_.omega[i] : Vec3::Zero();
-      const double ri = radius[i];
-      Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
+      const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2], ri = radius[i];
+      GrainSums g;
       for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
         const std::uint32_t j = partner[k];
-        Vec3 d = xi - x[j];
-        if (d.z() > halfL) d.z() -= L;
-        else if (d.z() < -halfL) d.z() += L;
-        const double rj = F::poly ? radius[j] : ri, rsum = ri + rj, r2 = d.squaredNorm();
+        const double dx = xi - x[3 * j], dy = yi - x[3 * j + 1];
+        double dz = zi - x[3 * j + 2];
+        if (dz > halfL) dz -= L;
+        else if (dz < -halfL) dz += L;
+        const double rsum = F::poly ? ri + radius[j] : 2 * ri;
+        const double r2 = dx * dx + dy * dy + dz * dz;
         if (r2 >= rsum * rsum) {
           if constexpr (F::friction) clear_history(spring[k]);
           continue;
         }
-        const double dist = std::sqrt(r2);
-        const Vec3 nrm = d / dist;
-        const Vec3 vrel = contact_velocity(vi, v[j], wi, F::friction ? p_.omega[j] : Vec3::Zero(),
-                                           ri, rj, nrm);
-        const double vn = vrel.dot(nrm);
-        const ContactKinematics ck{rsum - dist, -vn, nrm, vrel - vn * nrm};
-        const ContactForce cf =
-            Law::template evaluate<F::friction>(pair_params(i, j), ck, spring[k], dt_);
-        Vec3 force = cf.fn * nrm;
-        if constexpr (F::friction) {
-          force += cf.ft;
-          // Torque on each body: (contact point - centre) x F_t = -r n x F_t (same sign for both).
-          const Vec3 nxf = nrm.cross(cf.ft);
-          ti -= ri * nxf;
-          p_.tau[j] -= rj * nxf;
-        }
-        fi += force;
-        f[j] -= force;
-        ++c.pair_contacts;
-        max_ratio = std::max(max_ratio, ck.xi / (2 * std::min(ri, rj)));
+        pair_contact(i, j, k, Vec3(dx, dy, dz), r2, g, sums);
       }
-      // Cylinder wall: overlap xi = r - (R - rho), normal pointing into the pipe.
-      const double rho2 = xi.x() * xi.x() + xi.y() * xi.y();
+      // Cylinder wall: contact when the distance from the axis rho > R - r.
       const double lim = R - ri;
-      if (rho2 > lim * lim) {
-        const double rho = std::sqrt(rho2);
-        const Vec3 nrm(-xi.x() / rho, -xi.y() / rho, 0.0);
-        const Vec3 vrel = contact_velocity(vi, Vec3::Zero(), wi, Vec3::Zero(), ri, 0.0, nrm);
-        const double vn = vrel.dot(nrm);
-        const ContactKinematics ck{rho - lim, -vn, nrm, vrel - vn * nrm};
-        const ContactForce cf =
-            Law::template evaluate<F::friction>(wall_params(i), ck, p_.wall_spring[i], dt_);
-        Vec3 force = cf.fn * nrm;
-        if constexpr (F::friction) {
-          force += cf.ft;
-          ti -= ri * nrm.cross(cf.ft);
-        }
-        fi += force;
-        c.wall_force_z += force.z();
-        ++c.wall_contacts;
-        max_ratio = std::max(max_ratio, ck.xi / (2 * ri));
-      } else if constexpr (F::friction) {
-        p_.wall_spring[i].setZero();
-      }
+      if (xi * xi + yi * yi > lim * lim) wall_contact(i, g, sums);
+      else if constexpr (F::friction) clear_history(p_.wall_spring[i]);
       if constexpr (F::texture) {
-        const auto& tex = nl_.texture();
+        const TextureSphere* __restrict tex = nl_.texture().data();
+        const std::uint32_t* __restrict tpartner = nl_.tpartner.data();
         for (std::uint32_t k = nl_.tstart[i]; k < nl_.tstart[i + 1]; ++k) {
-          const TextureSphere& t = tex[nl_.tpartner[k]];
-          Vec3 d = xi - t.x;
-          if (d.z() > halfL) d.z() -= L;
-          else if (d.z() < -halfL) d.z() += L;
-          const double rsum = ri + t.radius, r2 = d.squaredNorm();
+          const TextureSphere& t = tex[tpartner[k]];
+          const double dx = xi - t.x.x(), dy = yi - t.x.y();
+          double dz = zi - t.x.z();
+          if (dz > halfL) dz -= L;
+          else if (dz < -halfL) dz += L;
+          const double rsum = ri + t.radius, r2 = dx * dx + dy * dy + dz * dz;
           if (r2 >= rsum * rsum) {
             if constexpr (F::friction) clear_history(nl_.tspring[k]);
             continue;
           }
-          const double dist = std::sqrt(r2);
-          const Vec3 nrm = d / dist;
-          const Vec3 vrel = contact_velocity(vi, Vec3::Zero(), wi, Vec3::Zero(), ri, t.radius, nrm);
-          const double vn = vrel.dot(nrm);
-          const ContactKinematics ck{rsum - dist, -vn, nrm, vrel - vn * nrm};
-          const ContactForce cf =
-              Law::template evaluate<F::friction>(texture_params(i), ck, nl_.tspring[k], dt_);
-          Vec3 force = cf.fn * nrm;
-          if constexpr (F::friction) {
-            force += cf.ft;
-            ti -= ri * nrm.cross(cf.ft);
-          }
-          fi += force;
-          c.wall_force_z += force.z();
-          ++c.texture_contacts;
-          max_ratio = std::max(max_ratio, ck.xi / (2 * std::min(ri, t.radius)));
+          texture_contact(i, k, t.radius, Vec3(dx, dy, dz), r2, g, sums);
         }
       }
-      f[i] += fi;
-      if constexpr (F::friction) p_.tau[i] += ti;
+      if (g.touched) {
+        p_.f[i] += g.f;
+        if constexpr (F::friction) p_.tau[i] += g.tau;
+      }
     }
-    counters_ = c;
-    max_overlap_ratio_ = max_ratio;
+    counters_ = sums.c;
+    max_overlap_ratio_ = sums.max_ratio;
+  }
+
+  /// Grain pair (i, j) in contact: d = x_i - x_j (minimum image), r2 = |d|^2 < (r_i + r_j)^2.
+  [[gnu::always_inline]] void pair_contact(std::size_t i, std::uint32_t j, std::uint32_t k,
+                                      const Vec3& d, double r2, GrainSums& g, StepSums& s) {
+    const double ri = p_.radius[i], rj = F::poly ? p_.radius[j] : ri;
+    const double dist = std::sqrt(r2);
+    const Vec3 nrm = d / dist;
+    const Vec3 wi = F::friction ? p_.omega[i] : Vec3::Zero();
+    const Vec3 wj = F::friction ? p_.omega[j] : Vec3::Zero();
+    const Vec3 vrel = contact_velocity(p_.v[i], p_.v[j], wi, wj, ri, rj, nrm);
+    const double vn = vrel.dot(nrm);
+    const ContactKinematics ck{ri + rj - dist, -vn, nrm, vrel - vn * nrm};
+    const ContactForce cf =
+        Law::template evaluate<F::friction>(pair_params(i, j), ck, nl_.spring[k], dt_);
+    Vec3 force = cf.fn * nrm;
+    if constexpr (F::friction) {
+      force += cf.ft;
+      // Torque on each body: (contact point - centre) x F_t = -r n x F_t (same sign for both).
+      const Vec3 nxf = nrm.cross(cf.ft);
+      g.tau -= ri * nxf;
+      p_.tau[j] -= rj * nxf;
+    }
+    g.f += force;
+    g.touched = true;
+    p_.f[j] -= force;
+    ++s.c.pair_contacts;
+    s.max_ratio = std::max(s.max_ratio, ck.xi / (2 * std::min(ri, rj)));
+  }
+
+  /// Grain i touching the cylinder: overlap xi = r - (R - rho), normal pointing into the pipe.
+  [[gnu::always_inline]] void wall_contact(std::size_t i, GrainSums& g, StepSums& s) {
+    const Vec3& xi = p_.x[i];
+    const double ri = p_.radius[i], lim = scene_.pipe_radius() - ri;
+    const double rho = std::sqrt(xi.x() * xi.x() + xi.y() * xi.y());
+    const Vec3 nrm(-xi.x() / rho, -xi.y() / rho, 0.0);
+    const Vec3 wi = F::friction ? p_.omega[i] : Vec3::Zero();
+    const Vec3 vrel = contact_velocity(p_.v[i], Vec3::Zero(), wi, Vec3::Zero(), ri, 0.0, nrm);
+    const double vn = vrel.dot(nrm);
+    const ContactKinematics ck{rho - lim, -vn, nrm, vrel - vn * nrm};
+    const ContactForce cf =
+        Law::template evaluate<F::friction>(wall_params(i), ck, p_.wall_spring[i], dt_);
+    Vec3 force = cf.fn * nrm;
+    if constexpr (F::friction) {
+      force += cf.ft;
+      g.tau -= ri * nrm.cross(cf.ft);
+    }
+    g.f += force;
+    g.touched = true;
+    s.c.wall_force_z += force.z();
+    ++s.c.wall_contacts;
+    s.max_ratio = std::max(s.max_ratio, ck.xi / (2 * ri));
+  }
+
+  /// Grain i touching texture sphere (list entry k, radius rt): d = x_i - x_t, r2 = |d|^2.
+  [[gnu::always_inline]] void texture_contact(std::size_t i, std::uint32_t k, double rt, const Vec3& d,
+                                         double r2, GrainSums& g, StepSums& s) {
+    const double ri = p_.radius[i];
+    const double dist = std::sqrt(r2);
+    const Vec3 nrm = d / dist;
+    const Vec3 wi = F::friction ? p_.omega[i] : Vec3::Zero();
+    const Vec3 vrel = contact_velocity(p_.v[i], Vec3::Zero(), wi, Vec3::Zero(), ri, rt, nrm);
+    const double vn = vrel.dot(nrm);
+    const ContactKinematics ck{ri + rt - dist, -vn, nrm, vrel - vn * nrm};
+    const ContactForce cf =
+        Law::template evaluate<F::friction>(texture_params(i), ck, nl_.tspring[k], dt_);
+    Vec3 force = cf.fn * nrm;
+    if constexpr (F::friction) {
+      force += cf.ft;
+      g.tau -= ri * nrm.cross(cf.ft);
+    }
+    g.f += force;
+    g.touched = true;
+    s.c.wall_force_z += force.z();
+    ++s.c.texture_contacts;
+    s.max_ratio = std::max(s.max_ratio, ck.xi / (2 * std::min(ri, rt)));
   }
 
   std::vector<Params> pair_, wall_, texture_params_;
