@@ -58,13 +58,39 @@ double brilliantov_restitution_of_b(double b) {
 
 double brilliantov_b_for_restitution(double e) {
   if (e >= 1.0) return 0.0;
-  double lo = 0.0, hi = 1.0;
-  while (brilliantov_restitution_of_b(hi) > e) hi *= 2.0;
-  for (int it = 0; it < 60 && hi - lo > 1e-12; ++it) {
-    double mid = 0.5 * (lo + hi);
-    (brilliantov_restitution_of_b(mid) > e ? lo : hi) = mid;
+  // The same e is asked for by every run of a campaign: keep the last answer per thread.
+  thread_local double last_e = -1.0, last_b = 0.0;
+  if (e == last_e) return last_b;
+  // Root of g(b) = e(b) - e, with e(b) decreasing: bracket it, then the Illinois variant of
+  // regula falsi (superlinear; about 10 impact integrations instead of about 40 for bisection).
+  double lo = 0.0, glo = 1.0 - e, hi = 1.0, ghi = brilliantov_restitution_of_b(hi) - e;
+  while (ghi > 0) {
+    lo = hi;
+    glo = ghi;
+    hi *= 2.0;
+    ghi = brilliantov_restitution_of_b(hi) - e;
   }
-  return 0.5 * (lo + hi);
+  int kept = 0;  // +1: lo was replaced last time, -1: hi was
+  double b = 0.5 * (lo + hi);
+  for (int it = 0; it < 100 && hi - lo > 1e-12; ++it) {
+    b = (lo * ghi - hi * glo) / (ghi - glo);
+    const double g = brilliantov_restitution_of_b(b) - e;
+    if (g == 0.0 || std::fabs(g) < 1e-14) break;
+    if (g > 0) {
+      lo = b;
+      glo = g;
+      if (kept == 1) ghi *= 0.5;
+      kept = 1;
+    } else {
+      hi = b;
+      ghi = g;
+      if (kept == -1) glo *= 0.5;
+      kept = -1;
+    }
+  }
+  last_e = e;
+  last_b = b;
+  return b;
 }
 
 double brilliantov_dissipation(const Material& m, double diameter, double density) {

@@ -16,6 +16,31 @@ void NeighborList::configure(const NeighborSettings& s, const std::vector<Textur
   if (ncz_ < 3) ncz_ = 1;  // short pipe: one z cell, minimum image handles the period
   cell_z_ = s.length / ncz_;
 
+  // Each cell's neighbour cells (x, y bounded; z periodic), kept only when their index is >= the
+  // cell's own: slots are sorted by cell, so lower cells hold only slots below any i of this cell
+  // and cannot give a pair j > i. Sorted ascending, so the pairs come out in slot order.
+  const int zr = ncz_ >= 3 ? 1 : 0;
+  stencil_start_.assign(1, 0);
+  stencil_.clear();
+  for (int cz = 0; cz < ncz_; ++cz)
+    for (int cy = 0; cy < ncx_; ++cy)
+      for (int cx = 0; cx < ncx_; ++cx) {
+        const std::uint32_t c = static_cast<std::uint32_t>((cz * ncx_ + cy) * ncx_ + cx);
+        const std::size_t first = stencil_.size();
+        for (int dz = -zr; dz <= zr; ++dz) {
+          const int z2 = ((cz + dz) % ncz_ + ncz_) % ncz_;
+          for (int y2 = std::max(0, cy - 1); y2 <= std::min(ncx_ - 1, cy + 1); ++y2)
+            for (int x2 = std::max(0, cx - 1); x2 <= std::min(ncx_ - 1, cx + 1); ++x2) {
+              const auto c2 = static_cast<std::uint32_t>((z2 * ncx_ + y2) * ncx_ + x2);
+              if (c2 >= c) stencil_.push_back(c2);
+            }
+        }
+        std::sort(stencil_.begin() + static_cast<std::ptrdiff_t>(first), stencil_.end());
+        stencil_.erase(std::unique(stencil_.begin() + static_cast<std::ptrdiff_t>(first), stencil_.end()),
+                       stencil_.end());
+        stencil_start_.push_back(static_cast<std::uint32_t>(stencil_.size()));
+      }
+
   // Texture spheres, sorted once into z bins at least one texture cut-off wide.
   double rg = 0;
   for (const auto& t : tex) rg = std::max(rg, t.radius);
@@ -102,45 +127,30 @@ void NeighborList::build(Particles& p) {
   }
   p.permute(order_);
 
-  // Pair list over the 27-cell stencil (x, y bounded; z periodic), j > i by slot.
+  // Pair list over each cell's stencil (configure), j > i by slot, in slot order.
   start.assign(n + 1, 0);
   partner.clear();
   spring.clear();
-  const int zr = ncz_ >= 3 ? 1 : 0;
-  for (int cz = 0; cz < ncz_; ++cz)
-    for (int cy = 0; cy < ncx_; ++cy)
-      for (int cx = 0; cx < ncx_; ++cx) {
-        const int c = (cz * ncx_ + cy) * ncx_ + cx;
-        for (std::uint32_t i = cell_start_[c]; i < cell_start_[c + 1]; ++i) {
-          start[i] = static_cast<std::uint32_t>(partner.size());
-          const Vec3 xi = p.x[i];
-          const double ri = p.radius[i];
-          for (int dz = -zr; dz <= zr; ++dz) {
-            const int z2 = ((cz + dz) % ncz_ + ncz_) % ncz_;
-            for (int dy = -1; dy <= 1; ++dy) {
-              const int y2 = cy + dy;
-              if (y2 < 0 || y2 >= ncx_) continue;
-              for (int dx = -1; dx <= 1; ++dx) {
-                const int x2 = cx + dx;
-                if (x2 < 0 || x2 >= ncx_) continue;
-                const int c2 = (z2 * ncx_ + y2) * ncx_ + x2;
-                // Only j > i by slot: start past i (slots are sorted by cell, so whole cells
-                // below i are skipped without a distance check; same pairs, same order).
-                for (std::uint32_t j = std::max(cell_start_[c2], i + 1); j < cell_start_[c2 + 1]; ++j) {
-                  Vec3 d = xi - p.x[j];
-                  if (d.z() > halfL) d.z() -= L;
-                  else if (d.z() < -halfL) d.z() += L;
-                  const double rc = ri + p.radius[j] + s_.skin;
-                  if (d.squaredNorm() < rc * rc) partner.push_back(j);
-                }
-              }
-            }
-          }
-          // Keep each particle's partners in slot order, so the force sum order depends only
-          // on the state (bit-identical runs).
-          std::sort(partner.begin() + start[i], partner.end());
+  const double skin = s_.skin;
+  for (int c = 0; c < ncells; ++c) {
+    const std::uint32_t* first = stencil_.data() + stencil_start_[c];
+    const std::uint32_t* last = stencil_.data() + stencil_start_[c + 1];
+    for (std::uint32_t i = cell_start_[c]; i < cell_start_[c + 1]; ++i) {
+      start[i] = static_cast<std::uint32_t>(partner.size());
+      const Vec3 xi = p.x[i];
+      const double ri = p.radius[i];
+      for (const std::uint32_t* c2 = first; c2 != last; ++c2) {
+        // The own cell (first in the stencil) from i + 1 on; higher cells whole.
+        for (std::uint32_t j = std::max(cell_start_[*c2], i + 1); j < cell_start_[*c2 + 1]; ++j) {
+          Vec3 d = xi - p.x[j];
+          if (d.z() > halfL) d.z() -= L;
+          else if (d.z() < -halfL) d.z() += L;
+          const double rc = ri + p.radius[j] + skin;
+          if (d.squaredNorm() < rc * rc) partner.push_back(j);
         }
       }
+    }
+  }
   start[n] = static_cast<std::uint32_t>(partner.size());
   spring.assign(partner.size(), Vec3::Zero());
 

@@ -77,3 +77,14 @@ TEST(Material, HertzContactTimeMatchesAnIntegratedElasticImpact) {
     EXPECT_NEAR(hertz_contact_time(hertz_k(m, 0.5 * r), 0.5 * mass, v), measured, 2e-8) << "v = " << v;
   }
 }
+
+TEST(Material, DissipationRootReproducesTheRestitution) {
+  // The root finder's own check: e(b(e)) = e. Tolerance 1e-9: the separation is located
+  // linearly within one RK4 step (h = 2e-5), an O(h^2) = 4e-10 error in e(b) (material.cpp).
+  for (double e : {0.1, 0.3, 0.5, 0.7, 0.9, 0.99}) {
+    const double b = brilliantov_b_for_restitution(e);
+    EXPECT_NEAR(brilliantov_restitution_of_b(b), e, 1e-9) << "e = " << e;
+    EXPECT_EQ(brilliantov_b_for_restitution(e), b) << "the cached answer is the computed one";
+  }
+  EXPECT_EQ(brilliantov_b_for_restitution(1.0), 0.0);
+}
