@@ -38,10 +38,11 @@ void Engine::set_rebuild_criterion(RebuildCriterion c) {
 double neighbor_skin(const Scene& scene) {
   // Verlet skin s: the overhead per step is a rebuild every s / (2 v dt) steps plus pair checks
   // growing with s, so the optimum grows as sqrt(dt). Anchored at 0.1 d_min for dt = 5e-7 s
-  // (flat within noise for 0.05-0.15 d, -8 % at 0.25 d) and capped at 0.3 d_min, the best of
-  // 0.1 / 0.2 / 0.3 / 0.5 d measured at the auto step 8.3e-6 s (docs/performance.md, "Skin").
+  // (flat within noise for 0.05-0.15 d, -8 % at 0.25 d) and capped at 0.2 d_min, the best of
+  // 0.15 / 0.2 / 0.3 d at the auto step 8.3e-6 s once list builds became cheap (per-cell
+  // stencil; docs/performance.md, "Skin").
   const double s = 0.1 * std::sqrt(scene.time.dt / 5e-7);
-  return std::clamp(s, 0.1, 0.3) * scene.d_min();
+  return std::clamp(s, 0.1, 0.2) * scene.d_min();
 }
 
 namespace {
