@@ -68,7 +68,7 @@ double Scene::auto_time_step() const {
     if (x.diameter < small->diameter) small = &x;
   const double r = 0.5 * small->diameter;
   const double m = sphere_mass(r, small->density);
-  const double v_s = std::sqrt(kGravity * pipe_diameter());  // [m/s]
+  const double v_s = time.impact_speed > 0 ? time.impact_speed : std::sqrt(kGravity * pipe_diameter());
   const double t_c = hertz_contact_time(hertz_k(material, 0.5 * r), 0.5 * m, v_s);
   const double steps = contact_model == ContactModel::LiggghtsHertz ? kAutoStepsPerContactLiggghts
                                                                     : kAutoStepsPerContactBrilliantov;
@@ -198,6 +198,14 @@ Scene scene_from_json(const Json& j, const std::string& prefix) {
       else r.issue_value("dt", *dt, "must be a time step in s or \"auto\"");
     } else {
       t.dt = r.number("dt", t.dt);
+    }
+    if (const Json* v = r.raw("impact_speed")) {
+      if (!t.dt_auto)
+        r.issue("impact_speed", "applies only with \"dt\": \"auto\" (the speed the automatic step resolves)");
+      else if (!v->is_number() || !(v->get<double>() > 0 && v->get<double>() <= 1e3))
+        r.issue_value("impact_speed", *v, "must be an impact speed in (0, 1000] m/s");
+      else
+        t.impact_speed = v->get<double>();
     }
     t.duration = r.number("duration", t.duration);
     t.transient = r.number("transient", std::min(t.transient, 0.25 * t.duration));

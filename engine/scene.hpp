@@ -54,6 +54,9 @@ struct Initial {
 struct TimeSettings {
   double dt = 5e-7;              ///< time step [s] (Table I); resolved from the rule when dt_auto
   bool dt_auto = false;          ///< "dt": "auto" in the scene (see Scene::auto_time_step)
+  /// "dt": "auto" only: the impact speed the step is to resolve [m/s]; 0 = sqrt(g D) (the rule's
+  /// default velocity scale). Consumed when dt is resolved; not part of the stored scene.
+  double impact_speed = 0;
   double duration = 2.0;         ///< simulated time [s]
   double transient = 0.5;        ///< start of the averaging window [s]
   double sample_interval = 1e-3; ///< observable sampling interval [s]
@@ -87,7 +90,8 @@ struct Scene {
   /// Rayleigh time of the softest-smallest species [s] (LIGGGHTS check/timestep/gran formula).
   double rayleigh_time() const;
   /// The "dt": "auto" rule [s]: the elastic Hertz contact time of two grains of the smallest
-  /// species at the velocity scale v_s = sqrt(g D), divided by kAutoStepsPerContact* of the
+  /// species at the velocity scale v_s = sqrt(g D) (or time.impact_speed when given), divided by
+  /// kAutoStepsPerContact* of the
   /// contact law, capped at
   /// kAutoMaxDtOverRayleigh T_R, then shortened so that sample_interval is a whole number of steps.
   double auto_time_step() const;

@@ -255,36 +255,33 @@ class Simulation final : public Engine {
     const double ri = p_.radius[i], lim = scene_.pipe_radius() - ri;
     const double rho = std::sqrt(xi.x() * xi.x() + xi.y() * xi.y());
     const Vec3 nrm(-xi.x() / rho, -xi.y() / rho, 0.0);
-    const Vec3 wi = F::friction ? p_.omega[i] : Vec3::Zero();
-    const Vec3 vrel = contact_velocity(p_.v[i], Vec3::Zero(), wi, Vec3::Zero(), ri, 0.0, nrm);
-    const double vn = vrel.dot(nrm);
-    const ContactKinematics ck{rho - lim, -vn, nrm, vrel - vn * nrm};
-    const ContactForce cf =
-        Law::template evaluate<F::friction>(wall_params(i), ck, p_.wall_spring[i], dt_);
-    Vec3 force = cf.fn * nrm;
-    if constexpr (F::friction) {
-      force += cf.ft;
-      g.tau -= ri * nrm.cross(cf.ft);
-    }
-    g.f += force;
-    g.touched = true;
+    const double overlap = rho - lim;
+    const Vec3 force = fixed_body_contact(i, nrm, overlap, wall_params(i), p_.wall_spring[i], g);
     s.c.wall_force_z += force.z();
     ++s.c.wall_contacts;
-    s.max_ratio = std::max(s.max_ratio, ck.xi / (2 * ri));
+    s.max_ratio = std::max(s.max_ratio, overlap / (2 * ri));
   }
 
   /// Grain i touching texture sphere (list entry k, radius rt): d = x_i - x_t, r2 = |d|^2.
-  [[gnu::always_inline]] void texture_contact(std::size_t i, std::uint32_t k, double rt, const Vec3& d,
-                                         double r2, GrainSums& g, StepSums& s) {
+  [[gnu::always_inline]] void texture_contact(std::size_t i, std::uint32_t k, double rt,
+                                              const Vec3& d, double r2, GrainSums& g, StepSums& s) {
+    const double ri = p_.radius[i], dist = std::sqrt(r2), overlap = ri + rt - dist;
+    const Vec3 force = fixed_body_contact(i, d / dist, overlap, texture_params(i), nl_.tspring[k], g);
+    s.c.wall_force_z += force.z();
+    ++s.c.texture_contacts;
+    s.max_ratio = std::max(s.max_ratio, overlap / (2 * std::min(ri, rt)));
+  }
+
+  /// Grain i against a body that does not move (cylinder or texture sphere): unit normal nrm from
+  /// the body to i, overlap xi > 0 [m]. Adds force and torque to g; returns the force on i [N].
+  [[gnu::always_inline]] Vec3 fixed_body_contact(std::size_t i, const Vec3& nrm, double overlap,
+                                                 const Params& params, Vec3& spring, GrainSums& g) {
     const double ri = p_.radius[i];
-    const double dist = std::sqrt(r2);
-    const Vec3 nrm = d / dist;
     const Vec3 wi = F::friction ? p_.omega[i] : Vec3::Zero();
-    const Vec3 vrel = contact_velocity(p_.v[i], Vec3::Zero(), wi, Vec3::Zero(), ri, rt, nrm);
+    const Vec3 vrel = contact_velocity(p_.v[i], Vec3::Zero(), wi, Vec3::Zero(), ri, 0.0, nrm);
     const double vn = vrel.dot(nrm);
-    const ContactKinematics ck{ri + rt - dist, -vn, nrm, vrel - vn * nrm};
-    const ContactForce cf =
-        Law::template evaluate<F::friction>(texture_params(i), ck, nl_.tspring[k], dt_);
+    const ContactKinematics ck{overlap, -vn, nrm, vrel - vn * nrm};
+    const ContactForce cf = Law::template evaluate<F::friction>(params, ck, spring, dt_);
     Vec3 force = cf.fn * nrm;
     if constexpr (F::friction) {
       force += cf.ft;
@@ -292,9 +289,7 @@ class Simulation final : public Engine {
     }
     g.f += force;
     g.touched = true;
-    s.c.wall_force_z += force.z();
-    ++s.c.texture_contacts;
-    s.max_ratio = std::max(s.max_ratio, ck.xi / (2 * std::min(ri, rt)));
+    return force;
   }
 
   std::vector<Params> pair_, wall_, texture_params_;

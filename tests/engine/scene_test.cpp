@@ -141,6 +141,26 @@ TEST(Scene, AutoTimeStepFollowsTheRule) {
   EXPECT_DOUBLE_EQ(lig.time.dt, 1e-3 / 224);
 }
 
+TEST(Scene, AutoTimeStepResolvesTheGivenImpactSpeed) {
+  // time.impact_speed replaces sqrt(g D) in the rule: at 3 m/s the Table I pair's elastic contact
+  // time is t_c(3) = t_c(v_s) (3 / v_s)^(-1/5) (x_max ~ v^(4/5), t_c ~ x_max / v), here the closed
+  // form itself; / 14 steps, then shortened to whole steps per 1 ms sample.
+  const Scene s = scene_from_json(Json::parse(R"({"time":{"dt":"auto","impact_speed":3}})"));
+  const double r = 1.2e-3, m = 2650 * 4.0 / 3.0 * kPi * r * r * r;
+  const double t_c = hertz_contact_time(hertz_k(s.material, 0.5 * r), 0.5 * m, 3.0);
+  EXPECT_LE(s.time.dt, t_c / 14);
+  EXPECT_GT(s.time.dt, 0.99 * t_c / 14);
+  EXPECT_LT(s.time.dt, 0.8 * scene_from_json(Json::parse(R"({"time":{"dt":"auto"}})")).time.dt);
+  // The key is consumed: the stored scene holds only the resolved dt.
+  EXPECT_FALSE(scene_to_json(s)["time"].contains("impact_speed"));
+  EXPECT_TRUE(has_issue(issues_of(R"({"time":{"dt":1e-6,"impact_speed":3}})"), "time.impact_speed",
+                        "only with \"dt\": \"auto\""));
+  EXPECT_TRUE(has_issue(issues_of(R"({"time":{"dt":"auto","impact_speed":-1}})"), "time.impact_speed",
+                        "(0, 1000] m/s"));
+  EXPECT_TRUE(has_issue(issues_of(R"({"time":{"dt":"auto","impact_speed":"fast"}})"), "time.impact_speed",
+                        "(0, 1000] m/s"));
+}
+
 TEST(Scene, AutoTimeStepIsTheOnlyTextAccepted) {
   EXPECT_TRUE(has_issue(issues_of(R"({"time":{"dt":"fast"}})"), "time.dt", "\"auto\""));
 }
