@@ -8,7 +8,9 @@
 #   pipeflow: the whole `pipeflow simulate` process (setup, initial packing, stepping, output)
 #             and its stepping alone (summary.json wall_seconds)
 #   LIGGGHTS: its "Loop time" (stepping only; reading the data file and setup excluded)
-# The ratio LIGGGHTS loop / pipeflow whole process is the conservative speed-up.
+# The ratio LIGGGHTS loop / pipeflow whole process is the conservative speed-up. After the first
+# pipeflow run (it writes the initial state LIGGGHTS starts from) the two codes alternate, so a
+# slow phase of the VM slows both.
 # The flux accuracy of "auto" is measured separately over 8 seeds (tests/bench/dt/, see
 # docs/performance.md "Time step against error"): a single chaotic run cannot resolve 1 %.
 # Debian packages: liggghts, python3-numpy, python3-scipy (installed with apt-get if missing).
@@ -23,7 +25,7 @@ while (($#)); do
     --sim-time) simtime="$2"; shift 2;;
     --out) out="$2"; shift 2;;
     --pipeflow) pf="$2"; shift 2;;
-    -h|--help) sed -n '2,15p' "$0"; exit 0;;
+    -h|--help) sed -n '2,17p' "$0"; exit 0;;
     *) echo "time_to_answer: unknown argument $1 (see --help)" >&2; exit 2;;
   esac
 done
@@ -32,25 +34,34 @@ ensure_deps
 mkdir -p "$out"
 sf="$(scene_file B)"
 whole=() stepping=() lg=()
-for ((k = 1; k <= runs; k++)); do
-  rm -rf "$out/pf-$k"
+pf_run() {  # run number
+  rm -rf "$out/pf-$1"
+  local t0 t1
   t0=$(date +%s.%N)
-  "$pf" simulate "$sf" --json --out "$out/pf-$k" --quiet --set time.dt=auto \
-    --set time.duration="$simtime" --set time.transient=0.1 > "$out/pf-$k.json"
+  "$pf" simulate "$sf" --json --out "$out/pf-$1" --quiet --set time.dt=auto \
+    --set time.duration="$simtime" --set time.transient=0.1 > "$out/pf-$1.json"
   t1=$(date +%s.%N)
   whole+=("$(awk -v a="$t0" -v b="$t1" 'BEGIN{print b - a}')")
-  stepping+=("$(json_num "$out/pf-$k/summary.json" wall_seconds)")
-  echo "pipeflow run $k: whole ${whole[-1]} s, stepping ${stepping[-1]} s" >&2
-done
+  stepping+=("$(json_num "$out/pf-$1/summary.json" wall_seconds)")
+  echo "pipeflow run $1: whole ${whole[-1]} s, stepping ${stepping[-1]} s" >&2
+}
+lg_run() {  # run number
+  local line
+  line=$("$ROOT/scripts/liggghts_compare.sh" --scene B --sim-time "$simtime" --data "$data" \
+           --out "$out/lg-$1" 2>/dev/null | grep '^liggghts scene=')
+  lg+=("$(sed -n 's/.*loop_seconds=\([^ ]*\).*/\1/p' <<<"$line")")
+  echo "LIGGGHTS run $1: loop ${lg[-1]} s" >&2
+}
+# The first pipeflow run writes the initial state LIGGGHTS starts from; after it the two codes
+# alternate (pipeflow, LIGGGHTS, pipeflow, ...), so a slow phase of the VM hits both alike.
+pf_run 1
 dt=$(json_num "$out/pf-1/summary.json" dt)
 data="$out/liggghts.data"
 "$PY" "$ROOT/tests/liggghts/make_data.py" --aspect 5 --from-csv "$out/pf-1/initial.csv" \
   --texture-csv "$out/pf-1/texture.csv" --out "$data" >&2
 for ((k = 1; k <= runs; k++)); do
-  line=$("$ROOT/scripts/liggghts_compare.sh" --scene B --sim-time "$simtime" --data "$data" \
-           --out "$out/lg-$k" 2>/dev/null | grep '^liggghts scene=')
-  lg+=("$(sed -n 's/.*loop_seconds=\([^ ]*\).*/\1/p' <<<"$line")")
-  echo "LIGGGHTS run $k: loop ${lg[-1]} s" >&2
+  lg_run "$k"
+  if ((k < runs)); then pf_run $((k + 1)); fi
 done
 mw=$(median "${whole[@]}") ms=$(median "${stepping[@]}") ml=$(median "${lg[@]}")
 {
