@@ -18,26 +18,32 @@ void NeighborList::configure(const NeighborSettings& s, const std::vector<Textur
 
   // Each cell's neighbour cells (x, y bounded; z periodic), kept only when their index is >= the
   // cell's own: slots are sorted by cell, so lower cells hold only slots below any i of this cell
-  // and cannot give a pair j > i. Sorted ascending, so the pairs come out in slot order.
+  // and cannot give a pair j > i. Sorted ascending and merged into runs of consecutive cells
+  // (x-neighbours are consecutive), whose slots are then one contiguous range: the pairs come out
+  // in slot order and the search loops over a few ranges instead of up to 27 mostly empty cells.
   const int zr = ncz_ >= 3 ? 1 : 0;
   stencil_start_.assign(1, 0);
   stencil_.clear();
+  std::vector<std::uint32_t> cells;
   for (int cz = 0; cz < ncz_; ++cz)
     for (int cy = 0; cy < ncx_; ++cy)
       for (int cx = 0; cx < ncx_; ++cx) {
         const std::uint32_t c = static_cast<std::uint32_t>((cz * ncx_ + cy) * ncx_ + cx);
-        const std::size_t first = stencil_.size();
+        cells.clear();
         for (int dz = -zr; dz <= zr; ++dz) {
           const int z2 = ((cz + dz) % ncz_ + ncz_) % ncz_;
           for (int y2 = std::max(0, cy - 1); y2 <= std::min(ncx_ - 1, cy + 1); ++y2)
             for (int x2 = std::max(0, cx - 1); x2 <= std::min(ncx_ - 1, cx + 1); ++x2) {
               const auto c2 = static_cast<std::uint32_t>((z2 * ncx_ + y2) * ncx_ + x2);
-              if (c2 >= c) stencil_.push_back(c2);
+              if (c2 >= c) cells.push_back(c2);
             }
         }
-        std::sort(stencil_.begin() + static_cast<std::ptrdiff_t>(first), stencil_.end());
-        stencil_.erase(std::unique(stencil_.begin() + static_cast<std::ptrdiff_t>(first), stencil_.end()),
-                       stencil_.end());
+        std::sort(cells.begin(), cells.end());
+        cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+        for (std::size_t k = 0; k < cells.size(); ++k) {
+          if (k > 0 && cells[k] == stencil_.back() + 1) stencil_.back() = cells[k];  // extend the run
+          else stencil_.insert(stencil_.end(), {cells[k], cells[k]});
+        }
         stencil_start_.push_back(static_cast<std::uint32_t>(stencil_.size()));
       }
 
@@ -127,30 +133,42 @@ void NeighborList::build(Particles& p) {
   }
   p.permute(order_);
 
-  // Pair list over each cell's stencil (configure), j > i by slot, in slot order.
+  // Pair list over each cell's stencil runs (configure), j > i by slot, in slot order. Every
+  // candidate is written and the count advanced only when it is within the cut-off: no branch on
+  // the distance test (about half the candidates pass, an unpredictable branch).
   start.assign(n + 1, 0);
-  partner.clear();
   spring.clear();
   const double skin = s_.skin;
+  const double* x = p.x.data()->data();
+  const double* radius = p.radius.data();
+  std::size_t count = 0;  // partner keeps last build's size as a start; it grows as needed
   for (int c = 0; c < ncells; ++c) {
     const std::uint32_t* first = stencil_.data() + stencil_start_[c];
     const std::uint32_t* last = stencil_.data() + stencil_start_[c + 1];
+    std::size_t candidates = 0;  // slots in the cell's runs: at most this many pairs per grain
+    for (const std::uint32_t* run = first; run != last; run += 2)
+      candidates += cell_start_[run[1] + 1] - cell_start_[run[0]];
     for (std::uint32_t i = cell_start_[c]; i < cell_start_[c + 1]; ++i) {
-      start[i] = static_cast<std::uint32_t>(partner.size());
-      const Vec3 xi = p.x[i];
-      const double ri = p.radius[i];
-      for (const std::uint32_t* c2 = first; c2 != last; ++c2) {
-        // The own cell (first in the stencil) from i + 1 on; higher cells whole.
-        for (std::uint32_t j = std::max(cell_start_[*c2], i + 1); j < cell_start_[*c2 + 1]; ++j) {
-          Vec3 d = xi - p.x[j];
-          if (d.z() > halfL) d.z() -= L;
-          else if (d.z() < -halfL) d.z() += L;
-          const double rc = ri + p.radius[j] + skin;
-          if (d.squaredNorm() < rc * rc) partner.push_back(j);
+      start[i] = static_cast<std::uint32_t>(count);
+      if (count + candidates > partner.size()) partner.resize(2 * (count + candidates));
+      std::uint32_t* out = partner.data();
+      const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2], ri = radius[i] + skin;
+      for (const std::uint32_t* run = first; run != last; run += 2) {
+        // Slots of the cells run[0] .. run[1]; the own cell (first) from i + 1 on.
+        const std::uint32_t end = cell_start_[run[1] + 1];
+        for (std::uint32_t j = std::max(cell_start_[run[0]], i + 1); j < end; ++j) {
+          const double dx = xi - x[3 * j], dy = yi - x[3 * j + 1];
+          double dz = zi - x[3 * j + 2];
+          if (dz > halfL) dz -= L;
+          else if (dz < -halfL) dz += L;
+          const double rc = ri + radius[j];
+          out[count] = j;
+          count += dx * dx + dy * dy + dz * dz < rc * rc;
         }
       }
     }
   }
+  partner.resize(count);
   start[n] = static_cast<std::uint32_t>(partner.size());
   spring.assign(partner.size(), Vec3::Zero());
 
@@ -162,7 +180,8 @@ void NeighborList::build(Particles& p) {
     tstart[i] = static_cast<std::uint32_t>(tpartner.size());
     if (texture_.empty()) continue;
     const Vec3 xi = p.x[i];
-    const double rho = std::hypot(xi.x(), xi.y());
+    const double rho = std::sqrt(xi.x() * xi.x() + xi.y() * xi.y());  // the 1e-12 m margin below
+                                                                        // covers its rounding
     const double reach = p.radius[i] + s_.skin + texture_.front().radius;
     if (R - rho >= reach + 1e-12) continue;
     const int b = std::clamp(static_cast<int>(xi.z() / tbin_width_), 0, tbins_ - 1);

@@ -64,7 +64,8 @@ class NeighborList {
   int ncx_ = 1, ncz_ = 1;
   double cell_x_ = 1, cell_z_ = 1;
   std::vector<std::uint32_t> cell_start_, cell_of_, order_, count_;
-  std::vector<std::uint32_t> stencil_start_, stencil_;  // per cell: neighbour cells >= itself (CSR)
+  // Per cell (CSR): runs [first, last] of consecutive neighbour cells with index >= its own.
+  std::vector<std::uint32_t> stencil_start_, stencil_;
   // History by permanent id (CSR): pair history stored under the smaller id, value as seen by it.
   std::vector<std::uint32_t> hist_start_, thist_start_;
   std::vector<History> hist_, thist_;
