@@ -34,9 +34,11 @@ struct LiggghtsHertzLaw {
   }
 
   /// `spring` is the accumulated tangential displacement s [m] (total, not incremental).
+  /// Always inlined into the force loop (measured: -3.6 % run time on the helix at dt auto,
+  /// where GCC otherwise called it out of line from some of the three contact kinds).
   template <bool Friction>
-  static ContactForce evaluate(const Params& p, const ContactKinematics& c, Vec3& spring,
-                               double dt) {
+  [[gnu::always_inline]] static ContactForce evaluate(const Params& p, const ContactKinematics& c,
+                                                      Vec3& spring, double dt) {
     const double sq = std::sqrt(c.xi), q = std::sqrt(sq);
     // F_n = k_n xi + gamma_n dxi/dt with k_n = 4/3 Y* sqrt(R* xi); attraction allowed.
     const double fn = p.kn_coef * sq * c.xi + p.gn_coef * q * c.xidot;
