@@ -66,7 +66,9 @@ double relax_sweep(Particles& p, const std::vector<TextureSphere>& tex, double R
             worst = std::max(worst, delta / (2 * std::min(p.radius[i], p.radius[j])));
             if (!move) continue;
             // Move the two apart, each inversely to its mass share of the pair's volume.
-            const double wi = std::pow(p.radius[j], 3) / (std::pow(p.radius[i], 3) + std::pow(p.radius[j], 3));
+            const double vi = p.radius[i] * p.radius[i] * p.radius[i];
+            const double vj = p.radius[j] * p.radius[j] * p.radius[j];
+            const double wi = vj / (vi + vj);
             p.x[i] += (over * delta * wi) * nrm;
             p.x[j] -= (over * delta * (1 - wi)) * nrm;
           }
@@ -77,7 +79,7 @@ double relax_sweep(Particles& p, const std::vector<TextureSphere>& tex, double R
     const double ri = inflate * p.radius[i];
     // Texture obstacles, sorted by z: only grains near the wall, only spheres within reach in z.
     const double rg = tex.empty() ? 0.0 : tex.front().radius;
-    if (!tex.empty() && R - std::hypot(x.x(), x.y()) < ri + rg) {
+    if (!tex.empty() && R - std::sqrt(x.x() * x.x() + x.y() * x.y()) < ri + rg) {
       auto visit = [&](double z0, double z1) {
         auto lo = std::lower_bound(tex.begin(), tex.end(), z0,
                                    [](const TextureSphere& t, double z) { return t.x.z() < z; });
