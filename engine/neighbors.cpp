@@ -180,8 +180,8 @@ void NeighborList::build(Particles& p) {
     tstart[i] = static_cast<std::uint32_t>(tpartner.size());
     if (texture_.empty()) continue;
     const Vec3 xi = p.x[i];
-    const double rho = std::sqrt(xi.x() * xi.x() + xi.y() * xi.y());  // the 1e-12 m margin below
-                                                                        // covers its rounding
+    // Distance from the axis; the 1e-12 m margin of the test below covers its rounding.
+    const double rho = std::sqrt(xi.x() * xi.x() + xi.y() * xi.y());
     const double reach = p.radius[i] + s_.skin + texture_.front().radius;
     if (R - rho >= reach + 1e-12) continue;
     const int b = std::clamp(static_cast<int>(xi.z() / tbin_width_), 0, tbins_ - 1);

@@ -162,8 +162,8 @@ class Simulation final : public Engine {
   ///
   /// Shape: most listed entries are not in contact, so the scan over a grain's list is a tight
   /// loop on plain doubles (distance test, history clearing); a contact found is handed to
-  /// pair_contact / wall_contact / texture_contact, kept out of line so that the scan's registers
-  /// stay free (measured: docs/performance.md "Contact loop shape").
+  /// pair_contact / wall_contact / texture_contact, which are always inlined (out of line they
+  /// cost +12 % instructions on a contact-dense scene; docs/performance.md "Contact loop shape").
   void compute_forces() {
     const std::size_t n = p_.size();
     const double L = scene_.pipe.length, halfL = 0.5 * L, R = scene_.pipe_radius();
@@ -223,7 +223,7 @@ class Simulation final : public Engine {
 
   /// Grain pair (i, j) in contact: d = x_i - x_j (minimum image), r2 = |d|^2 < (r_i + r_j)^2.
   [[gnu::always_inline]] void pair_contact(std::size_t i, std::uint32_t j, std::uint32_t k,
-                                      const Vec3& d, double r2, GrainSums& g, StepSums& s) {
+                                           const Vec3& d, double r2, GrainSums& g, StepSums& s) {
     const double ri = p_.radius[i], rj = F::poly ? p_.radius[j] : ri;
     const double dist = std::sqrt(r2);
     const Vec3 nrm = d / dist;
