@@ -64,10 +64,14 @@ rows=() details=()
 for s in $scenes; do
   sf="$(scene_file "$s")"
   pl=() lg=() br=()
-  for ((k = 1; k <= runs; k++)); do
-    v=$(pf_run "$s" liggghts-hertz "$out/$s-pf-lh-$k"); pl+=("$v")
-    echo "$s pipeflow liggghts-hertz run $k: $v particle-steps/s" >&2
-  done
+  pf_lh() {  # run number
+    local v
+    v=$(pf_run "$s" liggghts-hertz "$out/$s-pf-lh-$1"); pl+=("$v")
+    echo "$s pipeflow liggghts-hertz run $1: $v particle-steps/s" >&2
+  }
+  # The first pipeflow run writes the initial state LIGGGHTS starts from; after it the two codes
+  # alternate (pipeflow, LIGGGHTS, pipeflow, ...), so a slow phase of the VM hits both alike.
+  pf_lh 1
   grains=$(json_num "$out/$s-pf-lh-1/summary.json" particles)
   tex=$(json_num "$out/$s-pf-lh-1/summary.json" texture_spheres)
   steps=$(json_num "$out/$s-pf-lh-1/summary.json" steps)
@@ -84,6 +88,7 @@ for s in $scenes; do
     [[ "$lgrains" == "$grains" ]] || { echo "grain count differs: $lgrains vs $grains" >&2; exit 1; }
     lg+=("$v")
     echo "$s LIGGGHTS run $k: $v particle-steps/s" >&2
+    if ((k < runs)); then pf_lh $((k + 1)); fi
   done
   for ((k = 1; k <= bruns; k++)); do
     v=$(pf_run "$s" brilliantov "$out/$s-pf-br-$k"); br+=("$v")
