@@ -105,7 +105,7 @@ class Simulation final : public Engine {
         w[i] += (dt * inv_inertia[i]) * tau[i];
         tau[i].setZero();
       }
-      f[i] = Vec3(0, 0, -kGravity * mass[i]);  // a_n is used: start a_{n+1} (see reset_force)
+      f[i] = gravity_force(mass[i]);  // a_n is used: start a_{n+1} (see reset_force)
       x[i] += dt * v[i];
       if (x[i].z() >= L) x[i].z() -= L;
       else if (x[i].z() < 0) x[i].z() += L;
@@ -142,9 +142,12 @@ class Simulation final : public Engine {
     return v;
   }
 
-  /// Force and torque of grain i before contacts: gravity only, f = (0, 0, -m g).
+  /// Weight of a grain of mass m [kg]: f = (0, 0, -m g) [N].
+  static Vec3 gravity_force(double m) { return Vec3(0, 0, -kGravity * m); }
+
+  /// Force and torque of grain i before contacts: gravity only.
   void reset_force(std::size_t i) {
-    p_.f[i] = Vec3(0, 0, -kGravity * p_.mass[i]);
+    p_.f[i] = gravity_force(p_.mass[i]);
     if constexpr (F::friction) p_.tau[i].setZero();
   }
 
@@ -189,11 +192,12 @@ class Simulation final : public Engine {
           if constexpr (F::friction) clear_history(spring[k]);
           continue;
         }
-        pair_contact(i, j, k, Vec3(dx, dy, dz), r2, g, sums);
+        pair_contact(i, j, k, ri, Vec3(dx, dy, dz), r2, g, sums);
       }
       // Cylinder wall: contact when the distance from the axis rho > R - r.
       const double lim = R - ri;
-      if (xi * xi + yi * yi > lim * lim) wall_contact(i, g, sums);
+      const double rho2 = xi * xi + yi * yi;
+      if (rho2 > lim * lim) wall_contact(i, ri, xi, yi, rho2, lim, g, sums);
       else if constexpr (F::friction) clear_history(p_.wall_spring[i]);
       if constexpr (F::texture) {
         const TextureSphere* __restrict tex = nl_.texture().data();
@@ -209,7 +213,7 @@ class Simulation final : public Engine {
             if constexpr (F::friction) clear_history(nl_.tspring[k]);
             continue;
           }
-          texture_contact(i, k, t.radius, Vec3(dx, dy, dz), r2, g, sums);
+          texture_contact(i, k, ri, t.radius, Vec3(dx, dy, dz), r2, g, sums);
         }
       }
       if (g.touched) {
@@ -221,10 +225,11 @@ class Simulation final : public Engine {
     max_overlap_ratio_ = sums.max_ratio;
   }
 
-  /// Grain pair (i, j) in contact: d = x_i - x_j (minimum image), r2 = |d|^2 < (r_i + r_j)^2.
-  [[gnu::always_inline]] void pair_contact(std::size_t i, std::uint32_t j, std::uint32_t k,
+  /// Grain pair (i, j) in contact (list entry k, radius r_i = ri): d = x_i - x_j (minimum image),
+  /// r2 = |d|^2 < (r_i + r_j)^2.
+  [[gnu::always_inline]] void pair_contact(std::size_t i, std::uint32_t j, std::uint32_t k, double ri,
                                            const Vec3& d, double r2, GrainSums& g, StepSums& s) {
-    const double ri = p_.radius[i], rj = F::poly ? p_.radius[j] : ri;
+    const double rj = F::poly ? p_.radius[j] : ri;
     const double dist = std::sqrt(r2);
     const Vec3 nrm = d / dist;
     const Vec3 wi = F::friction ? p_.omega[i] : Vec3::Zero();
@@ -249,34 +254,37 @@ class Simulation final : public Engine {
     s.max_ratio = std::max(s.max_ratio, ck.xi / (2 * std::min(ri, rj)));
   }
 
-  /// Grain i touching the cylinder: overlap xi = r - (R - rho), normal pointing into the pipe.
-  [[gnu::always_inline]] void wall_contact(std::size_t i, GrainSums& g, StepSums& s) {
-    const Vec3& xi = p_.x[i];
-    const double ri = p_.radius[i], lim = scene_.pipe_radius() - ri;
-    const double rho = std::sqrt(xi.x() * xi.x() + xi.y() * xi.y());
-    const Vec3 nrm(-xi.x() / rho, -xi.y() / rho, 0.0);
+  /// Grain i (radius ri, at x, y) touching the cylinder: rho2 = x^2 + y^2 > lim^2 with
+  /// lim = R - ri; overlap xi = ri - (R - rho), normal pointing into the pipe.
+  [[gnu::always_inline]] void wall_contact(std::size_t i, double ri, double x, double y, double rho2,
+                                           double lim, GrainSums& g, StepSums& s) {
+    const double rho = std::sqrt(rho2);
+    const Vec3 nrm(-x / rho, -y / rho, 0.0);
     const double overlap = rho - lim;
-    const Vec3 force = fixed_body_contact(i, nrm, overlap, wall_params(i), p_.wall_spring[i], g);
+    const Vec3 force = fixed_body_contact(i, ri, nrm, overlap, wall_params(i), p_.wall_spring[i], g);
     s.c.wall_force_z += force.z();
     ++s.c.wall_contacts;
     s.max_ratio = std::max(s.max_ratio, overlap / (2 * ri));
   }
 
-  /// Grain i touching texture sphere (list entry k, radius rt): d = x_i - x_t, r2 = |d|^2.
-  [[gnu::always_inline]] void texture_contact(std::size_t i, std::uint32_t k, double rt,
+  /// Grain i (radius ri) touching texture sphere (list entry k, radius rt): d = x_i - x_t,
+  /// r2 = |d|^2.
+  [[gnu::always_inline]] void texture_contact(std::size_t i, std::uint32_t k, double ri, double rt,
                                               const Vec3& d, double r2, GrainSums& g, StepSums& s) {
-    const double ri = p_.radius[i], dist = std::sqrt(r2), overlap = ri + rt - dist;
-    const Vec3 force = fixed_body_contact(i, d / dist, overlap, texture_params(i), nl_.tspring[k], g);
+    const double dist = std::sqrt(r2), overlap = ri + rt - dist;
+    const Vec3 force =
+        fixed_body_contact(i, ri, d / dist, overlap, texture_params(i), nl_.tspring[k], g);
     s.c.wall_force_z += force.z();
     ++s.c.texture_contacts;
     s.max_ratio = std::max(s.max_ratio, overlap / (2 * std::min(ri, rt)));
   }
 
-  /// Grain i against a body that does not move (cylinder or texture sphere): unit normal nrm from
-  /// the body to i, overlap xi > 0 [m]. Adds force and torque to g; returns the force on i [N].
-  [[gnu::always_inline]] Vec3 fixed_body_contact(std::size_t i, const Vec3& nrm, double overlap,
-                                                 const Params& params, Vec3& spring, GrainSums& g) {
-    const double ri = p_.radius[i];
+  /// Grain i (radius ri) against a body that does not move (cylinder or texture sphere): unit
+  /// normal nrm from the body to i, overlap xi > 0 [m]. Adds force and torque to g; returns the
+  /// force on i [N].
+  [[gnu::always_inline]] Vec3 fixed_body_contact(std::size_t i, double ri, const Vec3& nrm,
+                                                 double overlap, const Params& params, Vec3& spring,
+                                                 GrainSums& g) {
     const Vec3 wi = F::friction ? p_.omega[i] : Vec3::Zero();
     const Vec3 vrel = contact_velocity(p_.v[i], Vec3::Zero(), wi, Vec3::Zero(), ri, 0.0, nrm);
     const double vn = vrel.dot(nrm);
