@@ -117,19 +117,34 @@ struct PhaseOptions {
   std::string range;
 };
 
+// The options every plot kind shares, declared once.
+void add_db_option(CLI::App* cmd, std::string& db) {
+  cmd->add_option("--db", db, "Results database")->required();
+}
+void add_campaign_option(CLI::App* cmd, std::string& campaign) {
+  cmd->add_option("--campaign", campaign, "Campaign (default: the only one)");
+}
+void add_facet_where_options(CLI::App* cmd, std::string& facet, std::vector<std::string>& where,
+                             const char* facet_help = "Grid axis: one panel per value") {
+  cmd->add_option("--facet", facet, facet_help);
+  cmd->add_option("--where", where, "Fix another grid axis: PATH=VALUE (repeatable)");
+}
+void add_out_option(CLI::App* cmd, std::string& out) {
+  cmd->add_option("--out", out, "Output file (.png, .svg or .pdf)")->required();
+}
+
 void add_common(CLI::App* cmd, PhaseOptions& o, bool metric) {
-  cmd->add_option("--db", o.db, "Results database")->required();
-  cmd->add_option("--campaign", o.campaign, "Campaign (default: the only one)");
+  add_db_option(cmd, o.db);
+  add_campaign_option(cmd, o.campaign);
   cmd->add_option("--x", o.x, "Grid axis along x, e.g. volume_fraction")->required();
   cmd->add_option("--y", o.y, "Grid axis along y, e.g. pipe.aspect_ratio");
   if (metric) cmd->add_option("--metric", o.metric, "Scalar result to colour by (default mass_flux_mean)");
-  cmd->add_option("--facet", o.facet, "Grid axis: one panel per value");
-  cmd->add_option("--where", o.where, "Fix another grid axis: PATH=VALUE (repeatable)");
+  add_facet_where_options(cmd, o.facet, o.where);
   cmd->add_flag("--contours", o.contours, "Draw contour lines at the colour-bar ticks");
   cmd->add_flag("--no-values", o.no_values, "Do not print the value in each cell");
   cmd->add_flag("--no-arrows", o.no_arrows, "No density-wave direction arrows");
   cmd->add_option("--range", o.range, "Colour range LO:HI (default: the data's)");
-  cmd->add_option("--out", o.out, "Output file (.png, .svg or .pdf)")->required();
+  add_out_option(cmd, o.out);
 }
 
 void apply_range(plot::PhaseFigure& f, const std::string& range) {
@@ -208,15 +223,14 @@ void add_plot_commands(CLI::App& app) {
     auto* cmd = plot->add_subcommand("fundamental",
                                      "Fundamental diagram q(phi) per group, dq/dphi and the kinematic-wave prediction "
                                      "against the measured wave speed; prints the table");
-    cmd->add_option("--db", o->db, "Results database")->required();
-    cmd->add_option("--campaign", o->campaign, "Campaign (default: the only one)");
+    add_db_option(cmd, o->db);
+    add_campaign_option(cmd, o->campaign);
     cmd->add_option("--x", o->x, "Grid axis of the volume fraction (default volume_fraction)");
     cmd->add_option("--group", o->group, "Grid axis: one line per value (default pipe.aspect_ratio if it is an axis)");
-    cmd->add_option("--facet", o->facet, "Grid axis: one column of panels per value");
-    cmd->add_option("--where", o->where, "Fix another grid axis: PATH=VALUE (repeatable)");
+    add_facet_where_options(cmd, o->facet, o->where, "Grid axis: one column of panels per value");
     cmd->add_option("--metric", o->metric, "Flux result (default mass_flux_mean; its error: <metric without _mean>_stderr)");
     cmd->add_option("--csv", o->csv, "Also write the table as CSV to this file");
-    cmd->add_option("--out", o->out, "Output file (.png, .svg or .pdf)")->required();
+    add_out_option(cmd, o->out);
     cmd->callback([o]() {
       check_out(o->out);
       db::Store store = open_db(o->db);
@@ -296,11 +310,11 @@ void add_plot_commands(CLI::App& app) {
     struct O { std::string db, run, out; int species = -1; double vmax = 0; };
     auto o = std::make_shared<O>();
     auto* cmd = plot->add_subcommand("spacetime", "Space-time density maps n_s(z, t) of one run (paper Fig. 4)");
-    cmd->add_option("--db", o->db, "Results database")->required();
+    add_db_option(cmd, o->db);
     cmd->add_option("--run", o->run, "Run id")->required();
     cmd->add_option("--species", o->species, "Only this species (default: every species, one panel each)");
     cmd->add_option("--vmax", o->vmax, "Upper end of the colour scale [1/m] (default: 99th percentile)");
-    cmd->add_option("--out", o->out, "Output file (.png, .svg or .pdf)")->required();
+    add_out_option(cmd, o->out);
     cmd->callback([o]() {
       check_out(o->out);
       db::Store store = open_db(o->db);
@@ -339,17 +353,16 @@ void add_plot_commands(CLI::App& app) {
     auto* cmd = plot->add_subcommand("vfd",
                                      "Segregation: VFD(t) and Lacey M(t) of one run (--run), or the time-averaged VFD "
                                      "over two grid axes of a campaign (--x, --y)");
-    cmd->add_option("--db", o->db, "Results database")->required();
+    add_db_option(cmd, o->db);
     cmd->add_option("--run", *run, "Run id: VFD and Lacey index over time");
-    cmd->add_option("--campaign", o->campaign, "Campaign (default: the only one)");
+    add_campaign_option(cmd, o->campaign);
     cmd->add_option("--x", o->x, "Grid axis along x (campaign mode)");
     cmd->add_option("--y", o->y, "Grid axis along y (campaign mode)");
-    cmd->add_option("--facet", o->facet, "Grid axis: one panel per value");
-    cmd->add_option("--where", o->where, "Fix another grid axis: PATH=VALUE (repeatable)");
+    add_facet_where_options(cmd, o->facet, o->where);
     cmd->add_flag("--contours", o->contours, "Draw contour lines");
     cmd->add_flag("--no-values", o->no_values, "Do not print the value in each cell");
     cmd->add_option("--range", o->range, "Colour range LO:HI (default 0:max)");
-    cmd->add_option("--out", o->out, "Output file (.png, .svg or .pdf)")->required();
+    add_out_option(cmd, o->out);
     cmd->callback([o, run]() {
       if (run->empty()) {
         if (o->x.empty()) throw InputError({{"--x", "", "give --run ID, or --x and --y for a campaign's VFD diagram"}});
