@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(pipeflow VERSION 0.1.0 LANGUAGES CXX)
+project(pipeflow VERSION 0.2.0 LANGUAGES CXX)
 
 # Release by default: the engine is useless at -O0.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -49,10 +49,18 @@ if(NOT PIPEFLOW_MPI STREQUAL "OFF")
 endif()
 message(STATUS "pipeflow: MPI mode (run --mpi): ${PIPEFLOW_HAVE_MPI}")
 
+# The one version string: the binary's --version and the engine version stored with every run
+# (PIPEFLOW_VERSION, e.g. "0.2.0"), from project(... VERSION) above.
+add_library(pipeflow_version INTERFACE)
+target_compile_definitions(pipeflow_version INTERFACE PIPEFLOW_VERSION="${PROJECT_VERSION}")
+
+# One library target per folder; the arrows point one way (docs/architecture.md):
+#   cli -> sweep -> engine, db, analysis;  cli -> analysis/plot (cairo);  engine, db, analysis -> nothing of ours
 add_subdirectory(engine)
 add_subdirectory(analysis)
 add_subdirectory(db)
 add_subdirectory(sweep)
+add_subdirectory(cli)
 
 if(PIPEFLOW_BUILD_TESTS)
   enable_testing()

@@ -440,4 +440,10 @@ void apply_assignment(Json& doc, const std::string& assignment) {
   set_json_path(doc, key, value);
 }
 
+Scene load_scene(const std::string& path, const std::vector<std::string>& assignments) {
+  Json doc = path.empty() ? Json::object() : parse_json_file(path);
+  for (const auto& a : assignments) apply_assignment(doc, a);
+  return scene_from_json(doc);
+}
+
 }  // namespace pipeflow

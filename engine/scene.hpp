@@ -120,4 +120,8 @@ void validate_scene(const Scene& s, std::vector<InputIssue>& issues, const std::
 /// Applies "a.b.c=value" to a JSON document (value parsed as JSON, else taken as a string).
 void apply_assignment(Json& doc, const std::string& assignment);
 
+/// Loads a scene file (the defaults when `path` is empty), applies "a.b=value" assignments
+/// (`--set`), and validates it; throws InputError naming every bad field.
+Scene load_scene(const std::string& path, const std::vector<std::string>& assignments);
+
 }  // namespace pipeflow

@@ -1,9 +1,11 @@
-# pipeflow_sweep: running scenes (and later campaigns) and the CLI subcommands; the binary.
-add_library(pipeflow_sweep scene_run.cpp run_files.cpp spec.cpp scheduler.cpp cmd_simulate.cpp cmd_campaign.cpp cmd_cluster.cpp cmd_impact.cpp
-  run_analysis.cpp plot_data.cpp cmd_analyze.cpp cmd_plot.cpp wire.cpp)
+# pipeflow_sweep: the workflow — campaign specs and grids, canonical run ids, the scene runner, the
+# run driver, the TBB scheduler with its single writer, and the MPI mode with its wire format.
+# Links the engine, the store and the analysis library; neither CLI11 nor cairo (those are cli/'s).
+add_library(pipeflow_sweep scene_run.cpp spec.cpp run_results.cpp derived_results.cpp run_driver.cpp
+  scheduler.cpp wire.cpp)
 target_include_directories(pipeflow_sweep PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(pipeflow_sweep PUBLIC pipeflow_engine pipeflow_analysis pipeflow_plot CLI11::CLI11 OpenSSL::Crypto pipeflow_db TBB::tbb
-  PRIVATE pipeflow_warnings)
+target_link_libraries(pipeflow_sweep PUBLIC pipeflow_engine pipeflow_analysis pipeflow_db TBB::tbb
+  PRIVATE OpenSSL::Crypto pipeflow_version pipeflow_warnings)
 # MPI mode (run/resume --mpi): the real one when MPI was found, else a stub that refuses --mpi.
 if(PIPEFLOW_HAVE_MPI)
   target_sources(pipeflow_sweep PRIVATE mpi_campaign.cpp)
@@ -12,8 +14,3 @@ if(PIPEFLOW_HAVE_MPI)
 else()
   target_sources(pipeflow_sweep PRIVATE mpi_unavailable.cpp)
 endif()
-
-add_executable(pipeflow main.cpp)
-target_link_libraries(pipeflow PRIVATE pipeflow_sweep pipeflow_warnings)
-# The binary lives at build/pipeflow, as the README says.
-set_target_properties(pipeflow PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

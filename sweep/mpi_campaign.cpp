@@ -5,6 +5,8 @@
 //
 // Protocol (tags below; payloads encoded with sweep/wire.hpp):
 //   worker -> 0  REQUEST                      whenever it has an idle engine slot and may ask
+//                ALIVE                        heartbeat, after 1 s with nothing else sent (rank 0
+//                                             takes a rank silent for --worker-timeout for dead)
 //   0 -> worker  RUN(id, params, checkpoint)  the run is claimed (running) in the database
 //                NONE                         nothing left (or stopping): ask no more
 //                STOP                         Ctrl-C / database error on rank 0: checkpoint and stop
@@ -42,6 +44,7 @@
 
 #include "db/store.hpp"
 #include "engine/scene_error.hpp"
+#include "sweep/run_driver.hpp"
 #include "sweep/scene_run.hpp"
 #include "sweep/wire.hpp"
 
@@ -157,9 +160,9 @@ bool poll(int source, Message& m) {
 }
 
 // ------------------------------------------------------------------------------ rank 0
-/// Serves the workers until every one has said BYE (or is taken for dead): hands out `queue`
-/// (claiming each run in `store`) and writes what comes back. With store == nullptr (rank 0 could
-/// not prepare) it only sends the workers home.
+/// Rank 0: serves the workers until every one has said BYE (or is taken for dead), hands out the
+/// queue (claiming each run in the store) and writes what comes back. With store == nullptr (rank 0
+/// could not prepare) it only sends the workers home.
 ///
 /// A request is answered with RUN when a run is queued, with NONE once nothing is queued and no
 /// run is out (or when stopping); until then it waits, because a run out on a worker that dies
@@ -168,234 +171,261 @@ bool poll(int source, Message& m) {
 /// are handed out again from their last checkpoints. This needs the MPI launcher to keep the job
 /// alive when a rank dies (Open MPI: mpirun --enable-recovery); otherwise the launcher ends the
 /// job and `resume` continues it (docs/cluster.md).
-SchedulerReport coordinate(int workers, db::Store* store, std::deque<db::RunInfo> queue, const std::string& db_path,
-                           const SchedulerOptions& opt, bool* a_rank_died = nullptr) {
-  SchedulerReport report;
-  Outbox out;
-  const long total = static_cast<long>(queue.size());
-  int active = workers;
-  const auto n = static_cast<std::size_t>(workers) + 1;
-  std::vector<bool> gone(n, false), dead(n, false), told_to_stop(n, false);  // said BYE / taken for dead
-  std::vector<Clock::time_point> heard(n, Clock::now());
-  std::map<std::string, std::pair<int, db::RunInfo>> out_on;  // runs handed out: run id -> (rank, run)
-  std::deque<int> waiting;                                     // ranks whose request is not answered yet
-  std::vector<int> said_bye;  // acknowledged at the end, when it is known whether a rank died
-  bool died = false;
-  bool stop_sent = false, broken = false;
-  auto halted = [&] { return stop_requested() || broken; };
-  auto store_failed = [&](const std::string& id, const char* what, const std::exception& e) {
-    if (broken) return;
-    broken = true;
+class Coordinator {
+ public:
+  Coordinator(int workers, db::Store* store, std::deque<QueuedRun> queue, const std::string& db_path,
+              const SchedulerOptions& opt)
+      : workers_(workers), store_(store), queue_(std::move(queue)), db_path_(db_path), opt_(opt),
+        total_(static_cast<long>(queue_.size())), active_(workers), ranks_(static_cast<std::size_t>(workers) + 1) {}
+
+  /// Until every worker is gone; then BYE to those that said BYE. True in *a_rank_died if one died.
+  SchedulerReport serve(bool* a_rank_died = nullptr) {
+    const auto t_start = Clock::now();
+    auto last_log = Clock::now();
+    while (active_ > 0) {
+      out_.progress();
+      if (halted() && !stop_sent_) send_stop_to_all();
+      answer_waiting();
+      if (since(last_log) >= opt_.log_every && total_ > 0) {
+        last_log = Clock::now();
+        std::fprintf(stderr, "pipeflow: done %ld/%ld, out on workers %zu, failed %ld, %s elapsed\n", report_.done,
+                     total_, out_on_.size(), report_.failed, eta_text(since(t_start)).c_str());
+      }
+      Message m;
+      if (poll(MPI_ANY_SOURCE, m)) {
+        receive(m);
+        continue;
+      }
+      // Only with nothing left to read (a busy rank 0 has not missed anyone's heartbeat).
+      for (int w = 1; w <= workers_; ++w)
+        if (!rank(w).gone && since(rank(w).heard) > opt_.worker_timeout) take_for_dead(w);
+      nap();
+    }
+    if (store_ && !queue_.empty() && !halted()) {  // every worker died: the rest waits for `resume`
+      std::fprintf(stderr, "\npipeflow: error: no worker rank left; %zu runs stay pending\n", queue_.size());
+      report_.interrupted += static_cast<long>(queue_.size());
+    }
+    for (int w : said_bye_) out_.send(w, kBye, wire::Writer().i64(died_ ? 1 : 0).take());  // 1: skip MPI_Finalize
+    out_.drain();
+    if (a_rank_died) *a_rank_died = died_;
+    return report_;
+  }
+
+ private:
+  struct Rank {
+    bool gone = false, dead = false, told_to_stop = false;  // said BYE / taken for dead
+    Clock::time_point heard = Clock::now();
+  };
+  Rank& rank(int w) { return ranks_[static_cast<std::size_t>(w)]; }
+  bool halted() const { return stop_requested() || broken_; }
+
+  void store_failed(const std::string& id, const char* what, const std::exception& e) {
+    if (broken_) return;
+    broken_ = true;
     std::fprintf(stderr,
                  "\npipeflow: error: run %s: %s: results database error: %s\n"
                  "pipeflow: stopping all runs; free space or fix the file, then: pipeflow resume --db %s\n",
-                 id.c_str(), what, e.what(), db_path.c_str());
-  };
-  // Sends `worker` the next runnable run of the queue; false if the queue has none.
-  auto hand_out = [&](int worker) {
-    while (store && !halted() && !queue.empty()) {
-      db::RunInfo info = std::move(queue.front());
-      queue.pop_front();
+                 id.c_str(), what, e.what(), db_path_.c_str());
+  }
+
+  void send_stop_to_all() {
+    for (int w = 1; w <= workers_; ++w)  // a worker whose BYE is on its way drops it (it waits for ours)
+      if (!rank(w).gone) out_.send(w, kStop);
+    stop_sent_ = true;
+  }
+
+  /// Sends `worker` the next run of the queue; false if the queue has none.
+  bool hand_out(int worker) {
+    while (store_ && !halted() && !queue_.empty()) {
+      QueuedRun q = std::move(queue_.front());
+      queue_.pop_front();
+      const std::string id = q.info.run_id;
       try {
-        scene_from_json(parse_json_text(info.params_json, "run " + info.run_id));  // as the local scheduler
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "\npipeflow: run %s failed: %s\n", info.run_id.c_str(), e.what());
-        ++report.failed;
-        continue;
-      }
-      try {
-        if (!store->claim(info.run_id)) {
-          ++report.skipped;
+        if (!store_->claim(id)) {
+          ++report_.skipped;
           continue;
         }
         std::string warning;
-        const auto ck = store->latest_checkpoint(info.run_id, &warning);
-        if (!warning.empty()) std::fprintf(stderr, "pipeflow: warning: run %s: %s\n", info.run_id.c_str(), warning.c_str());
+        const auto ck = store_->latest_checkpoint(id, &warning);
+        if (!warning.empty()) std::fprintf(stderr, "pipeflow: warning: run %s: %s\n", id.c_str(), warning.c_str());
         if (ck)  // one line per run handed out: which rank has it (for the cluster log)
-          std::fprintf(stderr, "pipeflow: run %s resumes from its checkpoint at step %lld on rank %d\n",
-                       info.run_id.c_str(), static_cast<long long>(ck->step), worker);
+          std::fprintf(stderr, "pipeflow: run %s resumes from its checkpoint at step %lld on rank %d\n", id.c_str(),
+                       static_cast<long long>(ck->step), worker);
         else
-          std::fprintf(stderr, "pipeflow: run %s starts on rank %d\n", info.run_id.c_str(), worker);
+          std::fprintf(stderr, "pipeflow: run %s starts on rank %d\n", id.c_str(), worker);
         wire::Writer w;
-        w.str(info.run_id).str(info.params_json).bytes(ck ? ck->blob : wire::Bytes{});
-        out.send(worker, kRun, w.take());
-        const std::string id = info.run_id;
-        out_on[id] = {worker, std::move(info)};
+        w.str(id).str(q.info.params_json).bytes(ck ? ck->blob : wire::Bytes{});
+        out_.send(worker, kRun, w.take());
+        out_on_.emplace(id, std::make_pair(worker, std::move(q)));
         return true;
       } catch (const db::StoreError& e) {
-        store_failed(info.run_id, "claiming it", e);
-        ++report.failed;
+        store_failed(id, "claiming it", e);
+        ++report_.unsaved;
       }
     }
     return false;
-  };
-  auto answer_waiting = [&] {
-    while (!waiting.empty()) {
-      if (!halted() && hand_out(waiting.front())) {
-        waiting.pop_front();
+  }
+
+  void answer_waiting() {
+    while (!waiting_.empty()) {
+      if (!halted() && hand_out(waiting_.front())) {
+        waiting_.pop_front();
         continue;
       }
-      if (!halted() && !out_on.empty()) return;  // a run out may come back; let them wait
-      for (int w : waiting) out.send(w, kNone);
-      waiting.clear();
+      if (!halted() && !out_on_.empty()) return;  // a run out may come back; let them wait
+      for (int w : waiting_) out_.send(w, kNone);
+      waiting_.clear();
     }
-  };
-  auto returned = [&](const std::string& id) { out_on.erase(id); };
-  auto take_for_dead = [&](int w) {
-    dead[static_cast<std::size_t>(w)] = true;
-    gone[static_cast<std::size_t>(w)] = true;
-    died = true;
-    --active;
-    out.abandon(w);
-    waiting.erase(std::remove(waiting.begin(), waiting.end(), w), waiting.end());
+  }
+
+  void take_for_dead(int w) {
+    rank(w).dead = rank(w).gone = true;
+    died_ = true;
+    --active_;
+    out_.abandon(w);
+    waiting_.erase(std::remove(waiting_.begin(), waiting_.end(), w), waiting_.end());
     std::string ids;
-    for (auto it = out_on.begin(); it != out_on.end();) {
+    for (auto it = out_on_.begin(); it != out_on_.end();) {
       if (it->second.first != w) {
         ++it;
         continue;
       }
       ids += " " + it->first;
       try {
-        if (!broken) store->release(it->first);  // back to pending, the attempt given back
+        if (!broken_) store_->release(it->first);  // back to pending, the attempt given back
       } catch (const db::StoreError& e) {
         store_failed(it->first, "releasing it", e);
       }
-      queue.push_front(std::move(it->second.second));
-      it = out_on.erase(it);
+      queue_.push_front(std::move(it->second.second));
+      it = out_on_.erase(it);
     }
     std::fprintf(stderr,
                  "\npipeflow: error: rank %d silent for %.0f s: taken for dead; its runs go to other ranks from "
                  "their last checkpoints:%s\n",
-                 w, opt.worker_timeout, ids.empty() ? " (none)" : ids.c_str());
-  };
+                 w, opt_.worker_timeout, ids.empty() ? " (none)" : ids.c_str());
+  }
 
-  const auto t_start = Clock::now();
-  auto last_log = Clock::now();
-  while (active > 0) {
-    out.progress();
-    if (halted() && !stop_sent) {
-      for (int w = 1; w <= workers; ++w)  // a worker whose BYE is on its way drops it (it waits for ours)
-        if (!gone[static_cast<std::size_t>(w)]) out.send(w, kStop);
-      stop_sent = true;
-    }
-    answer_waiting();
-    if (since(last_log) >= opt.log_every && total > 0) {
-      last_log = Clock::now();
-      std::fprintf(stderr, "pipeflow: done %ld/%ld, out on workers %zu, failed %ld, %s elapsed\n", report.done, total,
-                   out_on.size(), report.failed, eta_text(since(t_start)).c_str());
-    }
-    Message m;
-    if (!poll(MPI_ANY_SOURCE, m)) {
-      // Only with nothing left to read (a busy rank 0 has not missed anyone's heartbeat).
-      for (int w = 1; w <= workers; ++w)
-        if (!gone[static_cast<std::size_t>(w)] && since(heard[static_cast<std::size_t>(w)]) > opt.worker_timeout)
-          take_for_dead(w);
-      nap();
-      continue;
-    }
-    const auto src = static_cast<std::size_t>(m.source);
-    heard[src] = Clock::now();
-    if (dead[src]) {  // it was not dead after all: stop it and ignore its results (its runs went elsewhere)
-      if (!told_to_stop[src]) out.send(m.source, kStop);
-      told_to_stop[src] = true;
-      if (m.tag == kRequest) out.send(m.source, kNone);
-      if (m.tag == kBye) out.send(m.source, kBye, wire::Writer().i64(1).take());
-      continue;
-    }
+  /// A message from a rank taken for dead: it was not dead after all. Stop it and ignore its
+  /// results (its runs went elsewhere).
+  void from_the_dead(const Message& m) {
+    Rank& r = rank(m.source);
+    if (!r.told_to_stop) out_.send(m.source, kStop);
+    r.told_to_stop = true;
+    if (m.tag == kRequest) out_.send(m.source, kNone);
+    if (m.tag == kBye) out_.send(m.source, kBye, wire::Writer().i64(1).take());
+  }
+
+  void receive(const Message& m) {
+    rank(m.source).heard = Clock::now();
+    if (rank(m.source).dead) return from_the_dead(m);
     wire::Reader rd(m.bytes, "message from rank " + std::to_string(m.source));
     std::string id;
     try {
       switch (m.tag) {
-        case kAlive:
-          break;
-        case kRequest:
-          waiting.push_back(m.source);
-          break;
-        case kCheckpoint: {
-          id = rd.str();
-          const std::int64_t step = rd.i64();
-          const wire::Bytes blob = rd.bytes();
-          rd.expect_end();
-          if (!broken) store->save_checkpoint(id, step, blob);
-          break;
-        }
-        case kProgress: {
-          id = rd.str();
-          const double p = rd.f64();
-          try {
-            if (!broken) store->set_progress(id, p);
-          } catch (const db::StoreError& e) {
-            std::fprintf(stderr, "\npipeflow: warning: run %s: progress failed: %s\n", id.c_str(), e.what());
-          }
-          break;
-        }
-        case kResult: {
-          id = rd.str();
-          const db::RunResults res = rd.results();
-          rd.expect_end();
-          returned(id);
-          if (broken) {
-            ++report.failed;  // as the local scheduler: not written, left `running` for resume
-            break;
-          }
-          store->finish(id, res);
-          ++report.done;
-          break;
-        }
-        case kFailed: {
-          id = rd.str();
-          const std::string what = rd.str();
-          returned(id);
-          std::fprintf(stderr, "\npipeflow: run %s failed (rank %d): %s\n", id.c_str(), m.source, what.c_str());
-          ++report.failed;
-          if (!broken) store->fail(id, what);
-          break;
-        }
-        case kInterrupted: {
-          id = rd.str();
-          const std::int64_t step = rd.i64();
-          const wire::Bytes blob = rd.bytes();
-          rd.expect_end();
-          returned(id);
-          ++report.interrupted;
-          if (!broken) {
-            store->save_checkpoint(id, step, blob);
-            store->release(id);  // back to pending; an interruption is not a failed attempt
-          }
-          break;
-        }
-        case kRelease:
-          id = rd.str();
-          returned(id);
-          if (!broken) store->release(id);
-          break;
-        case kBye:
-          gone[src] = true;
-          said_bye.push_back(m.source);
-          --active;
-          break;
+        case kAlive: break;
+        case kRequest: waiting_.push_back(m.source); break;
+        case kCheckpoint: on_checkpoint(rd, id); break;
+        case kProgress: on_progress(rd, id); break;
+        case kResult: on_result(rd, id); break;
+        case kFailed: on_failed(rd, id, m.source); break;
+        case kInterrupted: on_interrupted(rd, id); break;
+        case kRelease: on_release(rd, id); break;
+        case kBye: on_bye(m.source); break;
         default:
           throw std::runtime_error("unknown message tag " + std::to_string(m.tag) + " from rank " + std::to_string(m.source));
       }
     } catch (const db::StoreError& e) {
       // The results database failed, not the run: stop everything (as the local scheduler).
       store_failed(id, "writing its state", e);
-      if (m.tag == kResult) ++report.failed;
+      if (m.tag == kResult) ++report_.unsaved;
     } catch (const std::runtime_error& e) {
       // A malformed message: a bug or a mismatched binary on another node. Stop cleanly.
       std::fprintf(stderr, "\npipeflow: error: %s; stopping all runs\n", e.what());
-      broken = true;
+      broken_ = true;
     }
   }
-  if (store && !queue.empty() && !halted()) {  // every worker died: the rest waits for `resume`
-    std::fprintf(stderr, "\npipeflow: error: no worker rank left; %zu runs stay pending\n", queue.size());
-    report.interrupted += static_cast<long>(queue.size());
+
+  void on_checkpoint(wire::Reader& rd, std::string& id) {
+    id = rd.str();
+    const std::int64_t step = rd.i64();
+    const wire::Bytes blob = rd.bytes();
+    rd.expect_end();
+    if (!broken_) store_->save_checkpoint(id, step, blob);
   }
-  for (int w : said_bye) out.send(w, kBye, wire::Writer().i64(died ? 1 : 0).take());  // 1: skip MPI_Finalize
-  out.drain();
-  if (a_rank_died) *a_rank_died = died;
-  return report;
-}
+  void on_progress(wire::Reader& rd, std::string& id) {
+    id = rd.str();
+    const double p = rd.f64();
+    try {
+      if (!broken_) store_->set_progress(id, p);
+    } catch (const db::StoreError& e) {
+      std::fprintf(stderr, "\npipeflow: warning: run %s: progress failed: %s\n", id.c_str(), e.what());
+    }
+  }
+  void on_result(wire::Reader& rd, std::string& id) {
+    id = rd.str();
+    const db::RunResults res = rd.results();
+    rd.expect_end();
+    out_on_.erase(id);
+    if (broken_) {
+      ++report_.unsaved;  // as the local scheduler: not written, left `running` for resume
+      return;
+    }
+    store_->finish(id, res);
+    ++report_.done;
+  }
+  void on_failed(wire::Reader& rd, std::string& id, int source) {
+    id = rd.str();
+    const std::string what = rd.str();
+    out_on_.erase(id);
+    report_run_failure(id, what, "rank " + std::to_string(source));
+    if (broken_) {
+      ++report_.unsaved;
+      return;
+    }
+    store_->fail(id, what);
+    ++report_.failed;
+  }
+  void on_interrupted(wire::Reader& rd, std::string& id) {
+    id = rd.str();
+    const std::int64_t step = rd.i64();
+    const wire::Bytes blob = rd.bytes();
+    rd.expect_end();
+    out_on_.erase(id);
+    ++report_.interrupted;
+    if (!broken_) {
+      store_->save_checkpoint(id, step, blob);
+      store_->release(id);  // back to pending; an interruption is not a failed attempt
+    }
+  }
+  void on_release(wire::Reader& rd, std::string& id) {
+    id = rd.str();
+    out_on_.erase(id);
+    if (!broken_) store_->release(id);
+  }
+  void on_bye(int source) {
+    rank(source).gone = true;
+    said_bye_.push_back(source);
+    --active_;
+  }
+
+  const int workers_;
+  db::Store* store_;
+  std::deque<QueuedRun> queue_;
+  const std::string db_path_;
+  const SchedulerOptions& opt_;
+  const long total_;
+  int active_;
+  std::vector<Rank> ranks_;
+  std::map<std::string, std::pair<int, QueuedRun>> out_on_;  // runs handed out: run id -> (rank, run)
+  std::deque<int> waiting_;                                  // ranks whose request is not answered yet
+  std::vector<int> said_bye_;  // acknowledged at the end, when it is known whether a rank died
+  Outbox out_;
+  SchedulerReport report_;
+  bool died_ = false, stop_sent_ = false, broken_ = false;
+};
+
+/// Sends every worker home (rank 0 could not prepare the campaign).
+void send_workers_home(int workers, const SchedulerOptions& opt) { Coordinator(workers, nullptr, {}, "", opt).serve(); }
 
 // ------------------------------------------------------------------------------ workers
 /// Messages from the engine threads to the worker's main (MPI) thread.
@@ -419,45 +449,41 @@ class Mailbox {
   std::deque<std::pair<Tag, wire::Bytes>> q_;
 };
 
+/// The worker's sink: checkpoints and progress go to rank 0 through the mailbox.
+class MailboxSink : public RunSink {
+ public:
+  MailboxSink(Mailbox& mail, const std::string& id) : mail_(mail), id_(id) {}
+  void checkpoint(std::int64_t step, std::vector<std::uint8_t> blob) override {
+    wire::Writer w;
+    w.str(id_).i64(step).bytes(blob);
+    mail_.post(kCheckpoint, w.take());
+  }
+  void progress(double fraction) override {
+    wire::Writer w;
+    w.str(id_).f64(fraction);
+    mail_.post(kProgress, w.take());
+  }
+
+ private:
+  Mailbox& mail_;
+  const std::string& id_;
+};
+
 /// One run on an engine thread, from its checkpoint if it has one; everything goes to `mail`.
 void run_engine(int rank, const std::string& id, const std::string& params, const wire::Bytes& checkpoint,
                 const SchedulerOptions& opt, const std::function<bool()>& halted, Mailbox& mail) {
   try {
     const Scene scene = scene_from_json(parse_json_text(params, "run " + id));
-    std::unique_ptr<SceneRunner> runner;
-    if (!checkpoint.empty()) {
-      try {
-        runner = std::make_unique<SceneRunner>(scene, checkpoint);
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "\npipeflow[rank %d]: warning: run %s: checkpoint unusable (%s); restarting it\n", rank,
-                     id.c_str(), e.what());
-      }
-    }
-    if (!runner) runner = std::make_unique<SceneRunner>(scene);
-    auto last_ck = Clock::now(), last_progress = Clock::now();
-    while (runner->advance()) {
-      if (halted()) {
-        wire::Writer w;
-        w.str(id).i64(runner->engine().step_count()).bytes(runner->checkpoint());
-        mail.post(kInterrupted, w.take());
-        return;
-      }
-      if (since(last_ck) >= opt.checkpoint_every) {
-        wire::Writer w;
-        w.str(id).i64(runner->engine().step_count()).bytes(runner->checkpoint());
-        mail.post(kCheckpoint, w.take());
-        last_ck = Clock::now();
-      }
-      if (since(last_progress) >= 2.0) {
-        wire::Writer w;
-        w.str(id).f64(runner->progress());
-        mail.post(kProgress, w.take());
-        last_progress = Clock::now();
-      }
-    }
+    MailboxSink sink(mail, id);
+    const RunEnd end = drive_run(id, scene, checkpoint, opt, halted, sink, "pipeflow[rank " + std::to_string(rank) + "]");
     wire::Writer w;
-    w.str(id).results(results_of(*runner, scene));
-    mail.post(kResult, w.take());
+    if (end.finished) {
+      w.str(id).results(end.results);
+      mail.post(kResult, w.take());
+    } else {
+      w.str(id).i64(end.step).bytes(end.checkpoint);
+      mail.post(kInterrupted, w.take());
+    }
   } catch (const std::exception& e) {
     wire::Writer w;
     w.str(id).str(e.what());
@@ -467,8 +493,7 @@ void run_engine(int rank, const std::string& id, const std::string& params, cons
 
 /// Runs engines for rank 0 until it says BYE; returns true if rank 0 reports that a rank died.
 bool work(int rank, const SchedulerOptions& opt) {
-  const int threads = opt.threads > 0 ? opt.threads
-                                      : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int threads = engine_threads(opt);
   std::fprintf(stderr, "pipeflow[rank %d]: worker pid %d, %d engine%s\n", rank, static_cast<int>(getpid()), threads,
                threads == 1 ? "" : "s");
   // `threads` engine threads; the main thread only talks MPI (no slot reserved for it).
@@ -563,27 +588,26 @@ MpiOutcome run_campaign_mpi(const std::function<MpiTarget()>& prepare, const Sch
                          "mpirun -n N pipeflow ... --mpi with N >= 2"}});
     target = prepare();
   } catch (...) {
-    coordinate(workers, nullptr, {}, "", opt);  // send the workers home, then report the error
+    send_workers_home(workers, opt);  // then report the error
     throw;
   }
   outcome.db_path = target.db_path;
-  std::deque<db::RunInfo> queue;
+  std::deque<QueuedRun> queue;
   std::optional<db::Store> store;
+  long unparsable = 0;
   try {
     store.emplace(db::Store::open(target.db_path, false));
-    store->requeue_running(target.campaign);  // we hold the lock: anything "running" is stale
-    store->requeue_failed(opt.max_attempts, target.campaign);
-    std::vector<db::RunInfo> todo = store->runs(target.campaign, db::kPending);
-    if (opt.max_runs >= 0 && static_cast<long>(todo.size()) > opt.max_runs) todo.resize(static_cast<std::size_t>(opt.max_runs));
-    queue.assign(todo.begin(), todo.end());
+    std::vector<QueuedRun> todo = prepare_queue(*store, target.campaign, opt, &unparsable);
+    queue.assign(std::make_move_iterator(todo.begin()), std::make_move_iterator(todo.end()));
   } catch (...) {
-    coordinate(workers, nullptr, {}, "", opt);
+    send_workers_home(workers, opt);
     throw;
   }
   std::fprintf(stderr, "pipeflow: %zu runs to do on %d MPI worker rank%s (rank 0 keeps the database %s)\n", queue.size(),
                workers, workers == 1 ? "" : "s", target.db_path.c_str());
   bool died = false;
-  outcome.report = coordinate(workers, &*store, std::move(queue), target.db_path, opt, &died);
+  outcome.report = Coordinator(workers, &*store, std::move(queue), target.db_path, opt).serve(&died);
+  outcome.report.failed += unparsable;
   if (died) {
     std::fprintf(stderr, "pipeflow: a worker rank died; the other ranks leave without MPI_Finalize (which would wait for it)\n");
     mpi.skip_finalize();

@@ -18,17 +18,12 @@ struct SchedulerOptions {
 };
 
 struct SchedulerReport {
-  long done = 0, failed = 0, interrupted = 0, skipped = 0;
+  long done = 0;         ///< finished and stored
+  long failed = 0;       ///< failed on their own (the error is stored; retried up to max_attempts)
+  long interrupted = 0;  ///< checkpointed and back to pending (Ctrl-C, a lost worker rank)
+  long skipped = 0;      ///< not started (another process had it, or the campaign stopped first)
+  long unsaved = 0;      ///< the results database failed while writing their state: left for resume
 };
-
-/// Version string stored with every run.
-inline constexpr const char* kEngineVersion = "pipeflow 0.2.0";
-
-class SceneRunner;
-struct Scene;
-/// The results stored for a finished run (scalars, series, maps); the local scheduler and the MPI
-/// workers store exactly these.
-db::RunResults results_of(const SceneRunner& runner, const Scene& scene);
 
 /// Runs every pending run of `campaign` (all campaigns when empty) in the database at `db_path`
 /// (failed runs with attempts left and stale `running` runs are requeued first). The caller must

@@ -95,7 +95,7 @@ done
   echo "Machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p' | head -1);" \
        "pipeflow $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo '?')" \
        "(binary $(date -r "$pf" '+%F %T'), md5 $(md5sum < "$pf" | cut -c1-12));" \
-       "$(liggghts -h 2>/dev/null | sed -n 's/^LIGGGHTS (Version \(.*\), compiled.*/\1/p' | head -1)"
+       "$(cd "$out" && liggghts -log none -h 2>/dev/null | sed -n 's/^LIGGGHTS (Version \(.*\), compiled.*/\1/p' | head -1)"
   echo
   "$PY" "$ROOT/tests/bench/flux_compare.py" report "${jsons[@]}"
   echo

@@ -109,7 +109,7 @@ done
   echo
   echo "Machine: $(nproc) cores (nproc), $(lscpu | sed -n 's/^Model name: *//p' | head -1);" \
        "pipeflow $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo '?');" \
-       "$(liggghts -h 2>/dev/null | sed -n 's/^LIGGGHTS (Version \(.*\), compiled.*/\1/p' | head -1)"
+       "$(cd "$out" && liggghts -log none -h 2>/dev/null | sed -n 's/^LIGGGHTS (Version \(.*\), compiled.*/\1/p' | head -1)"
   echo
   echo "| scene | grains | texture spheres | steps | pipeflow liggghts-hertz | LIGGGHTS 3.8 | pipeflow / LIGGGHTS | pipeflow brilliantov ($bruns run(s)) |"
   echo "|---|---|---|---|---|---|---|---|"

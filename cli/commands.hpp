@@ -13,9 +13,4 @@ void add_cluster_commands(CLI::App& app);
 void add_analyze_command(CLI::App& app);
 void add_plot_commands(CLI::App& app);
 
-/// Loads a scene file (or the defaults when `path` is empty), applies --set assignments, and
-/// validates it.
-struct Scene;
-Scene load_scene(const std::string& path, const std::vector<std::string>& assignments);
-
 }  // namespace pipeflow

@@ -1,4 +1,4 @@
-#include "sweep/run_analysis.hpp"
+#include "sweep/derived_results.hpp"
 
 #include <cmath>
 #include <limits>

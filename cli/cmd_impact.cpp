@@ -6,7 +6,7 @@
 #include "engine/impact.hpp"
 #include "engine/material.hpp"
 #include "engine/types.hpp"
-#include "sweep/commands.hpp"
+#include "cli/commands.hpp"
 
 namespace pipeflow {
 

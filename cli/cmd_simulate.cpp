@@ -3,17 +3,11 @@
 #include <filesystem>
 
 #include "engine/texture.hpp"
-#include "sweep/commands.hpp"
-#include "sweep/run_files.hpp"
+#include "cli/commands.hpp"
+#include "cli/run_files.hpp"
 #include "sweep/scene_run.hpp"
 
 namespace pipeflow {
-
-Scene load_scene(const std::string& path, const std::vector<std::string>& assignments) {
-  Json doc = path.empty() ? Json::object() : parse_json_file(path);
-  for (const auto& a : assignments) apply_assignment(doc, a);
-  return scene_from_json(doc);
-}
 
 void add_simulate_command(CLI::App& app) {
   struct Opts {

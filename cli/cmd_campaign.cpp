@@ -10,7 +10,8 @@
 
 #include "analysis/regime.hpp"
 #include "db/store.hpp"
-#include "sweep/commands.hpp"
+#include "cli/commands.hpp"
+#include "cli/common.hpp"
 #include "sweep/mpi_campaign.hpp"
 #include "sweep/scene_run.hpp"
 #include "sweep/scheduler.hpp"
@@ -131,10 +132,6 @@ db::Table with_regime_names(db::Table t) {
   return t;
 }
 
-void require_db(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw InputError({{"--db", path, "no such results database"}});
-}
-
 SchedulerOptions scheduler_options(int threads, long max_runs, double ck, double worker_timeout = 60) {
   SchedulerOptions o;
   o.worker_timeout = worker_timeout;
@@ -143,16 +140,6 @@ SchedulerOptions scheduler_options(int threads, long max_runs, double ck, double
   o.checkpoint_every = ck;
   o.live = isatty(2) != 0;
   return o;
-}
-
-int finish_report(const SchedulerReport& r, const std::string& db_path) {
-  std::fprintf(stderr, "pipeflow: %ld done, %ld failed, %ld interrupted (checkpointed) in this session; database %s\n",
-               r.done, r.failed, r.interrupted, db_path.c_str());
-  if (r.interrupted > 0) std::fprintf(stderr, "pipeflow: continue with: pipeflow resume --db %s\n", db_path.c_str());
-  // Exit codes: 0 all done, 1 some runs failed, 130 interrupted (Ctrl-C).
-  if (r.failed > 0) return 1;
-  if (r.interrupted > 0 || stop_requested()) return 130;
-  return 0;
 }
 
 void add_mpi_flag(CLI::App* cmd, bool& flag, double& worker_timeout) {
@@ -191,7 +178,7 @@ void add_campaign_commands(CLI::App& app) {
       long already = 0;
       double throughput = 0;
       if (std::filesystem::exists(path)) {
-        db::Store store = db::Store::open(path, false, true);
+        db::Store store = open_results_to_read(path);
         for (const auto& r : c.runs) {
           auto info = store.run(r.run_id);
           if (info && info->state == db::kDone) ++already;
@@ -248,7 +235,7 @@ void add_campaign_commands(CLI::App& app) {
         if (!parent.empty()) std::filesystem::create_directories(parent);
         auto lock = std::make_shared<RunLock>(path);
         {
-          db::Store store = db::Store::open(path, true);
+          db::Store store = create_results(path);
           store.register_campaign(c.name, c.spec.dump(), axis_paths(c), new_runs(c));
         }
         return MpiTarget{path, c.name, lock};
@@ -274,14 +261,9 @@ void add_campaign_commands(CLI::App& app) {
     add_mpi_flag(cmd, o->mpi, o->worker_timeout);
     cmd->callback([o]() {
       auto prepare = [o]() {
-        require_db(o->db);
+        db::Store store = open_results_to_write(o->db);
         auto lock = std::make_shared<RunLock>(o->db);
-        if (!o->campaign.empty()) {
-          db::Store store = db::Store::open(o->db, false);
-          auto names = store.campaigns();
-          if (std::find(names.begin(), names.end(), o->campaign) == names.end())
-            throw InputError({{"--campaign", o->campaign, "no such campaign in " + o->db}});
-        }
+        resolve_campaign(store, o->campaign, o->db, true);
         return MpiTarget{o->db, o->campaign, lock};
       };
       const SchedulerOptions opt = scheduler_options(o->threads, o->max_runs, o->ck, o->worker_timeout);
@@ -300,8 +282,7 @@ void add_campaign_commands(CLI::App& app) {
     cmd->add_option("--db", o->db, "Results database")->required();
     cmd->add_flag("--json", o->json, "Machine-readable output");
     cmd->callback([o]() {
-      require_db(o->db);
-      db::Store store = db::Store::open(o->db, false, true);
+      db::Store store = open_results_to_read(o->db);
       Json j = Json::array();
       for (const auto& c : store.counts()) {
         Json running = Json::array();
@@ -339,22 +320,12 @@ void add_campaign_commands(CLI::App& app) {
     cmd->add_option("--sql", o->sql, "A read-only SQL statement (see docs/schema.md)");
     cmd->add_option("--format", o->format, "table, csv or json")->check(CLI::IsMember({"table", "csv", "json"}));
     cmd->callback([o]() {
-      require_db(o->db);
-      db::Store store = db::Store::open(o->db, false, true);
+      db::Store store = open_results_to_read(o->db);
       if (!o->sql.empty()) {
         print_table(store.query(o->sql), o->format);
         return;
       }
-      std::string name = o->campaign;
-      const auto names = store.campaigns();
-      if (name.empty()) {
-        if (names.size() != 1)
-          throw InputError({{"--campaign", "", "the database holds " + std::to_string(names.size()) +
-                                                   " campaigns; name one with --campaign"}});
-        name = names[0];
-      } else if (std::find(names.begin(), names.end(), name) == names.end()) {
-        throw InputError({{"--campaign", name, "no such campaign in " + o->db}});
-      }
+      const std::string name = resolve_campaign(store, o->campaign, o->db);
       print_table(with_regime_names(store.campaign_table(name)), o->format);
     });
   }
@@ -367,13 +338,10 @@ void add_campaign_commands(CLI::App& app) {
     cmd->add_option("--run", o->run, "Run id")->required();
     cmd->add_option("--out", o->out, "Output folder")->required();
     cmd->callback([o]() {
-      require_db(o->db);
-      db::Store store = db::Store::open(o->db, false, true);
-      auto info = store.run(o->run);
-      if (!info) throw InputError({{"--run", o->run, "no such run in " + o->db}});
-      if (info->state != db::kDone) throw InputError({{"--run", o->run, "run is " + info->state + ", not done"}});
+      db::Store store = open_results_to_read(o->db);
+      const StoredRun run = load_done_run(store, o->run, o->db);
       std::filesystem::create_directories(o->out);
-      auto series = store.series(o->run);
+      const auto series = store.series(o->run);
       {
         std::ofstream f(o->out + "/timeseries.csv");
         f.precision(17);
@@ -385,7 +353,7 @@ void add_campaign_commands(CLI::App& app) {
           f << "\n";
         }
       }
-      for (const auto& m : store.maps(o->run)) {
+      for (const auto& m : run.maps) {
         std::ofstream f(o->out + "/" + m.name + ".csv");
         f.precision(7);
         f << "time";
@@ -397,12 +365,12 @@ void add_campaign_commands(CLI::App& app) {
           f << "\n";
         }
       }
-      std::ofstream(o->out + "/scene.json") << parse_json_text(info->params_json, "run").dump(2) << "\n";
+      std::ofstream(o->out + "/scene.json") << parse_json_text(run.info.params_json, "run").dump(2) << "\n";
       Json sc = Json::object();
-      for (const auto& [k, v] : store.scalars(o->run)) sc[k] = v;
+      for (const auto& [k, v] : run.scalars) sc[k] = v;
       std::ofstream(o->out + "/results.json") << sc.dump(2) << "\n";
       std::printf("run %s exported to %s (timeseries.csv, %zu maps, scene.json, results.json)\n", o->run.c_str(),
-                  o->out.c_str(), store.maps(o->run).size());
+                  o->out.c_str(), run.maps.size());
     });
   }
 }

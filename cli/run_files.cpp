@@ -1,4 +1,4 @@
-#include "sweep/run_files.hpp"
+#include "cli/run_files.hpp"
 
 #include <filesystem>
 #include <fstream>

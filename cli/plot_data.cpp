@@ -1,4 +1,6 @@
-#include "sweep/plot_data.hpp"
+#include "cli/plot_data.hpp"
+
+#include "cli/common.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -26,17 +28,8 @@ std::vector<std::string> CampaignData::metrics() const {
 }
 
 CampaignData load_campaign_data(const db::Store& store, const std::string& name, const std::string& db_path) {
-  const auto names = store.campaigns();
   CampaignData c;
-  c.name = name;
-  if (name.empty()) {
-    if (names.size() != 1)
-      throw InputError({{"--campaign", "", "the database holds " + std::to_string(names.size()) +
-                                               " campaigns; name one with --campaign"}});
-    c.name = names[0];
-  } else if (std::find(names.begin(), names.end(), name) == names.end()) {
-    throw InputError({{"--campaign", name, "no such campaign in " + db_path}});
-  }
+  c.name = resolve_campaign(store, name, db_path);
   c.axes = store.campaign_axes(c.name);
   c.table = store.campaign_table(c.name);
   for (const auto& r : store.runs(c.name)) {

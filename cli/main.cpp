@@ -4,12 +4,12 @@
 #include <exception>
 
 #include "engine/scene_error.hpp"
-#include "sweep/commands.hpp"
+#include "cli/commands.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"pipeflow: DEM simulations of granular flow in textured periodic pipes"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "pipeflow 0.2.0");
+  app.set_version_flag("--version", "pipeflow " PIPEFLOW_VERSION);
   pipeflow::add_simulate_command(app);
   pipeflow::add_collide_command(app);
   pipeflow::add_calibrate_command(app);

@@ -7,7 +7,8 @@
 #include <sstream>
 
 #include "db/store.hpp"
-#include "sweep/commands.hpp"
+#include "cli/commands.hpp"
+#include "cli/common.hpp"
 #include "sweep/scheduler.hpp"
 #include "sweep/spec.hpp"
 
@@ -57,7 +58,7 @@ void add_cluster_commands(CLI::App& app) {
       if (!parent.empty()) std::filesystem::create_directories(parent);
       RunLock lock(o->db);
       {
-        db::Store store = db::Store::open(o->db, true);
+        db::Store store = create_results(o->db);
         std::vector<std::string> axes;
         for (const auto& a : c.axes) axes.push_back(a.path);
         store.register_campaign(c.name, c.spec.dump(), axes, runs);
@@ -68,10 +69,7 @@ void add_cluster_commands(CLI::App& app) {
       opt.threads = o->threads;
       opt.checkpoint_every = o->ck;
       const SchedulerReport r = run_campaign(o->db, c.name, opt);
-      std::fprintf(stderr, "pipeflow: %ld done, %ld failed, %ld interrupted; resume with: pipeflow resume --db %s\n",
-                   r.done, r.failed, r.interrupted, o->db.c_str());
-      if (r.failed > 0) throw CLI::RuntimeError(1);
-      if (r.interrupted > 0) throw CLI::RuntimeError(130);
+      if (int code = finish_report(r, o->db)) throw CLI::RuntimeError(code);
     });
   }
   {
@@ -82,7 +80,7 @@ void add_cluster_commands(CLI::App& app) {
     cmd->add_option("sources", o->sources, "Shard databases")->required()->check(CLI::ExistingFile);
     cmd->callback([o]() {
       RunLock lock(o->into);
-      db::Store store = db::Store::open(o->into, true);
+      db::Store store = create_results(o->into);
       for (const auto& src : o->sources) {
         if (std::filesystem::equivalent(src, o->into)) continue;
         const auto r = store.merge_from(src);

@@ -17,20 +17,16 @@
 #include "db/store.hpp"
 #include "engine/scene.hpp"
 #include "engine/scene_error.hpp"
-#include "sweep/commands.hpp"
-#include "sweep/plot_data.hpp"
-#include "sweep/run_analysis.hpp"
+#include "cli/commands.hpp"
+#include "cli/common.hpp"
+#include "cli/plot_data.hpp"
+#include "sweep/derived_results.hpp"
 
 namespace pipeflow {
 
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-db::Store open_db(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw InputError({{"--db", path, "no such results database"}});
-  return db::Store::open(path, false, true);
-}
 
 void check_out(const std::string& out) {
   try {
@@ -161,7 +157,7 @@ void apply_range(plot::PhaseFigure& f, const std::string& range) {
 void plot_phase(const PhaseOptions& o, const std::string& metric, const std::string& what) {
   check_out(o.out);
   if (o.y.empty()) throw InputError({{"--y", "", "a phase diagram needs a second grid axis (--y)"}});
-  db::Store store = open_db(o.db);
+  db::Store store = open_results_to_read(o.db);
   const CampaignData c = load_campaign_data(store, o.campaign, o.db);
   require_metric(c, metric);
   std::vector<std::pair<std::string, std::string>> used = {{"--x", o.x}, {"--y", o.y}};
@@ -190,19 +186,6 @@ std::string scene_text(const Scene& s) {
   return buf;
 }
 
-struct RunData {
-  db::RunInfo info;
-  Scene scene;
-  std::vector<db::SpaceTimeMap> maps;
-  std::map<std::string, double> scalars;
-};
-
-RunData load_run(const db::Store& store, const std::string& db_path, const std::string& id) {
-  auto info = store.run(id);
-  if (!info) throw InputError({{"--run", id, "no such run in " + db_path}});
-  if (info->state != db::kDone) throw InputError({{"--run", id, "run is " + info->state + ", not done"}});
-  return RunData{*info, scene_from_json(parse_json_text(info->params_json, "run " + id)), store.maps(id), store.scalars(id)};
-}
 
 }  // namespace
 
@@ -233,7 +216,7 @@ void add_plot_commands(CLI::App& app) {
     add_out_option(cmd, o->out);
     cmd->callback([o]() {
       check_out(o->out);
-      db::Store store = open_db(o->db);
+      db::Store store = open_results_to_read(o->db);
       const CampaignData c = load_campaign_data(store, o->campaign, o->db);
       require_metric(c, o->metric);
       std::string group = o->group;
@@ -317,8 +300,8 @@ void add_plot_commands(CLI::App& app) {
     add_out_option(cmd, o->out);
     cmd->callback([o]() {
       check_out(o->out);
-      db::Store store = open_db(o->db);
-      const RunData run = load_run(store, o->db, o->run);
+      db::Store store = open_results_to_read(o->db);
+      const StoredRun run = load_done_run(store, o->run, o->db);
       const auto maps = species_maps(run.maps);
       if (maps.empty()) throw InputError({{"--run", o->run, "run has no density maps"}});
       if (o->species >= static_cast<int>(maps.size()) || o->species < -1)
@@ -371,8 +354,8 @@ void add_plot_commands(CLI::App& app) {
         return;
       }
       check_out(o->out);
-      db::Store store = open_db(o->db);
-      const RunData r = load_run(store, o->db, *run);
+      db::Store store = open_results_to_read(o->db);
+      const StoredRun r = load_done_run(store, *run, o->db);
       const auto maps = species_maps(r.maps);
       if (maps.size() != 2)
         throw InputError({{"--run", *run, "VFD needs exactly two species; the run has " + std::to_string(maps.size())}});

@@ -10,8 +10,9 @@
 #include "analysis/regime.hpp"
 #include "db/store.hpp"
 #include "engine/scene_error.hpp"
-#include "sweep/commands.hpp"
-#include "sweep/run_analysis.hpp"
+#include "cli/commands.hpp"
+#include "cli/common.hpp"
+#include "sweep/derived_results.hpp"
 #include "sweep/scene_run.hpp"
 
 namespace pipeflow {
@@ -28,21 +29,11 @@ void add_analyze_command(CLI::App& app) {
   cmd->add_flag("--json", o->json, "Print the computed values as JSON (run id -> name -> value)");
   cmd->add_flag("--quiet", o->quiet, "No progress lines on stderr");
   cmd->callback([o]() {
-    if (!std::filesystem::exists(o->db)) throw InputError({{"--db", o->db, "no such results database"}});
-    db::Store store = db::Store::open(o->db, false);
+    db::Store store = open_results_to_write(o->db);
+    resolve_campaign(store, o->campaign, o->db, true);
     std::vector<db::RunInfo> todo;
-    if (!o->campaign.empty()) {
-      const auto names = store.campaigns();
-      if (std::find(names.begin(), names.end(), o->campaign) == names.end())
-        throw InputError({{"--campaign", o->campaign, "no such campaign in " + o->db}});
-    }
     if (!o->runs.empty()) {
-      for (const auto& id : o->runs) {
-        auto info = store.run(id);
-        if (!info) throw InputError({{"--run", id, "no such run in " + o->db}});
-        if (info->state != db::kDone) throw InputError({{"--run", id, "run is " + info->state + ", not done"}});
-        todo.push_back(*info);
-      }
+      for (const auto& id : o->runs) todo.push_back(load_done_run(store, id, o->db, false).info);
     } else {
       todo = store.runs(o->campaign, db::kDone);
     }

@@ -1,0 +1,70 @@
+#include "cli/common.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+
+#include "engine/json_reader.hpp"
+#include "engine/scene_error.hpp"
+
+namespace pipeflow {
+
+namespace {
+void require_file(const std::string& path, const std::string& option) {
+  if (!std::filesystem::exists(path)) throw InputError({{option, path, "no such results database"}});
+}
+}  // namespace
+
+db::Store open_results_to_read(const std::string& path, const std::string& option) {
+  require_file(path, option);
+  return db::Store::open(path, false, true);
+}
+
+db::Store open_results_to_write(const std::string& path, const std::string& option) {
+  require_file(path, option);
+  return db::Store::open(path, false);
+}
+
+db::Store create_results(const std::string& path) {
+  const auto parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+  return db::Store::open(path, true);
+}
+
+std::string resolve_campaign(const db::Store& store, const std::string& name, const std::string& db_path,
+                             bool empty_means_all) {
+  const auto names = store.campaigns();
+  if (name.empty()) {
+    if (empty_means_all) return "";
+    if (names.size() != 1)
+      throw InputError({{"--campaign", "", "the database holds " + std::to_string(names.size()) +
+                                               " campaigns; name one with --campaign"}});
+    return names[0];
+  }
+  if (std::find(names.begin(), names.end(), name) == names.end())
+    throw InputError({{"--campaign", name, "no such campaign in " + db_path}});
+  return name;
+}
+
+StoredRun load_done_run(const db::Store& store, const std::string& id, const std::string& db_path, bool with_maps,
+                        const std::string& option) {
+  auto info = store.run(id);
+  if (!info) throw InputError({{option, id, "no such run in " + db_path}});
+  if (info->state != db::kDone) throw InputError({{option, id, "run is " + info->state + ", not done"}});
+  Scene scene = scene_from_json(parse_json_text(info->params_json, "run " + id));
+  return StoredRun{*info, std::move(scene), store.scalars(id), with_maps ? store.maps(id) : std::vector<db::SpaceTimeMap>{}};
+}
+
+int finish_report(const SchedulerReport& r, const std::string& db_path) {
+  std::fprintf(stderr, "pipeflow: this session: %ld done, %ld failed, %ld interrupted (checkpointed)", r.done, r.failed,
+               r.interrupted);
+  if (r.unsaved > 0) std::fprintf(stderr, ", %ld not saved (results file error)", r.unsaved);
+  std::fprintf(stderr, "; database %s\n", db_path.c_str());
+  if (r.interrupted > 0 || r.unsaved > 0)
+    std::fprintf(stderr, "pipeflow: continue with: pipeflow resume --db %s\n", db_path.c_str());
+  if (r.failed > 0 || r.unsaved > 0) return 1;
+  if (r.interrupted > 0 || stop_requested()) return 130;
+  return 0;
+}
+
+}  // namespace pipeflow

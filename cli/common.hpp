@@ -1,0 +1,44 @@
+// What several commands repeat, written once: opening a results file with one error message,
+// resolving --campaign, loading a finished run, and the closing summary of a campaign's session.
+#pragma once
+#include <map>
+#include <string>
+#include <vector>
+
+#include "db/store.hpp"
+#include "engine/scene.hpp"
+#include "sweep/scheduler.hpp"
+
+namespace pipeflow {
+
+/// An existing results file for reading (status, query, export, plot, plan): InputError naming
+/// `option` = path when there is no such file.
+db::Store open_results_to_read(const std::string& path, const std::string& option = "--db");
+/// An existing results file for writing (analyze, resume): the same error when it is missing.
+db::Store open_results_to_write(const std::string& path, const std::string& option = "--db");
+/// A results file for writing, created (with its folder) when missing (run, shard, merge).
+db::Store create_results(const std::string& path);
+
+/// The campaign `name` of the file (InputError naming --campaign if it has none such). An empty
+/// name means the file's only campaign (InputError if it holds several or none), or, with
+/// `empty_means_all`, every campaign ("" is returned).
+std::string resolve_campaign(const db::Store& store, const std::string& name, const std::string& db_path,
+                             bool empty_means_all = false);
+
+/// A done run of the file with its scene, scalars and (with_maps) space-time maps; InputError
+/// naming `option` when the run is unknown or not done.
+struct StoredRun {
+  db::RunInfo info;
+  Scene scene;
+  std::map<std::string, double> scalars;
+  std::vector<db::SpaceTimeMap> maps;
+};
+StoredRun load_done_run(const db::Store& store, const std::string& id, const std::string& db_path,
+                        bool with_maps = true, const std::string& option = "--run");
+
+/// The closing lines of `run`, `resume` and `shard` (what happened to each run of this session,
+/// and how to continue) and their exit code: 0 all done, 1 some runs failed or the results file
+/// failed (those runs are left for resume), 130 interrupted (Ctrl-C).
+int finish_report(const SchedulerReport& r, const std::string& db_path);
+
+}  // namespace pipeflow

@@ -1,0 +1,91 @@
+#include "sweep/run_driver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <thread>
+
+#include "engine/json_reader.hpp"
+#include "sweep/run_results.hpp"
+#include "sweep/scene_run.hpp"
+
+namespace pipeflow {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+}  // namespace
+
+RunEnd drive_run(const std::string& run_id, const Scene& scene, const std::vector<std::uint8_t>& checkpoint,
+                 const SchedulerOptions& opt, const std::function<bool()>& halted, RunSink& sink,
+                 const std::string& log_prefix) {
+  std::unique_ptr<SceneRunner> runner;
+  if (!checkpoint.empty()) {
+    try {
+      runner = std::make_unique<SceneRunner>(scene, checkpoint);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "\n%s: warning: run %s: checkpoint unusable (%s); restarting it\n", log_prefix.c_str(),
+                   run_id.c_str(), e.what());
+    }
+  }
+  if (!runner) runner = std::make_unique<SceneRunner>(scene);
+  const double grains = static_cast<double>(runner->particles());
+  auto last_checkpoint = Clock::now(), last_progress = Clock::now();
+  std::int64_t counted = runner->engine().step_count();
+  RunEnd end;
+  while (runner->advance()) {
+    const std::int64_t step = runner->engine().step_count();
+    sink.advanced(grains * static_cast<double>(step - counted));
+    counted = step;
+    if (halted()) {
+      end.step = step;
+      end.checkpoint = runner->checkpoint();
+      return end;
+    }
+    if (since(last_checkpoint) >= opt.checkpoint_every) {
+      sink.checkpoint(step, runner->checkpoint());
+      last_checkpoint = Clock::now();
+    }
+    if (since(last_progress) >= kProgressEverySeconds) {
+      sink.progress(runner->progress());
+      last_progress = Clock::now();
+    }
+  }
+  const std::int64_t step = runner->engine().step_count();
+  sink.advanced(grains * static_cast<double>(step - counted));
+  end.finished = true;
+  end.results = results_of(*runner, scene);
+  return end;
+}
+
+std::vector<QueuedRun> prepare_queue(db::Store& store, const std::string& campaign, const SchedulerOptions& opt,
+                                     long* failed) {
+  store.requeue_running(campaign);  // the caller holds the lock: anything "running" is stale
+  store.requeue_failed(opt.max_attempts, campaign);
+  std::vector<QueuedRun> queue;
+  for (db::RunInfo& info : store.runs(campaign, db::kPending)) {
+    if (opt.max_runs >= 0 && static_cast<long>(queue.size()) >= opt.max_runs) break;
+    try {
+      Scene scene = scene_from_json(parse_json_text(info.params_json, "run " + info.run_id));
+      queue.push_back({std::move(info), std::move(scene)});
+    } catch (const std::exception& e) {
+      // Its parameters will not parse on a retry either: failed now, with the reason stored.
+      report_run_failure(info.run_id, e.what());
+      if (store.claim(info.run_id)) store.fail(info.run_id, e.what());
+      if (failed) ++*failed;
+    }
+  }
+  return queue;
+}
+
+int engine_threads(const SchedulerOptions& opt) {
+  return opt.threads > 0 ? opt.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+}
+
+void report_run_failure(const std::string& run_id, const std::string& what, const std::string& where) {
+  std::fprintf(stderr, "\npipeflow: run %s failed%s: %s\n", run_id.c_str(), where.empty() ? "" : (" (" + where + ")").c_str(),
+               what.c_str());
+}
+
+}  // namespace pipeflow

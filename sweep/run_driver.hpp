@@ -1,0 +1,68 @@
+// One way to drive a campaign's run (docs/architecture.md): from its latest checkpoint to its end,
+// checkpointing on a wall-clock cadence, reporting progress and stopping on request. The local
+// scheduler and the MPI worker both call drive_run, each with its own sink (the single writer of
+// the results file, or the MPI mailbox to rank 0). The queue preparation, the failure message, the
+// engine count and the progress interval are here once too.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "db/store.hpp"
+#include "engine/scene.hpp"
+#include "sweep/scheduler.hpp"
+
+namespace pipeflow {
+
+/// Wall seconds between a running run's progress updates (the `progress` column of `status`).
+inline constexpr double kProgressEverySeconds = 2.0;
+
+/// Where a driven run's intermediate state goes.
+class RunSink {
+ public:
+  virtual ~RunSink() = default;
+  /// A checkpoint on the cadence (SchedulerOptions::checkpoint_every).
+  virtual void checkpoint(std::int64_t step, std::vector<std::uint8_t> blob) = 0;
+  /// The fraction of the run's steps done, every kProgressEverySeconds.
+  virtual void progress(double fraction) = 0;
+  /// Grain-steps done since the last call (for a progress line's rate and ETA).
+  virtual void advanced(double /*particle_steps*/) {}
+};
+
+/// How a driven run ended: finished (with its results) or interrupted (with its last state).
+struct RunEnd {
+  bool finished = false;
+  db::RunResults results;          ///< finished
+  std::int64_t step = 0;           ///< interrupted: the step of `checkpoint`
+  std::vector<std::uint8_t> checkpoint;
+};
+
+/// Runs `scene` from `checkpoint` (empty: from the start; an unusable one is reported on stderr
+/// with `log_prefix` and the run restarts) until it ends or `halted()` says stop. Exceptions of
+/// the run (a diverged engine, ...) and of the sink propagate to the caller.
+RunEnd drive_run(const std::string& run_id, const Scene& scene, const std::vector<std::uint8_t>& checkpoint,
+                 const SchedulerOptions& opt, const std::function<bool()>& halted, RunSink& sink,
+                 const std::string& log_prefix = "pipeflow");
+
+/// A run to do, with its parsed scene.
+struct QueuedRun {
+  db::RunInfo info;
+  Scene scene;
+};
+
+/// The runs to do in this process: stale `running` runs and failed runs with attempts left go
+/// back to pending first (the caller holds the run lock), then every pending run of `campaign`
+/// ("" for all), at most opt.max_runs of them. A pending run whose stored parameters no longer
+/// parse as a scene (written by another version, edited by hand) is marked failed with the parse
+/// error stored, once, and left out; `failed` counts those.
+std::vector<QueuedRun> prepare_queue(db::Store& store, const std::string& campaign, const SchedulerOptions& opt,
+                                     long* failed = nullptr);
+
+/// Engines at once: opt.threads, or every core when 0.
+int engine_threads(const SchedulerOptions& opt);
+
+/// The one line on stderr for a run that failed on its own ("" for `where`: no rank named).
+void report_run_failure(const std::string& run_id, const std::string& what, const std::string& where = "");
+
+}  // namespace pipeflow
