@@ -103,7 +103,7 @@ Statement::Statement(const Database& db, std::string_view sql) : db_(db.handle()
     finalize();
     throw StoreError(error_text(path_, "prepare", detail, sql));
   }
-  if (!stmt_) throw StoreError(error_text(path_, "prepare", "no SQL statement in the text", sql));
+  if (!stmt_) throw NotOneStatement(error_text(path_, "prepare", "no SQL statement in the text", sql));
   // Whatever follows the first statement must be blank or comments: preparing it yields nothing.
   const auto rest = static_cast<std::size_t>(sql.data() + sql.size() - tail);
   if (tail && rest > 0) {
@@ -113,7 +113,7 @@ Statement::Statement(const Database& db, std::string_view sql) : db_(db.handle()
     sqlite3_finalize(next);
     if (more) {
       finalize();
-      throw StoreError(error_text(path_, "prepare", "more than one SQL statement in the text", sql));
+      throw NotOneStatement(error_text(path_, "prepare", "more than one SQL statement in the text", sql));
     }
   }
 }

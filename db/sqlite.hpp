@@ -61,6 +61,7 @@ class Database {
 
 /// One prepared statement. Bind indices are 1-based, column indices 0-based (as in SQLite).
 /// Reuse: bind, step until false, reset(), bind again. Must not outlive its Database.
+/// A text with no statement or more than one (blanks and comments aside) throws NotOneStatement.
 class Statement {
  public:
   Statement(const Database& db, std::string_view sql);

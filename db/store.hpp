@@ -1,89 +1,39 @@
-// The results file: campaigns, runs, scalar results, time series, space-time maps and
-// checkpoints in one SQLite database. The only code that writes SQL. It knows nothing of the
-// engine: it speaks in strings, numbers and blobs.
+// The results file opened for writing: campaigns, the run ledger (claim ... finish, checkpoints)
+// and merging shard files, on top of everything a Reader reads. The only code that writes SQL.
+// It knows nothing of the engine: it speaks in strings, numbers and blobs.
+//
+// Where it lives: opening in db/open.cpp, campaigns in db/campaigns.cpp, the run ledger in
+// db/run_ledger.cpp, the read side in db/reader.cpp, merging in db/merge.cpp.
 #pragma once
 #include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
-#include <variant>
 #include <vector>
 
-#include "db/error.hpp"  // StoreError
+#include "db/reader.hpp"
 
 namespace pipeflow::db {
 
-/// Run states. A run is `done` only together with its results (one transaction).
-inline constexpr const char* kPending = "pending";
-inline constexpr const char* kRunning = "running";
-inline constexpr const char* kDone = "done";
-inline constexpr const char* kFailed = "failed";
-
-struct RunInfo {
-  std::string run_id;
-  std::string state;
-  std::string params_json;      ///< canonical parameters (the full scene) as JSON
-  int attempts = 0;
-  std::string error;            ///< last error text ("" if none)
-  std::string stop_reason;      ///< why a done run stopped: "duration", "converged", "jammed"
-  double progress = 0;          ///< fraction of the run's steps done (running runs)
-  double wall_seconds = 0;
-  std::string engine_version;
-  std::string started_at, finished_at;  ///< ISO 8601 UTC or ""
+/// How Store::open treats the file.
+struct OpenOptions {
+  /// Create the file when it is missing (and the schema when the file is empty); without it a
+  /// missing or empty file is refused.
+  bool create = false;
 };
 
-/// One named column of a time series (all columns of a run have the same length).
-struct SeriesColumn {
-  std::string name;
-  std::vector<double> values;
-};
-
-/// A space-time map: rows x cols float32 values, row-major, with the axes' origins and steps.
-struct SpaceTimeMap {
-  std::string name;             ///< e.g. "density_s0"
-  int rows = 0, cols = 0;       ///< rows = samples in time, cols = bins along z
-  double t0 = 0, dt = 0;        ///< time of row 0 and row spacing [s]
-  double z0 = 0, dz = 0;        ///< centre of column 0 and column spacing [m]
-  std::vector<float> data;
-};
-
-struct RunResults {
-  std::map<std::string, double> scalars;  ///< e.g. mass_flux_mean, mass_flux_stderr
-  std::vector<SeriesColumn> series;
-  std::vector<SpaceTimeMap> maps;
-  std::string stop_reason;
-  double wall_seconds = 0;
-  std::string engine_version;
-};
-
-struct Checkpoint {
-  std::int64_t step = 0;
-  std::vector<std::uint8_t> blob;
-};
-
-struct StateCounts {
-  std::string campaign;
-  std::int64_t pending = 0, running = 0, done = 0, failed = 0;
-};
-
-/// Result of an arbitrary read-only query: column names and rows of values.
-using Value = std::variant<std::nullptr_t, std::int64_t, double, std::string>;
-struct Table {
-  std::vector<std::string> columns;
-  std::vector<std::vector<Value>> rows;
-};
-
-class Store {
+/// Store derives from Reader because every writer also reads, on the same connection with the
+/// same SQL (the scheduler lists runs before claiming them; analyze reads a run and stores its
+/// derived scalars): a Store passes wherever a `const Reader&` is taken, and the read side is
+/// written once. A Reader, in turn, has no way to write.
+class Store : public Reader {
  public:
-  /// Opens (and with create = true, creates) the results file; WAL, busy timeout, foreign keys;
-  /// applies pending schema migrations in one transaction. read_only opens without writing.
-  static Store open(const std::string& path, bool create, bool read_only = false);
-  Store(Store&&) noexcept;
-  Store& operator=(Store&&) noexcept;
-  ~Store();
+  /// Opens (with create, creates) the results file read-write: WAL, busy timeout, foreign keys;
+  /// applies pending schema migrations, each in its own transaction. Refuses a file it could
+  /// only read (permissions, read-only file system).
+  static Store open(const std::string& path, OpenOptions options = {});
 
-  int schema_version() const;
-
+  // --- campaigns (db/campaigns.cpp)
   /// Registers a campaign (name unique; spec_json replaces an earlier spec of the same name) and
   /// its runs in one transaction: new runs are inserted as pending, existing ones (same run_id,
   /// possibly shared with other campaigns) are kept as they are; the campaign-run links are added.
@@ -98,21 +48,18 @@ class Store {
   void register_campaign(const std::string& name, const std::string& spec_json,
                          const std::vector<std::string>& axes, const std::vector<NewRun>& runs);
 
-  std::vector<std::string> campaigns() const;
-  std::vector<std::string> campaign_axes(const std::string& campaign) const;
-  std::optional<std::string> campaign_spec(const std::string& campaign) const;
-  /// Runs of a campaign (all campaigns if empty), optionally only those in `state`.
-  std::vector<RunInfo> runs(const std::string& campaign = "", const std::string& state = "") const;
-  std::optional<RunInfo> run(const std::string& run_id) const;
-  std::map<std::string, std::string> grid_values(const std::string& campaign, const std::string& run_id) const;
-
+  // --- the run ledger (db/run_ledger.cpp)
+  // `attempts` counts the attempts that ended on their own: claim adds one, and the two ways an
+  // attempt is cut short from outside give it back (release after Ctrl-C, requeue_running after
+  // the process was killed). So a failed run has used `attempts` of its retries, however often it
+  // was interrupted.
   /// pending -> running, attempts + 1, started_at = now. False if the run was not pending
   /// (another process took it).
   bool claim(const std::string& run_id);
-  /// running -> pending after a clean interruption (Ctrl-C): the attempt is given back, so
-  /// interruptions never use up a run's retries.
+  /// running -> pending after a clean interruption (Ctrl-C), the attempt given back.
   void release(const std::string& run_id);
-  /// Every `running` run back to pending (used by resume after a crash; see docs/schema.md).
+  /// Every `running` run back to pending, the attempt given back: used by run and resume for
+  /// runs left running by a process that was killed (see docs/schema.md).
   int requeue_running(const std::string& campaign = "");
   /// failed runs with attempts < max_attempts back to pending.
   int requeue_failed(int max_attempts, const std::string& campaign = "");
@@ -132,21 +79,7 @@ class Store {
   /// through `warning` if given).
   std::optional<Checkpoint> latest_checkpoint(const std::string& run_id, std::string* warning = nullptr) const;
 
-  std::vector<StateCounts> counts() const;
-  std::map<std::string, double> scalars(const std::string& run_id) const;
-  std::vector<SeriesColumn> series(const std::string& run_id) const;
-  std::vector<SpaceTimeMap> maps(const std::string& run_id) const;
-
-  /// Runs a read-only SQL statement (SELECT / WITH / PRAGMA) and returns its rows. Anything that
-  /// could write or change the connection (sqlite3_stmt_readonly false, BEGIN, ATTACH, setting a
-  /// pragma, several statements) is refused with StoreError. BLOBs come back as "<blob N bytes>".
-  Table query(const std::string& sql) const;
-  /// One row per run of a campaign: run_id, every grid parameter (named by its path), state,
-  /// and every scalar result (one column per distinct result name).
-  /// Grid values: numbers as double, strings as text, booleans as 0/1, objects/arrays as JSON
-  /// text; results sorted by name, NULL where missing. Throws for an unknown campaign.
-  Table campaign_table(const std::string& campaign) const;
-
+  // --- merging (db/merge.cpp)
   /// Merges another results file (e.g. a shard) into this one, in one transaction: campaigns,
   /// axes, runs and links that are missing are added; a run done in `source` but not here takes
   /// its state, results, series and maps from there; runs done here are never touched. Idempotent.
@@ -156,12 +89,8 @@ class Store {
   };
   MergeReport merge_from(const std::string& source);
 
-  const std::string& path() const;
-
  private:
-  struct Impl;
-  explicit Store(Impl* impl);
-  Impl* impl_;
+  explicit Store(std::unique_ptr<Database> db);
 };
 
 }  // namespace pipeflow::db

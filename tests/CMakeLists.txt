@@ -14,7 +14,7 @@ pipeflow_test(engine_unit_tests unit pipeflow_engine
   engine/material_test.cpp engine/checkpoint_test.cpp engine/rebuild_criterion_test.cpp)
 pipeflow_test(engine_validation_tests validation pipeflow_engine
   engine/impact_validation_test.cpp engine/chung_ooi_test.cpp engine/pipe_validation_test.cpp)
-pipeflow_test(db_unit_tests unit pipeflow_db db/sqlite_test.cpp db/store_test.cpp)
+pipeflow_test(db_unit_tests unit pipeflow_db db/sqlite_test.cpp db/store_test.cpp db/merge_test.cpp)
 
 # End-to-end: the binary itself (bad input, --help, JSON output).
 add_test(NAME e2e_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/cli_test.sh $<TARGET_FILE:pipeflow>

@@ -1,5 +1,6 @@
 // The results store: schema migrations, campaigns and runs, the run lifecycle, atomic finish,
 // checkpoints, the per-campaign table, read-only queries and a reader beside a writer.
+// Merging is tested in merge_test.cpp.
 #include "db/store.hpp"
 
 #include <gtest/gtest.h>
@@ -11,6 +12,7 @@
 #include <limits>
 #include <regex>
 #include <thread>
+#include <type_traits>
 
 #include "db/schema.hpp"
 #include "db/sqlite.hpp"
@@ -46,7 +48,7 @@ const std::vector<std::string> kAxes = {"material.restitution", "contact.law"};
 /// A store with campaign "c1" of runs r1, r2, r3.
 struct StoreTest : ::testing::Test {
   TempDb file;
-  Store store = Store::open(file.path(), true);
+  Store store = Store::open(file.path(), {.create = true});
   void SetUp() override {
     store.register_campaign("c1", R"({"name":"c1"})", kAxes,
                             {new_run("r1", 0.1), new_run("r2", 0.5), new_run("r3", 0.9)});
@@ -81,7 +83,7 @@ struct StoreTest : ::testing::Test {
 TEST(Schema, FreshFileIsAtTheLatestVersionAndReopeningAppliesNothing) {
   TempDb file;
   {
-    Store store = Store::open(file.path(), true);
+    Store store = Store::open(file.path(), {.create = true});
     EXPECT_EQ(store.schema_version(), 1);
     EXPECT_EQ(store.schema_version(), latest_schema_version());
     store.register_campaign("c", "{}", {}, {{"r", "{}", {}}});
@@ -95,25 +97,25 @@ TEST(Schema, FreshFileIsAtTheLatestVersionAndReopeningAppliesNothing) {
     EXPECT_EQ(app.column_int64(0), kApplicationId);
   }
   {
-    Store again = Store::open(file.path(), false);
+    Store again = Store::open(file.path());
     EXPECT_EQ(again.schema_version(), 1);
     EXPECT_EQ(again.campaigns(), std::vector<std::string>{"c"});
   }
   // Read-only with no other connection open (the WAL may have been checkpointed away).
-  Store reader = Store::open(file.path(), false, true);
+  Reader reader = Reader::open(file.path());
   EXPECT_EQ(reader.schema_version(), 1);
   EXPECT_EQ(reader.runs().size(), 1u);
 }
 
 TEST(Schema, FutureVersionIsRefused) {
   TempDb file;
-  { Store store = Store::open(file.path(), true); }
+  { Store store = Store::open(file.path(), {.create = true}); }
   {
     Database raw(file.path(), SQLITE_OPEN_READWRITE);
     raw.exec("PRAGMA user_version = 99");
   }
-  for (bool read_only : {false, true}) {
-    const std::string message = error_of([&] { Store::open(file.path(), false, read_only); });
+  for (const std::string& message : {error_of([&] { Store::open(file.path()); }),
+                                      error_of([&] { Reader::open(file.path()); })}) {
     EXPECT_TRUE(contains(message, file.path())) << message;
     EXPECT_TRUE(contains(message, "schema version 99")) << message;
     EXPECT_TRUE(contains(message, "newer")) << message;
@@ -122,7 +124,7 @@ TEST(Schema, FutureVersionIsRefused) {
 
 TEST(Schema, AFailedMigrationLeavesTheFileAsItWas) {
   TempDb file;
-  { Store store = Store::open(file.path(), true); }
+  { Store store = Store::open(file.path(), {.create = true}); }
   Database raw(file.path(), SQLITE_OPEN_READWRITE);
   auto list = migrations();
   list.push_back({2, "broken", "CREATE TABLE extra (x); CREATE TABLE extra (x);"});
@@ -142,19 +144,29 @@ TEST(Schema, AFailedMigrationLeavesTheFileAsItWas) {
 
 TEST(Schema, RefusesWhatIsNotAResultsFile) {
   TempDb file;
-  EXPECT_TRUE(contains(error_of([&] { Store::open(file.path(), false); }), "no such results file"));
-  EXPECT_TRUE(contains(error_of([&] { Store::open(file.path(), false, true); }), "no such results file"));
+  EXPECT_TRUE(contains(error_of([&] { Store::open(file.path()); }), "no such results file"));
+  EXPECT_TRUE(contains(error_of([&] { Reader::open(file.path()); }), "no such results file"));
+  EXPECT_FALSE(std::filesystem::exists(file.path()));  // neither created it
+  {
+    Database empty(file.path());  // an SQLite file with nothing in it
+  }
+  EXPECT_TRUE(contains(error_of([&] { Store::open(file.path()); }), "empty, no schema"));
+  EXPECT_TRUE(contains(error_of([&] { Reader::open(file.path()); }), "empty, no schema"));
+  std::filesystem::remove(file.path());
   {
     Database other(file.path());
     other.exec("CREATE TABLE something_else (x)");
   }
-  EXPECT_TRUE(contains(error_of([&] { Store::open(file.path(), true); }), "not a pipeflow results file"));
-  TempDb text;
+  EXPECT_TRUE(contains(error_of([&] { Store::open(file.path(), {.create = true}); }), "not a pipeflow results file"));
+  EXPECT_TRUE(contains(error_of([&] { Reader::open(file.path()); }), "not a pipeflow results file"));
+  TempDb text("text");  // a second file: the same name as `file` would remove it
   std::ofstream(text.path()) << "this is not a database, just a text file that is long enough to "
                                 "look like a header page to nobody";
-  const std::string message = error_of([&] { Store::open(text.path(), false); });
-  EXPECT_TRUE(contains(message, text.path())) << message;
-  EXPECT_TRUE(contains(message, "not a database")) << message;
+  for (const std::string& message : {error_of([&] { Store::open(text.path()); }),
+                                      error_of([&] { Reader::open(text.path()); })}) {
+    EXPECT_TRUE(contains(message, text.path())) << message;
+    EXPECT_TRUE(contains(message, "not a database")) << message;
+  }
 }
 
 // -------------------------------------------------------------------------------- campaigns
@@ -205,13 +217,28 @@ TEST_F(StoreTest, RunsAreSharedBetweenCampaigns) {
 TEST_F(StoreTest, GridValuesRoundTrip) {
   store.register_campaign("c3", "{}", {"a", "b", "c", "d"},
                           {{"r9", "{}", {{"a", "0.30000000000000004"}, {"b", "\"text\""}, {"c", "[1,2]"}, {"d", "true"}}}});
-  const auto values = store.grid_values("c3", "r9");
-  ASSERT_EQ(values.size(), 4u);
-  EXPECT_EQ(std::stod(values.at("a")), 0.1 + 0.2);  // no digits lost
-  EXPECT_EQ(values.at("b"), "\"text\"");
-  EXPECT_EQ(values.at("c"), "[1,2]");
-  EXPECT_EQ(values.at("d"), "true");
-  EXPECT_TRUE(store.grid_values("c3", "r1").empty());
+  // The typed wide form.
+  const Table t = store.campaign_table("c3");
+  EXPECT_EQ(t.columns, (std::vector<std::string>{"run_id", "a", "b", "c", "d", "state"}));
+  ASSERT_EQ(t.rows.size(), 1u);
+  EXPECT_EQ(std::get<double>(t.rows[0][1]), 0.1 + 0.2);  // no digits lost
+  EXPECT_EQ(std::get<std::string>(t.rows[0][2]), "text");
+  EXPECT_EQ(std::get<std::string>(t.rows[0][3]), "[1,2]");
+  EXPECT_EQ(std::get<std::int64_t>(t.rows[0][4]), 1);
+  // The stored JSON object itself, as a reader with SQL sees it.
+  const Table raw = store.query(
+      "SELECT json_extract(grid_json, '$.a'), json_extract(grid_json, '$.b'), json_extract(grid_json, '$.c'), "
+      "json_type(grid_json, '$.c'), json_type(grid_json, '$.d'), "
+      "(SELECT count(*) FROM campaign_grid AS g WHERE g.campaign = cr.campaign AND g.run_id = cr.run_id) "
+      "FROM campaign_runs AS cr WHERE campaign = 'c3' AND run_id = 'r9'");
+  ASSERT_EQ(raw.rows.size(), 1u);
+  EXPECT_EQ(std::get<double>(raw.rows[0][0]), 0.1 + 0.2);
+  EXPECT_EQ(std::get<std::string>(raw.rows[0][1]), "text");
+  EXPECT_EQ(std::get<std::string>(raw.rows[0][2]), "[1,2]");
+  EXPECT_EQ(std::get<std::string>(raw.rows[0][3]), "array");
+  EXPECT_EQ(std::get<std::string>(raw.rows[0][4]), "true");
+  EXPECT_EQ(std::get<std::int64_t>(raw.rows[0][5]), 4);
+  EXPECT_EQ(rows("SELECT count(*) FROM campaign_runs WHERE campaign = 'c3' AND run_id = 'r1'"), 0);
   const std::string bad = error_of([&] {
     store.register_campaign("c4", "{}", {"a"}, {{"r10", "{}", {{"a", "not json"}}}});
   });
@@ -222,7 +249,7 @@ TEST_F(StoreTest, GridValuesRoundTrip) {
 // ------------------------------------------------------------------------------ lifecycle
 
 TEST_F(StoreTest, ClaimIsExclusive) {
-  Store other = Store::open(file.path(), false);
+  Store other = Store::open(file.path());
   EXPECT_TRUE(store.claim("r1"));
   EXPECT_FALSE(other.claim("r1"));
   EXPECT_FALSE(store.claim("r1"));
@@ -261,19 +288,19 @@ TEST(StoreConcurrency, ClaimsFromManyConnectionsNeverOverlap) {
   TempDb file;
   std::vector<Store::NewRun> list;
   for (int i = 0; i < 40; ++i) list.push_back({"run" + std::to_string(i), "{}", {}});
-  Store::open(file.path(), true).register_campaign("c", "{}", {}, list);
+  Store::open(file.path(), {.create = true}).register_campaign("c", "{}", {}, list);
 
   std::atomic<int> claimed{0};
   std::vector<std::thread> workers;
   for (int w = 0; w < 4; ++w)
     workers.emplace_back([&] {
-      Store mine = Store::open(file.path(), false);
+      Store mine = Store::open(file.path());
       for (const auto& r : list)
         if (mine.claim(r.run_id)) ++claimed;
     });
   for (auto& t : workers) t.join();
   EXPECT_EQ(claimed.load(), 40);
-  Store check = Store::open(file.path(), false);
+  Store check = Store::open(file.path());
   for (const auto& r : check.runs()) EXPECT_EQ(r.attempts, 1) << r.run_id;
 }
 
@@ -394,6 +421,51 @@ TEST_F(StoreTest, FailAndRequeue) {
   EXPECT_THROW(store.set_progress("nope", 0.5), StoreError);
 }
 
+// Issue 17: an attempt cut short by a killed process is not one of the run's retries. A run
+// killed three times (left `running`, requeued by the next resume) that then fails once is
+// still retried with max_attempts = 3.
+TEST_F(StoreTest, AttemptsOfKilledProcessesAreGivenBack) {
+  for (int kill = 0; kill < 3; ++kill) {
+    {
+      Store killed = Store::open(file.path());  // this process dies with r1 running
+      ASSERT_TRUE(killed.claim("r1"));
+      EXPECT_EQ(killed.run("r1")->attempts, 1);
+    }
+    EXPECT_EQ(store.requeue_running(), 1);  // the next resume
+    const RunInfo r = *store.run("r1");
+    EXPECT_EQ(r.state, kPending);
+    EXPECT_EQ(r.attempts, 0) << "kill " << kill;
+  }
+  ASSERT_TRUE(store.claim("r1"));
+  store.fail("r1", "NaN in positions");
+  EXPECT_EQ(store.run("r1")->attempts, 1);
+  EXPECT_EQ(store.requeue_failed(3), 1);
+  EXPECT_EQ(store.run("r1")->state, kPending);
+
+  // Failed attempts still count, and only they: fail, kill, fail uses up two of three.
+  ASSERT_TRUE(store.claim("r1"));  // attempt 2 ...
+  EXPECT_EQ(store.requeue_running(), 1);  // ... killed
+  ASSERT_TRUE(store.claim("r1"));  // attempt 2 again
+  store.fail("r1", "again");
+  EXPECT_EQ(store.run("r1")->attempts, 2);
+  EXPECT_EQ(store.requeue_failed(2), 0);
+  EXPECT_EQ(store.requeue_failed(3), 1);
+
+  // Only the campaign's own running runs, and never below zero (a run set running by hand).
+  store.register_campaign("c2", "{}", {}, {{"other", "{}", {}}});
+  ASSERT_TRUE(store.claim("other"));
+  ASSERT_TRUE(store.claim("r2"));
+  {
+    Database raw(file.path(), SQLITE_OPEN_READWRITE);
+    raw.exec("UPDATE runs SET state = 'running', attempts = 0 WHERE run_id = 'r3'");
+  }
+  EXPECT_EQ(store.requeue_running("c1"), 2);
+  EXPECT_EQ(store.run("r2")->attempts, 0);
+  EXPECT_EQ(store.run("r3")->attempts, 0);
+  EXPECT_EQ(store.run("other")->state, kRunning);
+  EXPECT_EQ(store.run("other")->attempts, 1);
+}
+
 // ----------------------------------------------------------------------------- checkpoints
 
 TEST_F(StoreTest, CheckpointsKeepTheNewestTwo) {
@@ -506,8 +578,14 @@ TEST_F(StoreTest, QueryRefusesAnythingButReading) {
     const std::string message = error_of([&] { store.query(sql); });
     EXPECT_TRUE(contains(message, "query refused")) << sql << " -> " << message;
     EXPECT_TRUE(contains(message, "read-only")) << message;
+    EXPECT_THROW(store.query(sql), QueryRefused) << sql;
   }
-  EXPECT_THROW(store.query("SELECT 1; DELETE FROM runs"), StoreError);
+  for (const char* sql : {"SELECT 1; DELETE FROM runs", "SELECT 1; SELECT 2", "", "  -- only a comment"}) {
+    const std::string message = error_of([&] { store.query(sql); });
+    EXPECT_TRUE(contains(message, "not exactly one statement")) << sql << " -> " << message;
+    EXPECT_THROW(store.query(sql), QueryRefused) << sql;
+  }
+  EXPECT_NO_THROW(store.query("SELECT 1; -- a comment after it is fine"));
   EXPECT_EQ(rows("SELECT count(*) FROM runs"), 3);  // nothing happened
   EXPECT_FALSE(std::filesystem::exists("other.db"));
 
@@ -530,6 +608,44 @@ TEST_F(StoreTest, QueryRefusesAnythingButReading) {
   EXPECT_TRUE(store.claim("r1"));
 }
 
+/// The StoreError that `f` throws is a plain one, not a QueryRefused; returns its message.
+template <class F>
+std::string plain_error_of(F&& f) {
+  try {
+    f();
+  } catch (const QueryRefused& e) {
+    return std::string("QueryRefused: ") + e.what();
+  } catch (const StoreError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST_F(StoreTest, QueryErrorsThatAreNotRefusalsStayPlainStoreErrors) {
+  // A statement SQLite cannot compile or run is not refused: it is wrong.
+  EXPECT_TRUE(contains(plain_error_of([&] { store.query("SELECT * FROM no_such_table"); }), "no such table"));
+  EXPECT_TRUE(contains(plain_error_of([&] { store.query("SELEC 1"); }), "syntax error"));
+  EXPECT_TRUE(contains(plain_error_of([&] { store.query("SELECT json('not json')"); }), "malformed JSON"));
+
+  // A damaged file is an I/O problem of the file, not of the statement: overwrite the root page
+  // of `runs` (no connection open, so the WAL has been checkpointed into the file) and read a
+  // column that no index holds, so that the table itself is read.
+  const std::int64_t root = rows("SELECT rootpage FROM sqlite_schema WHERE name = 'runs'");
+  const std::int64_t page = rows("PRAGMA page_size");
+  store = Store::open(":memory:", {.create = true});  // closes the file
+  ASSERT_FALSE(std::filesystem::exists(file.path() + "-wal"));
+  {
+    std::fstream f(file.path(), std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp((root - 1) * page);
+    const std::string garbage(static_cast<std::size_t>(page), '\x5a');
+    f.write(garbage.data(), static_cast<std::streamsize>(garbage.size()));
+  }
+  const Reader reader = Reader::open(file.path());
+  const std::string message = plain_error_of([&] { reader.query("SELECT params_json FROM runs"); });
+  EXPECT_TRUE(contains(message, "malformed")) << message;
+  EXPECT_FALSE(contains(message, "QueryRefused")) << message;
+}
+
 // --------------------------------------------------------------------------- concurrency
 
 TEST_F(StoreTest, ReaderWorksWhileAWriterTransactionIsOpen) {
@@ -538,7 +654,7 @@ TEST_F(StoreTest, ReaderWorksWhileAWriterTransactionIsOpen) {
   writer.exec("UPDATE runs SET state = 'running', attempts = 1 WHERE run_id = 'r1'");
 
   const auto start = std::chrono::steady_clock::now();
-  Store reader = Store::open(file.path(), false, true);
+  Reader reader = Reader::open(file.path());
   const auto counts = reader.counts();
   const Table t = reader.query("SELECT state, count FROM campaign_status");
   const auto elapsed = std::chrono::steady_clock::now() - start;
@@ -548,12 +664,35 @@ TEST_F(StoreTest, ReaderWorksWhileAWriterTransactionIsOpen) {
   EXPECT_EQ(counts[0].running, 0);
   ASSERT_EQ(t.rows.size(), 1u);
 
-  const std::string message = error_of([&] { reader.claim("r2"); });
-  EXPECT_TRUE(contains(message, "read-only")) << message;
-
   tx.commit();
   EXPECT_EQ(reader.counts()[0].running, 1);  // committed: now visible
   EXPECT_EQ(reader.run("r1")->state, kRunning);
+}
+
+// Read-only is the type: a Reader has no method that writes, and a Store, which is a Reader,
+// cannot be moved into one (that would hide a writable connection behind the read-only type).
+template <class Handle>
+concept CanClaim = requires(Handle& h) { h.claim(std::string()); };
+template <class Handle>
+concept CanRegister = requires(Handle& h) { h.register_campaign("", "", {}, {}); };
+template <class Handle>
+concept CanMerge = requires(Handle& h) { h.merge_from(std::string()); };
+static_assert(CanClaim<Store> && CanRegister<Store> && CanMerge<Store>);
+static_assert(!CanClaim<Reader> && !CanRegister<Reader> && !CanMerge<Reader>);
+static_assert(std::is_convertible_v<Store&, const Reader&>);
+static_assert(!std::is_constructible_v<Reader, Store&&> && !std::is_assignable_v<Reader&, Store&&>);
+static_assert(std::is_nothrow_move_constructible_v<Reader> && std::is_nothrow_move_constructible_v<Store>);
+
+TEST_F(StoreTest, AStoreReadsThroughTheReaderInterface) {
+  ASSERT_TRUE(store.claim("r1"));
+  store.finish("r1", results());
+  const Reader& as_reader = store;
+  EXPECT_EQ(as_reader.runs("c1", kDone).size(), 1u);
+  EXPECT_DOUBLE_EQ(as_reader.scalars("r1").at("mass_flux_mean"), 1.25);
+  const Reader reader = Reader::open(file.path());  // and a second, read-only handle agrees
+  EXPECT_EQ(reader.campaign_table("c1").rows, as_reader.campaign_table("c1").rows);
+  EXPECT_THROW(reader.query("UPDATE runs SET state = 'pending'"), QueryRefused);
+  EXPECT_EQ(reader.run("r1")->state, kDone);
 }
 
 TEST_F(StoreTest, StoreIsMovable) {

@@ -1,5 +1,5 @@
-// A results-file path under the test temp directory, unique per test and process, removed
-// (with its -wal and -shm companions) when the test ends.
+// A results-file path under the test temp directory, unique per test, process and `tag` (for
+// tests that need several files), removed (with its -wal and -shm companions) when it goes.
 #pragma once
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -11,11 +11,11 @@ namespace pipeflow::db::testing {
 
 class TempDb {
  public:
-  TempDb() {
+  explicit TempDb(const std::string& tag = "") {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     path_ = (std::filesystem::path(::testing::TempDir()) /
              ("pipeflow_" + std::string(info->test_suite_name()) + "_" + info->name() + "_" +
-              std::to_string(::getpid()) + ".db"))
+              std::to_string(::getpid()) + (tag.empty() ? "" : "_" + tag) + ".db"))
                 .string();
     remove();
   }

@@ -33,6 +33,10 @@ sleep 1.5
 if "$bin" run "$tmp/spec.json" --db "$tmp/kill.sqlite" >"$tmp/second.log" 2>&1; then bad "second run did not refuse"; else
   grep -q "another pipeflow process" "$tmp/second.log" && ok || bad "second run message: $(cat "$tmp/second.log")"; fi
 kill -9 $pid; wait $pid 2>/dev/null
+# A run left `running` by a killed process shows the kill landed mid-run (its attempt is given back
+# on resume, so attempts cannot show it afterwards).
+running_after_kill() { "$bin" query --db "$tmp/kill.sqlite" --sql "SELECT count(*) FROM runs WHERE state = 'running'" --format csv | tail -1; }
+midrun=0; [ "$(running_after_kill)" -gt 0 ] && midrun=$((midrun + 1))
 # Ctrl-C: running engines checkpoint and stop, exit code 130, the runs go back to pending.
 "$bin" resume --db "$tmp/kill.sqlite" --threads 2 --checkpoint-every 100 >"$tmp/int.log" 2>&1 &
 pid=$!; sleep 1.5; kill -INT $pid; wait $pid; rc=$?
@@ -42,9 +46,9 @@ if [ $rc -eq 130 ] && grep -q "interrupted (checkpointed)" "$tmp/int.log" && [ "
 for delay in 1.2 0.7 1.9 0.4; do
   "$bin" resume --db "$tmp/kill.sqlite" --threads 2 --checkpoint-every 0.3 >>"$tmp/kill.log" 2>&1 &
   pid=$!; sleep $delay; kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
+  [ "$(running_after_kill)" -gt 0 ] && midrun=$((midrun + 1))
 done
 "$bin" resume --db "$tmp/kill.sqlite" --threads 2 --checkpoint-every 0.3 >>"$tmp/kill.log" 2>&1 || bad "final resume failed"
-grep -q "resum\|checkpoint" "$tmp/kill.log"  # (informational)
 
 # 3. Compare.
 "$bin" status --db "$tmp/kill.sqlite" --json >"$tmp/final.json"
@@ -66,9 +70,11 @@ n=$("$bin" query --db "$tmp/kill.sqlite" --sql "SELECT count(*) FROM checkpoints
 [ "$n" = "0" ] && ok || bad "orphaned checkpoints: $n"
 n=$("$bin" query --db "$tmp/kill.sqlite" --sql "SELECT count(*) FROM runs WHERE finished_at IS NULL OR state <> 'done'" --format csv | tail -1)
 [ "$n" = "0" ] && ok || bad "runs not finished exactly once: $n"
-# Every kill landed mid-run at least once (otherwise the test proves little): some run needed >1 attempt.
-n=$("$bin" query --db "$tmp/kill.sqlite" --sql "SELECT max(attempts) FROM runs" --format csv | tail -1)
-[ "${n:-1}" -gt 1 ] && ok || bad "no run was ever interrupted (max attempts $n)"
+# Some kill landed mid-run (otherwise the test proves little), and the kills used up no attempt:
+# every run was claimed by the session that finished it, once (issue 17).
+[ "$midrun" -gt 0 ] && ok || bad "no kill left a run running (no run was ever interrupted)"
+n=$("$bin" query --db "$tmp/kill.sqlite" --sql "SELECT count(*) FROM runs WHERE attempts <> 1" --format csv | tail -1)
+[ "$n" = "0" ] && ok || bad "$n runs with attempts other than 1 after kills and resumes (an interruption was counted)"
 
 # 4. Running the finished campaign again repeats nothing.
 "$bin" run "$tmp/spec.json" --db "$tmp/kill.sqlite" >"$tmp/again.log" 2>&1 && grep -q "0 runs to do" "$tmp/again.log" && ok || bad "rerun repeated work: $(cat "$tmp/again.log")"
