@@ -12,7 +12,9 @@
 #include "db/store.hpp"
 #include "cli/commands.hpp"
 #include "cli/common.hpp"
+#include "sweep/campaign_runs.hpp"
 #include "sweep/mpi_campaign.hpp"
+#include "sweep/run_export.hpp"
 #include "sweep/scene_run.hpp"
 #include "sweep/scheduler.hpp"
 #include "sweep/spec.hpp"
@@ -21,30 +23,10 @@ namespace pipeflow {
 
 namespace {
 
-/// Measured single-core throughput used for estimates when the database has no finished runs
-/// (docs/performance.md: 3.8e7-5e7 particle-steps/s on this machine's scenes; take the lower end).
-constexpr double kDefaultThroughput = 3.5e7;
-
 std::string default_db(const Campaign& c) { return "results/" + c.name + ".sqlite"; }
 
-std::vector<db::Store::NewRun> new_runs(const Campaign& c) {
-  std::vector<db::Store::NewRun> out;
-  for (const auto& r : c.runs) {
-    db::Store::NewRun n{r.run_id, r.params.dump(), {}};
-    for (const auto& [path, value] : r.grid_values) n.grid_values[path] = value.dump();
-    out.push_back(std::move(n));
-  }
-  return out;
-}
-
-std::vector<std::string> axis_paths(const Campaign& c) {
-  std::vector<std::string> a;
-  for (const auto& x : c.axes) a.push_back(x.path);
-  return a;
-}
-
 /// Measured throughput of the finished runs in a database (particle-steps per wall second).
-double measured_throughput(const db::Store& store) {
+double measured_throughput(const db::Reader& store) {
   double work = 0, secs = 0;
   for (const auto& r : store.runs("", db::kDone)) {
     auto s = store.scalars(r.run_id);
@@ -132,247 +114,227 @@ db::Table with_regime_names(db::Table t) {
   return t;
 }
 
-SchedulerOptions scheduler_options(int threads, long max_runs, double ck, double worker_timeout = 60) {
-  SchedulerOptions o;
-  o.worker_timeout = worker_timeout;
-  o.threads = threads;
-  o.max_runs = max_runs;
-  o.checkpoint_every = ck;
-  o.live = isatty(2) != 0;
-  return o;
-}
+/// The options `run` and `resume` share, and the scheduler options they make.
+struct SessionOptions {
+  int threads = 0;
+  long max_runs = -1;
+  double checkpoint_every = 60;
+  bool mpi = false;
+  double worker_timeout = 60;
+  SchedulerOptions scheduler() const {
+    SchedulerOptions o;
+    o.threads = threads;
+    o.max_runs = max_runs;
+    o.checkpoint_every = checkpoint_every;
+    o.worker_timeout = worker_timeout;
+    o.live = isatty(2) != 0;
+    return o;
+  }
+};
 
-void add_mpi_flag(CLI::App* cmd, bool& flag, double& worker_timeout) {
-  cmd->add_flag("--mpi", flag,
+void add_session_options(CLI::App* cmd, SessionOptions& o) {
+  cmd->add_option("--threads", o.threads, "Engines at once (default: all cores)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--max-runs", o.max_runs, "Run at most this many runs now")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--checkpoint-every", o.checkpoint_every, "Wall seconds between checkpoints of a run")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--mpi", o.mpi,
                 std::string("Run as one rank of an MPI job: mpirun -n N pipeflow ... --mpi. Rank 0 keeps the database and "
                             "hands out runs; ranks 1..N-1 each run --threads engines (docs/cluster.md)") +
                     (mpi_built() ? "" : " [not in this build: no MPI found]"));
-  cmd->add_option("--worker-timeout", worker_timeout,
+  cmd->add_option("--worker-timeout", o.worker_timeout,
                   "With --mpi: a worker rank silent this many seconds is taken for dead and its runs are handed out "
                   "again from their checkpoints (needs mpirun --enable-recovery; default 60)")
       ->check(CLI::PositiveNumber);
 }
 
-/// `run`/`resume --mpi`: this process is one rank; only rank 0 reports and sets the exit code.
-void run_mpi(const std::function<MpiTarget()>& prepare, const SchedulerOptions& opt) {
+/// One `run` or `resume` session: `prepare` validates, locks and registers (on rank 0 only in MPI
+/// mode), then the campaign runs locally or as this rank of an MPI job; the closing summary and
+/// the exit code come from rank 0 (or the local process).
+void run_session(const std::function<MpiTarget()>& prepare, const SessionOptions& o) {
+  const SchedulerOptions opt = o.scheduler();
   install_stop_handlers();
-  const MpiOutcome r = run_campaign_mpi(prepare, opt);
-  if (!r.coordinator) return;
-  if (int code = finish_report(r.report, r.db_path)) throw CLI::RuntimeError(code);
+  if (o.mpi) {
+    const MpiOutcome r = run_campaign_mpi(prepare, opt);
+    if (!r.coordinator) return;
+    if (int code = finish_report(r.report, r.db_path)) throw CLI::RuntimeError(code);
+    return;
+  }
+  const MpiTarget t = prepare();
+  const SchedulerReport r = run_campaign(t.db_path, t.campaign, opt);
+  if (int code = finish_report(r, t.db_path)) throw CLI::RuntimeError(code);
+}
+
+void add_plan_command(CLI::App& app) {
+  struct O { std::string spec, db; bool json = false; };
+  auto o = std::make_shared<O>();
+  auto* cmd = app.add_subcommand("plan", "Show a campaign's runs, what is already done, and an estimate of its cost");
+  cmd->add_option("spec", o->spec, "Campaign spec (JSON; see docs/campaigns.md)")->required();
+  cmd->add_option("--db", o->db, "Results database (default results/<name>.sqlite)");
+  cmd->add_flag("--json", o->json, "Machine-readable output");
+  cmd->callback([o]() {
+    const Campaign c = load_campaign(o->spec);
+    const std::string path = o->db.empty() ? default_db(c) : o->db;
+    long already = 0;
+    double throughput = 0;
+    if (std::filesystem::exists(path)) {
+      db::Reader store = open_results_to_read(path);
+      for (const auto& r : c.runs) {
+        auto info = store.run(r.run_id);
+        if (info && info->state == db::kDone) ++already;
+      }
+      throughput = measured_throughput(store);
+    }
+    const CostEstimate e = estimate_cost(c, already, throughput, std::thread::hardware_concurrency());
+    Json axes = Json::array();
+    for (const auto& a : c.axes) axes.push_back({{"path", a.path}, {"values", a.values.size()}, {"zip", a.zip_group >= 0}});
+    Json j{{"campaign", c.name}, {"runs", c.runs.size()}, {"excluded", c.excluded}, {"axes", axes},
+           {"already_done", already}, {"database", path}, {"particle_steps", e.particle_steps},
+           {"particle_steps_to_do", e.particle_steps_to_do}, {"throughput_per_core", e.throughput_per_core},
+           {"throughput_measured", e.throughput_measured}, {"cores", e.cores}, {"estimated_wall_seconds", e.wall_seconds}};
+    if (o->json) {
+      std::cout << j.dump(2) << std::endl;
+      return;
+    }
+    std::printf("campaign %s: %zu runs (%zu excluded)\n", c.name.c_str(), c.runs.size(), c.excluded);
+    for (const auto& a : c.axes)
+      std::printf("  %-28s %3zu values%s\n", a.path.c_str(), a.values.size(), a.zip_group >= 0 ? " (zip)" : "");
+    std::printf("already done in %s: %ld\n", path.c_str(), already);
+    std::printf("work: %.3g particle-steps in all, %.3g to do\n", e.particle_steps, e.particle_steps_to_do);
+    std::printf("estimate: %s on %u cores at %.3g particle-steps/s per core (%s)\n", eta_text(e.wall_seconds).c_str(),
+                e.cores, e.throughput_per_core,
+                e.throughput_measured ? "measured on this database's finished runs" : "default from docs/performance.md");
+  });
+}
+
+void add_run_command(CLI::App& app) {
+  struct O { std::string spec, db; SessionOptions session; };
+  auto o = std::make_shared<O>();
+  auto* cmd = app.add_subcommand("run", "Register a campaign and run every run not yet done");
+  cmd->add_option("spec", o->spec, "Campaign spec (JSON; see docs/campaigns.md)")->required();
+  cmd->add_option("--db", o->db, "Results database (default results/<name>.sqlite)");
+  add_session_options(cmd, o->session);
+  cmd->callback([o]() {
+    run_session([o]() {
+      const Campaign c = load_campaign(o->spec);  // validated before anything is written
+      const std::string path = o->db.empty() ? default_db(c) : o->db;
+      auto lock = lock_results(path);
+      db::Store store = create_results(path);
+      register_campaign(store, c);
+      return MpiTarget{path, c.name, lock};
+    }, o->session);
+  });
+}
+
+void add_resume_command(CLI::App& app) {
+  struct O { std::string db, campaign; SessionOptions session; };
+  auto o = std::make_shared<O>();
+  auto* cmd = app.add_subcommand("resume", "Continue whatever is unfinished in a results database");
+  cmd->add_option("--db", o->db, "Results database")->required();
+  cmd->add_option("--campaign", o->campaign, "Only this campaign (default: all)");
+  add_session_options(cmd, o->session);
+  cmd->callback([o]() {
+    run_session([o]() {
+      db::Store store = open_results_to_write(o->db);
+      auto lock = lock_results(o->db);
+      resolve_campaign(store, o->campaign, o->db, true);
+      return MpiTarget{o->db, o->campaign, lock};
+    }, o->session);
+  });
+}
+
+/// `status` for people: one line per campaign, then its running and failed runs.
+void print_status(const Json& campaigns) {
+  for (const auto& c : campaigns) {
+    std::printf("%s: %lld pending, %lld running, %lld done, %lld failed\n", c["campaign"].get<std::string>().c_str(),
+                c["pending"].get<long long>(), c["running"].get<long long>(), c["done"].get<long long>(),
+                c["failed"].get<long long>());
+    for (const auto& r : c["running_runs"])
+      std::printf("  running %s  %5.1f%%\n", r["run_id"].get<std::string>().c_str(), 100 * r["progress"].get<double>());
+    for (const auto& r : c["failed_runs"])
+      std::printf("  failed  %s  (%d attempts): %s\n", r["run_id"].get<std::string>().c_str(), r["attempts"].get<int>(),
+                  r["error"].get<std::string>().c_str());
+  }
+}
+
+void add_status_command(CLI::App& app) {
+  struct O { std::string db; bool json = false, all_done = false; };
+  auto o = std::make_shared<O>();
+  auto* cmd = app.add_subcommand("status", "Counts of pending, running, done and failed runs per campaign");
+  cmd->add_option("--db", o->db, "Results database")->required();
+  cmd->add_flag("--json", o->json, "Machine-readable output");
+  cmd->add_flag("--all-done", o->all_done,
+                "Exit 1 unless every run of the file is done (for scripts, e.g. after mpirun --enable-recovery, "
+                "whose own exit status is always 0)");
+  cmd->callback([o]() {
+    db::Reader store = open_results_to_read(o->db);
+    Json j = Json::array();
+    for (const auto& c : store.counts()) {
+      Json running = Json::array();
+      for (const auto& r : store.runs(c.campaign, db::kRunning))
+        running.push_back({{"run_id", r.run_id}, {"progress", r.progress}, {"attempts", r.attempts}});
+      Json failed = Json::array();
+      for (const auto& r : store.runs(c.campaign, db::kFailed))
+        failed.push_back({{"run_id", r.run_id}, {"attempts", r.attempts}, {"error", r.error}});
+      j.push_back({{"campaign", c.campaign}, {"pending", c.pending}, {"running", c.running}, {"done", c.done},
+                   {"failed", c.failed}, {"running_runs", running}, {"failed_runs", failed}});
+    }
+    if (o->json) std::cout << j.dump(2) << std::endl;
+    else print_status(j);
+    long long not_done = 0;
+    for (const auto& c : j)
+      not_done += c["pending"].get<long long>() + c["running"].get<long long>() + c["failed"].get<long long>();
+    if (o->all_done && not_done > 0) throw CLI::RuntimeError(1);
+  });
+}
+
+void add_query_command(CLI::App& app) {
+  struct O { std::string db, campaign, sql, format = "table"; };
+  auto o = std::make_shared<O>();
+  auto* cmd = app.add_subcommand("query", "One row per run (grid parameters, state, scalar results), or any SELECT");
+  cmd->add_option("--db", o->db, "Results database")->required();
+  cmd->add_option("--campaign", o->campaign, "Campaign (default: the only one)");
+  cmd->add_option("--sql", o->sql, "A read-only SQL statement (see docs/schema.md)");
+  cmd->add_option("--format", o->format, "table, csv or json")->check(CLI::IsMember({"table", "csv", "json"}));
+  cmd->callback([o]() {
+    db::Reader store = open_results_to_read(o->db);
+    if (!o->sql.empty()) {
+      try {
+        print_table(store.query(o->sql), o->format);
+      } catch (const db::QueryRefused& e) {  // bad input, not a broken file: exit 2, the option named
+        throw InputError({{"--sql", o->sql, e.what()}});
+      }
+      return;
+    }
+    const std::string name = resolve_campaign(store, o->campaign, o->db);
+    print_table(with_regime_names(store.campaign_table(name)), o->format);
+  });
+}
+
+void add_export_command(CLI::App& app) {
+  struct O { std::string db, run, out; };
+  auto o = std::make_shared<O>();
+  auto* cmd = app.add_subcommand("export", "Write a run's time series and space-time maps as CSV files");
+  cmd->add_option("--db", o->db, "Results database")->required();
+  cmd->add_option("--run", o->run, "Run id")->required();
+  cmd->add_option("--out", o->out, "Output folder")->required();
+  cmd->callback([o]() {
+    db::Reader store = open_results_to_read(o->db);
+    const StoredRun run = load_done_run(store, o->run, o->db);
+    export_run(o->out, run.info.params_json, run.scalars, store.series(o->run), run.maps);
+    std::printf("run %s exported to %s (timeseries.csv, %zu maps, scene.json, results.json)\n", o->run.c_str(),
+                o->out.c_str(), run.maps.size());
+  });
 }
 
 }  // namespace
 
 void add_campaign_commands(CLI::App& app) {
-  // ---------------------------------------------------------------- plan
-  {
-    struct O { std::string spec, db; bool json = false; };
-    auto o = std::make_shared<O>();
-    auto* cmd = app.add_subcommand("plan", "Show a campaign's runs, what is already done, and an estimate of its cost");
-    cmd->add_option("spec", o->spec, "Campaign spec (JSON; see docs/campaigns.md)")->required();
-    cmd->add_option("--db", o->db, "Results database (default results/<name>.sqlite)");
-    cmd->add_flag("--json", o->json, "Machine-readable output");
-    cmd->callback([o]() {
-      const Campaign c = load_campaign(o->spec);
-      const std::string path = o->db.empty() ? default_db(c) : o->db;
-      long already = 0;
-      double throughput = 0;
-      if (std::filesystem::exists(path)) {
-        db::Store store = open_results_to_read(path);
-        for (const auto& r : c.runs) {
-          auto info = store.run(r.run_id);
-          if (info && info->state == db::kDone) ++already;
-        }
-        throughput = measured_throughput(store);
-      }
-      const bool measured = throughput > 0;
-      if (!measured) throughput = kDefaultThroughput;
-      double work = 0, todo_work = 0;
-      for (const auto& r : c.runs) {
-        double n = 0;
-        for (auto k : r.scene.grain_counts()) n += static_cast<double>(k);
-        work += n * static_cast<double>(r.scene.total_steps());
-      }
-      todo_work = c.runs.empty() ? 0 : work * static_cast<double>(static_cast<long>(c.runs.size()) - already) / static_cast<double>(c.runs.size());
-      const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-      const double wall = todo_work / throughput / cores;
-      Json axes = Json::array();
-      for (const auto& a : c.axes) axes.push_back({{"path", a.path}, {"values", a.values.size()}, {"zip", a.zip_group >= 0}});
-      Json j{{"campaign", c.name}, {"runs", c.runs.size()}, {"excluded", c.excluded}, {"axes", axes},
-             {"already_done", already}, {"database", path}, {"particle_steps", work},
-             {"particle_steps_to_do", todo_work}, {"throughput_per_core", throughput},
-             {"throughput_measured", measured}, {"cores", cores}, {"estimated_wall_seconds", wall}};
-      if (o->json) {
-        std::cout << j.dump(2) << std::endl;
-        return;
-      }
-      std::printf("campaign %s: %zu runs (%zu excluded)\n", c.name.c_str(), c.runs.size(), c.excluded);
-      for (const auto& a : c.axes)
-        std::printf("  %-28s %3zu values%s\n", a.path.c_str(), a.values.size(), a.zip_group >= 0 ? " (zip)" : "");
-      std::printf("already done in %s: %ld\n", path.c_str(), already);
-      std::printf("work: %.3g particle-steps in all, %.3g to do\n", work, todo_work);
-      std::printf("estimate: %s on %u cores at %.3g particle-steps/s per core (%s)\n", eta_text(wall).c_str(), cores,
-                  throughput, measured ? "measured on this database's finished runs" : "default from docs/performance.md");
-    });
-  }
-  // ---------------------------------------------------------------- run
-  {
-    struct O { std::string spec, db; int threads = 0; long max_runs = -1; double ck = 60; bool mpi = false; double worker_timeout = 60; };
-    auto o = std::make_shared<O>();
-    auto* cmd = app.add_subcommand("run", "Register a campaign and run every run not yet done");
-    cmd->add_option("spec", o->spec, "Campaign spec (JSON; see docs/campaigns.md)")->required();
-    cmd->add_option("--db", o->db, "Results database (default results/<name>.sqlite)");
-    cmd->add_option("--threads", o->threads, "Engines at once (default: all cores)")->check(CLI::NonNegativeNumber);
-    cmd->add_option("--max-runs", o->max_runs, "Run at most this many runs now")->check(CLI::NonNegativeNumber);
-    cmd->add_option("--checkpoint-every", o->ck, "Wall seconds between checkpoints of a run")->check(CLI::PositiveNumber);
-    add_mpi_flag(cmd, o->mpi, o->worker_timeout);
-    cmd->callback([o]() {
-      // Validate, lock, register (on rank 0 only in MPI mode).
-      auto prepare = [o]() {
-        const Campaign c = load_campaign(o->spec);  // validated before anything is written
-        const std::string path = o->db.empty() ? default_db(c) : o->db;
-        const auto parent = std::filesystem::path(path).parent_path();
-        if (!parent.empty()) std::filesystem::create_directories(parent);
-        auto lock = std::make_shared<RunLock>(path);
-        {
-          db::Store store = create_results(path);
-          store.register_campaign(c.name, c.spec.dump(), axis_paths(c), new_runs(c));
-        }
-        return MpiTarget{path, c.name, lock};
-      };
-      const SchedulerOptions opt = scheduler_options(o->threads, o->max_runs, o->ck, o->worker_timeout);
-      if (o->mpi) return run_mpi(prepare, opt);
-      const MpiTarget t = prepare();
-      install_stop_handlers();
-      SchedulerReport r = run_campaign(t.db_path, t.campaign, opt);
-      if (int code = finish_report(r, t.db_path)) throw CLI::RuntimeError(code);
-    });
-  }
-  // ---------------------------------------------------------------- resume
-  {
-    struct O { std::string db, campaign; int threads = 0; long max_runs = -1; double ck = 60; bool mpi = false; double worker_timeout = 60; };
-    auto o = std::make_shared<O>();
-    auto* cmd = app.add_subcommand("resume", "Continue whatever is unfinished in a results database");
-    cmd->add_option("--db", o->db, "Results database")->required();
-    cmd->add_option("--campaign", o->campaign, "Only this campaign (default: all)");
-    cmd->add_option("--threads", o->threads, "Engines at once (default: all cores)")->check(CLI::NonNegativeNumber);
-    cmd->add_option("--max-runs", o->max_runs, "Run at most this many runs now")->check(CLI::NonNegativeNumber);
-    cmd->add_option("--checkpoint-every", o->ck, "Wall seconds between checkpoints of a run")->check(CLI::PositiveNumber);
-    add_mpi_flag(cmd, o->mpi, o->worker_timeout);
-    cmd->callback([o]() {
-      auto prepare = [o]() {
-        db::Store store = open_results_to_write(o->db);
-        auto lock = std::make_shared<RunLock>(o->db);
-        resolve_campaign(store, o->campaign, o->db, true);
-        return MpiTarget{o->db, o->campaign, lock};
-      };
-      const SchedulerOptions opt = scheduler_options(o->threads, o->max_runs, o->ck, o->worker_timeout);
-      if (o->mpi) return run_mpi(prepare, opt);
-      const MpiTarget t = prepare();
-      install_stop_handlers();
-      SchedulerReport r = run_campaign(t.db_path, t.campaign, opt);
-      if (int code = finish_report(r, t.db_path)) throw CLI::RuntimeError(code);
-    });
-  }
-  // ---------------------------------------------------------------- status
-  {
-    struct O { std::string db; bool json = false; };
-    auto o = std::make_shared<O>();
-    auto* cmd = app.add_subcommand("status", "Counts of pending, running, done and failed runs per campaign");
-    cmd->add_option("--db", o->db, "Results database")->required();
-    cmd->add_flag("--json", o->json, "Machine-readable output");
-    cmd->callback([o]() {
-      db::Store store = open_results_to_read(o->db);
-      Json j = Json::array();
-      for (const auto& c : store.counts()) {
-        Json running = Json::array();
-        for (const auto& r : store.runs(c.campaign, db::kRunning))
-          running.push_back({{"run_id", r.run_id}, {"progress", r.progress}, {"attempts", r.attempts}});
-        Json failed = Json::array();
-        for (const auto& r : store.runs(c.campaign, db::kFailed))
-          failed.push_back({{"run_id", r.run_id}, {"attempts", r.attempts}, {"error", r.error}});
-        j.push_back({{"campaign", c.campaign}, {"pending", c.pending}, {"running", c.running}, {"done", c.done},
-                     {"failed", c.failed}, {"running_runs", running}, {"failed_runs", failed}});
-      }
-      if (o->json) {
-        std::cout << j.dump(2) << std::endl;
-        return;
-      }
-      for (const auto& c : j) {
-        std::printf("%s: %lld pending, %lld running, %lld done, %lld failed\n", c["campaign"].get<std::string>().c_str(),
-                    c["pending"].get<long long>(), c["running"].get<long long>(), c["done"].get<long long>(),
-                    c["failed"].get<long long>());
-        for (const auto& r : c["running_runs"])
-          std::printf("  running %s  %5.1f%%\n", r["run_id"].get<std::string>().c_str(), 100 * r["progress"].get<double>());
-        for (const auto& r : c["failed_runs"])
-          std::printf("  failed  %s  (%d attempts): %s\n", r["run_id"].get<std::string>().c_str(), r["attempts"].get<int>(),
-                      r["error"].get<std::string>().c_str());
-      }
-    });
-  }
-  // ---------------------------------------------------------------- query
-  {
-    struct O { std::string db, campaign, sql, format = "table"; };
-    auto o = std::make_shared<O>();
-    auto* cmd = app.add_subcommand("query", "One row per run (grid parameters, state, scalar results), or any SELECT");
-    cmd->add_option("--db", o->db, "Results database")->required();
-    cmd->add_option("--campaign", o->campaign, "Campaign (default: the only one)");
-    cmd->add_option("--sql", o->sql, "A read-only SQL statement (see docs/schema.md)");
-    cmd->add_option("--format", o->format, "table, csv or json")->check(CLI::IsMember({"table", "csv", "json"}));
-    cmd->callback([o]() {
-      db::Store store = open_results_to_read(o->db);
-      if (!o->sql.empty()) {
-        print_table(store.query(o->sql), o->format);
-        return;
-      }
-      const std::string name = resolve_campaign(store, o->campaign, o->db);
-      print_table(with_regime_names(store.campaign_table(name)), o->format);
-    });
-  }
-  // ---------------------------------------------------------------- export
-  {
-    struct O { std::string db, run, out; };
-    auto o = std::make_shared<O>();
-    auto* cmd = app.add_subcommand("export", "Write a run's time series and space-time maps as CSV files");
-    cmd->add_option("--db", o->db, "Results database")->required();
-    cmd->add_option("--run", o->run, "Run id")->required();
-    cmd->add_option("--out", o->out, "Output folder")->required();
-    cmd->callback([o]() {
-      db::Store store = open_results_to_read(o->db);
-      const StoredRun run = load_done_run(store, o->run, o->db);
-      std::filesystem::create_directories(o->out);
-      const auto series = store.series(o->run);
-      {
-        std::ofstream f(o->out + "/timeseries.csv");
-        f.precision(17);
-        for (std::size_t c = 0; c < series.size(); ++c) f << (c ? "," : "") << series[c].name;
-        f << "\n";
-        const std::size_t rows = series.empty() ? 0 : series[0].values.size();
-        for (std::size_t r = 0; r < rows; ++r) {
-          for (std::size_t c = 0; c < series.size(); ++c) f << (c ? "," : "") << series[c].values[r];
-          f << "\n";
-        }
-      }
-      for (const auto& m : run.maps) {
-        std::ofstream f(o->out + "/" + m.name + ".csv");
-        f.precision(7);
-        f << "time";
-        for (int b = 0; b < m.cols; ++b) f << ",z=" << m.z0 + b * m.dz;
-        f << "\n";
-        for (int r = 0; r < m.rows; ++r) {
-          f << m.t0 + r * m.dt;
-          for (int b = 0; b < m.cols; ++b) f << "," << m.data[static_cast<std::size_t>(r) * static_cast<std::size_t>(m.cols) + static_cast<std::size_t>(b)];
-          f << "\n";
-        }
-      }
-      std::ofstream(o->out + "/scene.json") << parse_json_text(run.info.params_json, "run").dump(2) << "\n";
-      Json sc = Json::object();
-      for (const auto& [k, v] : run.scalars) sc[k] = v;
-      std::ofstream(o->out + "/results.json") << sc.dump(2) << "\n";
-      std::printf("run %s exported to %s (timeseries.csv, %zu maps, scene.json, results.json)\n", o->run.c_str(),
-                  o->out.c_str(), run.maps.size());
-    });
-  }
+  add_plan_command(app);
+  add_run_command(app);
+  add_resume_command(app);
+  add_status_command(app);
+  add_query_command(app);
+  add_export_command(app);
 }
 
 }  // namespace pipeflow

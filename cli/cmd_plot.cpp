@@ -47,14 +47,6 @@ void require_metric(const CampaignData& c, const std::string& metric, const char
                                          (known.empty() ? "none yet: no run is done" : known) + ")"}});
 }
 
-std::string run_label(const CampaignData& c, std::size_t row, const std::string& axis) {
-  return value_label(c.table.rows[row][static_cast<std::size_t>(c.column(axis))]);
-}
-
-bool is_done(const CampaignData& c, std::size_t row) {
-  return std::get<std::string>(c.table.rows[row][static_cast<std::size_t>(c.column("state"))]) == db::kDone;
-}
-
 std::size_t index_of(const std::vector<std::string>& v, const std::string& x) {
   return static_cast<std::size_t>(std::find(v.begin(), v.end(), x) - v.begin());
 }
@@ -157,7 +149,7 @@ void apply_range(plot::PhaseFigure& f, const std::string& range) {
 void plot_phase(const PhaseOptions& o, const std::string& metric, const std::string& what) {
   check_out(o.out);
   if (o.y.empty()) throw InputError({{"--y", "", "a phase diagram needs a second grid axis (--y)"}});
-  db::Store store = open_results_to_read(o.db);
+  db::Reader store = open_results_to_read(o.db);
   const CampaignData c = load_campaign_data(store, o.campaign, o.db);
   require_metric(c, metric);
   std::vector<std::pair<std::string, std::string>> used = {{"--x", o.x}, {"--y", o.y}};
@@ -187,186 +179,143 @@ std::string scene_text(const Scene& s) {
 }
 
 
+void add_phase_plot_command(CLI::App* plot) {
+  auto o = std::make_shared<PhaseOptions>();
+  auto* cmd = plot->add_subcommand("phase", "Heat map of a scalar result over two grid axes (faceted by a third)");
+  add_common(cmd, *o, true);
+  cmd->callback([o]() { plot_phase(*o, o->metric, o->metric + " over " + o->x + " and " + o->y); });
+}
+
+void add_fundamental_plot_command(CLI::App* plot) {
+  struct O { std::string db, campaign, x = "volume_fraction", group, facet, metric = "mass_flux_mean", out, csv; std::vector<std::string> where; };
+  auto o = std::make_shared<O>();
+  auto* cmd = plot->add_subcommand("fundamental",
+                                   "Fundamental diagram q(phi) per group, dq/dphi and the kinematic-wave prediction "
+                                   "against the measured wave speed; prints the table");
+  add_db_option(cmd, o->db);
+  add_campaign_option(cmd, o->campaign);
+  cmd->add_option("--x", o->x, "Grid axis of the volume fraction (default volume_fraction)");
+  cmd->add_option("--group", o->group, "Grid axis: one line per value (default pipe.aspect_ratio if it is an axis)");
+  add_facet_where_options(cmd, o->facet, o->where, "Grid axis: one column of panels per value");
+  cmd->add_option("--metric", o->metric, "Flux result (default mass_flux_mean; its error: <metric without _mean>_stderr)");
+  cmd->add_option("--csv", o->csv, "Also write the table as CSV to this file");
+  add_out_option(cmd, o->out);
+  cmd->callback([o]() {
+    check_out(o->out);
+    db::Reader store = open_results_to_read(o->db);
+    const CampaignData c = load_campaign_data(store, o->campaign, o->db);
+    require_metric(c, o->metric);
+    std::string group = o->group;
+    if (group.empty() && std::find(c.axes.begin(), c.axes.end(), "pipe.aspect_ratio") != c.axes.end() &&
+        o->x != "pipe.aspect_ratio" && o->facet != "pipe.aspect_ratio")
+      group = "pipe.aspect_ratio";
+    std::vector<std::pair<std::string, std::string>> used = {{"--x", o->x}};
+    if (!group.empty()) used.push_back({"--group", group});
+    if (!o->facet.empty()) used.push_back({"--facet", o->facet});
+    const Selection s = select_runs(c, used, o->where);
+    const FundamentalTable t = fundamental_table(c, s, o->x, group, o->facet, o->metric);
+    std::vector<std::string> varying = {o->x, group, o->facet};
+    plot::render_fundamental(o->out, "campaign " + c.name + ": fundamental diagram " + o->metric + "(" + o->x + ")",
+                             fixed_text(c, s, varying) + (fixed_text(c, s, varying).empty() ? "" : "; ") +
+                                 "filled circles: measured wave speed of runs in the density_waves regime",
+                             t.facets);
+    std::cout << t.csv;
+    if (!o->csv.empty()) {
+      std::ofstream f(o->csv);
+      if (!(f << t.csv)) throw InputError({{"--csv", o->csv, "cannot write"}});
+    }
+    std::fprintf(stderr, "wrote %s\n", o->out.c_str());
+  });
+}
+
+void add_spacetime_plot_command(CLI::App* plot) {
+  struct O { std::string db, run, out; int species = -1; double vmax = 0; };
+  auto o = std::make_shared<O>();
+  auto* cmd = plot->add_subcommand("spacetime", "Space-time density maps n_s(z, t) of one run (paper Fig. 4)");
+  add_db_option(cmd, o->db);
+  cmd->add_option("--run", o->run, "Run id")->required();
+  cmd->add_option("--species", o->species, "Only this species (default: every species, one panel each)");
+  cmd->add_option("--vmax", o->vmax, "Upper end of the colour scale [1/m] (default: 99th percentile)");
+  add_out_option(cmd, o->out);
+  cmd->callback([o]() {
+    check_out(o->out);
+    db::Reader store = open_results_to_read(o->db);
+    const StoredRun run = load_done_run(store, o->run, o->db);
+    const auto maps = species_maps(run.maps);
+    if (maps.empty()) throw InputError({{"--run", o->run, "run has no density maps"}});
+    if (o->species >= static_cast<int>(maps.size()) || o->species < -1)
+      throw InputError({{"--species", std::to_string(o->species), "run has species 0 to " + std::to_string(maps.size() - 1)}});
+    plot::SpacetimeFigure f;
+    f.vmax = o->vmax;
+    f.title = "run " + o->run + ": space-time density";
+    f.subtitle = scene_text(run.scene);
+    auto it = run.scalars.find("wave_speed");
+    if (it != run.scalars.end() && std::isfinite(it->second)) {
+      char buf[160];
+      const auto reg = analysis::regime_from_code(run.scalars.count("regime") ? run.scalars.at("regime") : kNaN);
+      std::snprintf(buf, sizeof buf, "; wave speed %+.3g m/s (+ = with the flow), coherence %.2f, regime %s", it->second,
+                    run.scalars.count("wave_coherence") ? run.scalars.at("wave_coherence") : kNaN,
+                    reg ? analysis::regime_name(*reg) : "?");
+      f.subtitle += buf;
+    }
+    for (int s = 0; s < static_cast<int>(maps.size()); ++s) {
+      if (o->species >= 0 && s != o->species) continue;
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "species %d (d = %g mm)", s, 1e3 * run.scene.species[static_cast<std::size_t>(s)].diameter);
+      f.panels.push_back({buf, maps[static_cast<std::size_t>(s)]});
+    }
+    plot::render_spacetime(o->out, f);
+    std::printf("wrote %s (%zu panels)\n", o->out.c_str(), f.panels.size());
+  });
+}
+
+void add_vfd_plot_command(CLI::App* plot) {
+  auto o = std::make_shared<PhaseOptions>();
+  auto run = std::make_shared<std::string>();
+  auto* cmd = plot->add_subcommand("vfd",
+                                   "Segregation: VFD(t) and Lacey M(t) of one run (--run), or the time-averaged VFD "
+                                   "over two grid axes of a campaign (--x, --y)");
+  add_db_option(cmd, o->db);
+  cmd->add_option("--run", *run, "Run id: VFD and Lacey index over time");
+  add_campaign_option(cmd, o->campaign);
+  cmd->add_option("--x", o->x, "Grid axis along x (campaign mode)");
+  cmd->add_option("--y", o->y, "Grid axis along y (campaign mode)");
+  add_facet_where_options(cmd, o->facet, o->where);
+  cmd->add_flag("--contours", o->contours, "Draw contour lines");
+  cmd->add_flag("--no-values", o->no_values, "Do not print the value in each cell");
+  cmd->add_option("--range", o->range, "Colour range LO:HI (default 0:max)");
+  add_out_option(cmd, o->out);
+  cmd->callback([o, run]() {
+    if (run->empty()) {
+      if (o->x.empty()) throw InputError({{"--x", "", "give --run ID, or --x and --y for a campaign's VFD diagram"}});
+      o->no_arrows = true;
+      plot_phase(*o, "vfd", "volume fraction difference VFD (0 mixed, 1 separated)");
+      return;
+    }
+    check_out(o->out);
+    db::Reader store = open_results_to_read(o->db);
+    const StoredRun r = load_done_run(store, *run, o->db);
+    const auto maps = species_maps(r.maps);
+    if (maps.size() != 2)
+      throw InputError({{"--run", *run, "VFD needs exactly two species; the run has " + std::to_string(maps.size())}});
+    const auto s = analysis::segregation_series(maps[0], maps[1], r.scene.pipe_diameter(), r.scene.time.transient);
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "; cells of %.3g mm (%d), window mean VFD %.3f, Lacey %.3f", 1e3 * s.cell_width, s.cells,
+                  s.vfd_mean, s.lacey_mean);
+    plot::render_segregation_time(o->out, "run " + *run + ": segregation", scene_text(r.scene) + buf, s);
+    std::printf("wrote %s\n", o->out.c_str());
+  });
+}
+
 }  // namespace
 
 void add_plot_commands(CLI::App& app) {
   auto* plot = app.add_subcommand("plot", "Figures (PNG, SVG or PDF) from a results database: phase, fundamental, spacetime, vfd");
   plot->require_subcommand(1);
-  // ---------------------------------------------------------------- phase
-  {
-    auto o = std::make_shared<PhaseOptions>();
-    auto* cmd = plot->add_subcommand("phase", "Heat map of a scalar result over two grid axes (faceted by a third)");
-    add_common(cmd, *o, true);
-    cmd->callback([o]() { plot_phase(*o, o->metric, o->metric + " over " + o->x + " and " + o->y); });
-  }
-  // ---------------------------------------------------------------- fundamental
-  {
-    struct O { std::string db, campaign, x = "volume_fraction", group, facet, metric = "mass_flux_mean", out, csv; std::vector<std::string> where; };
-    auto o = std::make_shared<O>();
-    auto* cmd = plot->add_subcommand("fundamental",
-                                     "Fundamental diagram q(phi) per group, dq/dphi and the kinematic-wave prediction "
-                                     "against the measured wave speed; prints the table");
-    add_db_option(cmd, o->db);
-    add_campaign_option(cmd, o->campaign);
-    cmd->add_option("--x", o->x, "Grid axis of the volume fraction (default volume_fraction)");
-    cmd->add_option("--group", o->group, "Grid axis: one line per value (default pipe.aspect_ratio if it is an axis)");
-    add_facet_where_options(cmd, o->facet, o->where, "Grid axis: one column of panels per value");
-    cmd->add_option("--metric", o->metric, "Flux result (default mass_flux_mean; its error: <metric without _mean>_stderr)");
-    cmd->add_option("--csv", o->csv, "Also write the table as CSV to this file");
-    add_out_option(cmd, o->out);
-    cmd->callback([o]() {
-      check_out(o->out);
-      db::Store store = open_results_to_read(o->db);
-      const CampaignData c = load_campaign_data(store, o->campaign, o->db);
-      require_metric(c, o->metric);
-      std::string group = o->group;
-      if (group.empty() && std::find(c.axes.begin(), c.axes.end(), "pipe.aspect_ratio") != c.axes.end() &&
-          o->x != "pipe.aspect_ratio" && o->facet != "pipe.aspect_ratio")
-        group = "pipe.aspect_ratio";
-      std::vector<std::pair<std::string, std::string>> used = {{"--x", o->x}};
-      if (!group.empty()) used.push_back({"--group", group});
-      if (!o->facet.empty()) used.push_back({"--facet", o->facet});
-      const Selection s = select_runs(c, used, o->where);
-      const std::string err = o->metric.size() > 5 && o->metric.substr(o->metric.size() - 5) == "_mean"
-                                  ? o->metric.substr(0, o->metric.size() - 5) + "_stderr" : "";
-      std::vector<plot::FundamentalFacet> facets;
-      std::ostringstream table;
-      table << "facet,group,phi,q,q_stderr,line_mass_density,dq_dphi,c_kinematic,predicted_direction,wave_speed,regime\n";
-      const auto facet_levels = o->facet.empty() ? std::vector<std::string>{""} : s.levels.at(o->facet);
-      const auto group_levels = group.empty() ? std::vector<std::string>{""} : s.levels.at(group);
-      for (const auto& fv : facet_levels) {
-        plot::FundamentalFacet facet{o->facet.empty() ? "" : o->facet + " = " + fv, {}};
-        for (const auto& gv : group_levels) {
-          std::vector<analysis::FundamentalPoint> pts;
-          std::map<double, std::size_t> row_of;
-          for (auto r : s.rows) {
-            if ((!o->facet.empty() && run_label(c, r, o->facet) != fv) || (!group.empty() && run_label(c, r, group) != gv)) continue;
-            if (!is_done(c, r)) continue;
-            const double phi = cell_number(c, r, o->x), q = cell_number(c, r, o->metric);
-            double lambda = cell_number(c, r, "line_mass_density");
-            if (!std::isfinite(lambda)) {  // results from before `analyze`: M / L from the scene
-              const Json p = Json::parse(c.params.at(std::get<std::string>(c.table.rows[r][0])));
-              lambda = cell_number(c, r, "total_mass") / p["pipe"].value("length", 1.0);
-            }
-            if (!std::isfinite(phi) || !std::isfinite(q)) continue;
-            pts.push_back({phi, q, lambda});
-            row_of[phi] = r;
-          }
-          if (pts.empty()) continue;
-          plot::FundamentalLine line;
-          line.label = group.empty() ? o->metric : axis_title(group).substr(0, axis_title(group).find(" [")) + " = " + gv;
-          if (group == "pipe.aspect_ratio") line.label = "D/d = " + gv;
-          line.rows = analysis::fundamental_diagram(pts);
-          for (const auto& row : line.rows) {
-            const std::size_t r = row_of.at(row.phi);
-            line.q_err.push_back(err.empty() ? kNaN : cell_number(c, r, err));
-            const auto reg = analysis::regime_from_code(cell_number(c, r, "regime"));
-            const double w = cell_number(c, r, "wave_speed");
-            line.wave_speed.push_back(w);
-            line.waves.push_back(reg && *reg == analysis::Regime::DensityWaves);
-            char buf[512];
-            std::snprintf(buf, sizeof buf, "%s,%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%s,%.6g,%s\n", fv.c_str(), gv.c_str(), row.phi,
-                          row.q, line.q_err.back(), row.lambda, row.dq_dphi, row.c_kin,
-                          row.direction > 0 ? "forward" : row.direction < 0 ? "backward" : "none", w,
-                          reg ? analysis::regime_name(*reg) : "");
-            table << buf;
-          }
-          facet.lines.push_back(std::move(line));
-        }
-        facets.push_back(std::move(facet));
-      }
-      std::vector<std::string> varying = {o->x, group, o->facet};
-      plot::render_fundamental(o->out, "campaign " + c.name + ": fundamental diagram " + o->metric + "(" + o->x + ")",
-                               fixed_text(c, s, varying) + (fixed_text(c, s, varying).empty() ? "" : "; ") +
-                                   "filled circles: measured wave speed of runs in the density_waves regime",
-                               facets);
-      std::cout << table.str();
-      if (!o->csv.empty()) {
-        std::ofstream f(o->csv);
-        if (!(f << table.str())) throw InputError({{"--csv", o->csv, "cannot write"}});
-      }
-      std::fprintf(stderr, "wrote %s\n", o->out.c_str());
-    });
-  }
-  // ---------------------------------------------------------------- spacetime
-  {
-    struct O { std::string db, run, out; int species = -1; double vmax = 0; };
-    auto o = std::make_shared<O>();
-    auto* cmd = plot->add_subcommand("spacetime", "Space-time density maps n_s(z, t) of one run (paper Fig. 4)");
-    add_db_option(cmd, o->db);
-    cmd->add_option("--run", o->run, "Run id")->required();
-    cmd->add_option("--species", o->species, "Only this species (default: every species, one panel each)");
-    cmd->add_option("--vmax", o->vmax, "Upper end of the colour scale [1/m] (default: 99th percentile)");
-    add_out_option(cmd, o->out);
-    cmd->callback([o]() {
-      check_out(o->out);
-      db::Store store = open_results_to_read(o->db);
-      const StoredRun run = load_done_run(store, o->run, o->db);
-      const auto maps = species_maps(run.maps);
-      if (maps.empty()) throw InputError({{"--run", o->run, "run has no density maps"}});
-      if (o->species >= static_cast<int>(maps.size()) || o->species < -1)
-        throw InputError({{"--species", std::to_string(o->species), "run has species 0 to " + std::to_string(maps.size() - 1)}});
-      plot::SpacetimeFigure f;
-      f.vmax = o->vmax;
-      f.title = "run " + o->run + ": space-time density";
-      f.subtitle = scene_text(run.scene);
-      auto it = run.scalars.find("wave_speed");
-      if (it != run.scalars.end() && std::isfinite(it->second)) {
-        char buf[160];
-        const auto reg = analysis::regime_from_code(run.scalars.count("regime") ? run.scalars.at("regime") : kNaN);
-        std::snprintf(buf, sizeof buf, "; wave speed %+.3g m/s (+ = with the flow), coherence %.2f, regime %s", it->second,
-                      run.scalars.count("wave_coherence") ? run.scalars.at("wave_coherence") : kNaN,
-                      reg ? analysis::regime_name(*reg) : "?");
-        f.subtitle += buf;
-      }
-      for (int s = 0; s < static_cast<int>(maps.size()); ++s) {
-        if (o->species >= 0 && s != o->species) continue;
-        char buf[96];
-        std::snprintf(buf, sizeof buf, "species %d (d = %g mm)", s, 1e3 * run.scene.species[static_cast<std::size_t>(s)].diameter);
-        f.panels.push_back({buf, maps[static_cast<std::size_t>(s)]});
-      }
-      plot::render_spacetime(o->out, f);
-      std::printf("wrote %s (%zu panels)\n", o->out.c_str(), f.panels.size());
-    });
-  }
-  // ---------------------------------------------------------------- vfd
-  {
-    auto o = std::make_shared<PhaseOptions>();
-    auto run = std::make_shared<std::string>();
-    auto* cmd = plot->add_subcommand("vfd",
-                                     "Segregation: VFD(t) and Lacey M(t) of one run (--run), or the time-averaged VFD "
-                                     "over two grid axes of a campaign (--x, --y)");
-    add_db_option(cmd, o->db);
-    cmd->add_option("--run", *run, "Run id: VFD and Lacey index over time");
-    add_campaign_option(cmd, o->campaign);
-    cmd->add_option("--x", o->x, "Grid axis along x (campaign mode)");
-    cmd->add_option("--y", o->y, "Grid axis along y (campaign mode)");
-    add_facet_where_options(cmd, o->facet, o->where);
-    cmd->add_flag("--contours", o->contours, "Draw contour lines");
-    cmd->add_flag("--no-values", o->no_values, "Do not print the value in each cell");
-    cmd->add_option("--range", o->range, "Colour range LO:HI (default 0:max)");
-    add_out_option(cmd, o->out);
-    cmd->callback([o, run]() {
-      if (run->empty()) {
-        if (o->x.empty()) throw InputError({{"--x", "", "give --run ID, or --x and --y for a campaign's VFD diagram"}});
-        o->no_arrows = true;
-        plot_phase(*o, "vfd", "volume fraction difference VFD (0 mixed, 1 separated)");
-        return;
-      }
-      check_out(o->out);
-      db::Store store = open_results_to_read(o->db);
-      const StoredRun r = load_done_run(store, *run, o->db);
-      const auto maps = species_maps(r.maps);
-      if (maps.size() != 2)
-        throw InputError({{"--run", *run, "VFD needs exactly two species; the run has " + std::to_string(maps.size())}});
-      const auto s = analysis::segregation_series(maps[0], maps[1], r.scene.pipe_diameter(), r.scene.time.transient);
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "; cells of %.3g mm (%d), window mean VFD %.3f, Lacey %.3f", 1e3 * s.cell_width, s.cells,
-                    s.vfd_mean, s.lacey_mean);
-      plot::render_segregation_time(o->out, "run " + *run + ": segregation", scene_text(r.scene) + buf, s);
-      std::printf("wrote %s\n", o->out.c_str());
-    });
-  }
+  add_phase_plot_command(plot);
+  add_fundamental_plot_command(plot);
+  add_spacetime_plot_command(plot);
+  add_vfd_plot_command(plot);
 }
 
 }  // namespace pipeflow

@@ -15,23 +15,29 @@ void require_file(const std::string& path, const std::string& option) {
 }
 }  // namespace
 
-db::Store open_results_to_read(const std::string& path, const std::string& option) {
+db::Reader open_results_to_read(const std::string& path, const std::string& option) {
   require_file(path, option);
-  return db::Store::open(path, false, true);
+  return db::Reader::open(path);
 }
 
 db::Store open_results_to_write(const std::string& path, const std::string& option) {
   require_file(path, option);
-  return db::Store::open(path, false);
+  return db::Store::open(path);
 }
 
 db::Store create_results(const std::string& path) {
   const auto parent = std::filesystem::path(path).parent_path();
   if (!parent.empty()) std::filesystem::create_directories(parent);
-  return db::Store::open(path, true);
+  return db::Store::open(path, {.create = true});
 }
 
-std::string resolve_campaign(const db::Store& store, const std::string& name, const std::string& db_path,
+std::shared_ptr<RunLock> lock_results(const std::string& path) {
+  const auto parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+  return std::make_shared<RunLock>(path);
+}
+
+std::string resolve_campaign(const db::Reader& store, const std::string& name, const std::string& db_path,
                              bool empty_means_all) {
   const auto names = store.campaigns();
   if (name.empty()) {
@@ -46,7 +52,7 @@ std::string resolve_campaign(const db::Store& store, const std::string& name, co
   return name;
 }
 
-StoredRun load_done_run(const db::Store& store, const std::string& id, const std::string& db_path, bool with_maps,
+StoredRun load_done_run(const db::Reader& store, const std::string& id, const std::string& db_path, bool with_maps,
                         const std::string& option) {
   auto info = store.run(id);
   if (!info) throw InputError({{option, id, "no such run in " + db_path}});

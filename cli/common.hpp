@@ -2,6 +2,7 @@
 // resolving --campaign, loading a finished run, and the closing summary of a campaign's session.
 #pragma once
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -13,16 +14,19 @@ namespace pipeflow {
 
 /// An existing results file for reading (status, query, export, plot, plan): InputError naming
 /// `option` = path when there is no such file.
-db::Store open_results_to_read(const std::string& path, const std::string& option = "--db");
+db::Reader open_results_to_read(const std::string& path, const std::string& option = "--db");
 /// An existing results file for writing (analyze, resume): the same error when it is missing.
 db::Store open_results_to_write(const std::string& path, const std::string& option = "--db");
 /// A results file for writing, created (with its folder) when missing (run, shard, merge).
 db::Store create_results(const std::string& path);
+/// The run lock of a results file (sweep/scheduler.hpp RunLock), its folder created first: one
+/// process at a time registers, runs, resumes or merges into a file.
+std::shared_ptr<RunLock> lock_results(const std::string& path);
 
 /// The campaign `name` of the file (InputError naming --campaign if it has none such). An empty
 /// name means the file's only campaign (InputError if it holds several or none), or, with
 /// `empty_means_all`, every campaign ("" is returned).
-std::string resolve_campaign(const db::Store& store, const std::string& name, const std::string& db_path,
+std::string resolve_campaign(const db::Reader& store, const std::string& name, const std::string& db_path,
                              bool empty_means_all = false);
 
 /// A done run of the file with its scene, scalars and (with_maps) space-time maps; InputError
@@ -33,7 +37,7 @@ struct StoredRun {
   std::map<std::string, double> scalars;
   std::vector<db::SpaceTimeMap> maps;
 };
-StoredRun load_done_run(const db::Store& store, const std::string& id, const std::string& db_path,
+StoredRun load_done_run(const db::Reader& store, const std::string& id, const std::string& db_path,
                         bool with_maps = true, const std::string& option = "--run");
 
 /// The closing lines of `run`, `resume` and `shard` (what happened to each run of this session,

@@ -1,12 +1,15 @@
 #include "cli/plot_data.hpp"
 
-#include "cli/common.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <set>
+#include <sstream>
+
+#include "analysis/fundamental.hpp"
+#include "analysis/regime.hpp"
+#include "cli/common.hpp"
 
 #include "engine/json_reader.hpp"
 #include "engine/scene.hpp"
@@ -27,7 +30,7 @@ std::vector<std::string> CampaignData::metrics() const {
   return out;
 }
 
-CampaignData load_campaign_data(const db::Store& store, const std::string& name, const std::string& db_path) {
+CampaignData load_campaign_data(const db::Reader& store, const std::string& name, const std::string& db_path) {
   CampaignData c;
   c.name = resolve_campaign(store, name, db_path);
   c.axes = store.campaign_axes(c.name);
@@ -247,6 +250,69 @@ std::string fixed_text(const CampaignData& c, const Selection& s, const std::vec
   std::string out;
   for (const auto& p : parts) out += (out.empty() ? "" : ", ") + p;
   return out.empty() ? out : "fixed: " + out;
+}
+
+std::string run_label(const CampaignData& c, std::size_t row, const std::string& axis) {
+  return value_label(c.table.rows[row][static_cast<std::size_t>(c.column(axis))]);
+}
+
+bool is_done(const CampaignData& c, std::size_t row) {
+  return std::get<std::string>(c.table.rows[row][static_cast<std::size_t>(c.column("state"))]) == db::kDone;
+}
+
+FundamentalTable fundamental_table(const CampaignData& c, const Selection& s, const std::string& x,
+                                   const std::string& group, const std::string& facet_axis, const std::string& metric) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  const std::string err = metric.size() > 5 && metric.substr(metric.size() - 5) == "_mean"
+                              ? metric.substr(0, metric.size() - 5) + "_stderr" : "";
+  FundamentalTable out;
+  std::ostringstream table;
+  table << "facet,group,phi,q,q_stderr,line_mass_density,dq_dphi,c_kinematic,predicted_direction,wave_speed,regime\n";
+  const auto facet_levels = facet_axis.empty() ? std::vector<std::string>{""} : s.levels.at(facet_axis);
+  const auto group_levels = group.empty() ? std::vector<std::string>{""} : s.levels.at(group);
+  for (const auto& fv : facet_levels) {
+    plot::FundamentalFacet facet{facet_axis.empty() ? "" : facet_axis + " = " + fv, {}};
+    for (const auto& gv : group_levels) {
+      std::vector<analysis::FundamentalPoint> pts;
+      std::map<double, std::size_t> row_of;
+      for (auto r : s.rows) {
+        if ((!facet_axis.empty() && run_label(c, r, facet_axis) != fv) || (!group.empty() && run_label(c, r, group) != gv)) continue;
+        if (!is_done(c, r)) continue;
+        const double phi = cell_number(c, r, x), q = cell_number(c, r, metric);
+        double lambda = cell_number(c, r, "line_mass_density");
+        if (!std::isfinite(lambda)) {  // results from before `analyze`: M / L from the scene
+          const Json p = Json::parse(c.params.at(std::get<std::string>(c.table.rows[r][0])));
+          lambda = cell_number(c, r, "total_mass") / p["pipe"].value("length", 1.0);
+        }
+        if (!std::isfinite(phi) || !std::isfinite(q)) continue;
+        pts.push_back({phi, q, lambda});
+        row_of[phi] = r;
+      }
+      if (pts.empty()) continue;
+      plot::FundamentalLine line;
+      line.label = group.empty() ? metric : axis_title(group).substr(0, axis_title(group).find(" [")) + " = " + gv;
+      if (group == "pipe.aspect_ratio") line.label = "D/d = " + gv;
+      line.rows = analysis::fundamental_diagram(pts);
+      for (const auto& row : line.rows) {
+        const std::size_t r = row_of.at(row.phi);
+        line.q_err.push_back(err.empty() ? kNaN : cell_number(c, r, err));
+        const auto reg = analysis::regime_from_code(cell_number(c, r, "regime"));
+        const double w = cell_number(c, r, "wave_speed");
+        line.wave_speed.push_back(w);
+        line.waves.push_back(reg && *reg == analysis::Regime::DensityWaves);
+        char buf[512];
+        std::snprintf(buf, sizeof buf, "%s,%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%s,%.6g,%s\n", fv.c_str(), gv.c_str(), row.phi,
+                      row.q, line.q_err.back(), row.lambda, row.dq_dphi, row.c_kin,
+                      row.direction > 0 ? "forward" : row.direction < 0 ? "backward" : "none", w,
+                      reg ? analysis::regime_name(*reg) : "");
+        table << buf;
+      }
+      facet.lines.push_back(std::move(line));
+    }
+    out.facets.push_back(std::move(facet));
+  }
+  out.csv = table.str();
+  return out;
 }
 
 }  // namespace pipeflow

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/plot/lines.hpp"
 #include "db/store.hpp"
 #include "engine/json_reader.hpp"
 
@@ -24,7 +25,7 @@ struct CampaignData {
 };
 
 /// Loads a campaign; an empty name means the only campaign. Throws InputError naming --campaign.
-CampaignData load_campaign_data(const db::Store& store, const std::string& name, const std::string& db_path);
+CampaignData load_campaign_data(const db::Reader& store, const std::string& name, const std::string& db_path);
 
 /// Human label of a grid value: numbers as %g, texture objects as "helix pitch=0.05", text as is.
 std::string value_label(const db::Value& v);
@@ -56,5 +57,22 @@ std::string fixed_text(const CampaignData& c, const Selection& s, const std::vec
 
 /// The number in a row's result column (NaN if missing or NULL).
 double cell_number(const CampaignData& c, std::size_t row, const std::string& column);
+/// The label of a row's value on `axis` (value_label).
+std::string run_label(const CampaignData& c, std::size_t row, const std::string& axis);
+/// Whether a row's run is done.
+bool is_done(const CampaignData& c, std::size_t row);
+
+/// The fundamental diagram of a selection (`plot fundamental`): q(phi) over `x` per level of
+/// `group` ("" for one line), one panel per level of `facet_axis` ("" for one), with dq/dphi, the
+/// kinematic-wave speed and direction (analysis::fundamental_diagram), the measured wave speed and
+/// regime of each run, and the error of `metric` from <metric without _mean>_stderr; `csv` is the
+/// same as a table (header facet,group,phi,q,q_stderr,line_mass_density,dq_dphi,c_kinematic,
+/// predicted_direction,wave_speed,regime).
+struct FundamentalTable {
+  std::vector<plot::FundamentalFacet> facets;
+  std::string csv;
+};
+FundamentalTable fundamental_table(const CampaignData& c, const Selection& s, const std::string& x,
+                                   const std::string& group, const std::string& facet_axis, const std::string& metric);
 
 }  // namespace pipeflow

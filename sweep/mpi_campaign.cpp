@@ -596,7 +596,7 @@ MpiOutcome run_campaign_mpi(const std::function<MpiTarget()>& prepare, const Sch
   std::optional<db::Store> store;
   long unparsable = 0;
   try {
-    store.emplace(db::Store::open(target.db_path, false));
+    store.emplace(db::Store::open(target.db_path));
     std::vector<QueuedRun> todo = prepare_queue(*store, target.campaign, opt, &unparsable);
     queue.assign(std::make_move_iterator(todo.begin()), std::make_move_iterator(todo.end()));
   } catch (...) {

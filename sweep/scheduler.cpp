@@ -307,7 +307,7 @@ class LocalCampaign {
 // ------------------------------------------------------------------------------ the pool
 SchedulerReport run_campaign(const std::string& db_path, const std::string& campaign,
                              const SchedulerOptions& opt) {
-  db::Store store = db::Store::open(db_path, false);
+  db::Store store = db::Store::open(db_path);
   SchedulerReport report;
   std::vector<QueuedRun> queue = prepare_queue(store, campaign, opt, &report.failed);
   const int threads = engine_threads(opt);

@@ -75,5 +75,31 @@ echo '{"pipe": {"texture": {"kind": "helix", "pitch": 0.3}}}' >"$tmp/pitch.json"
 expect_error pitch "is not a whole number" -- simulate "$tmp/pitch.json"
 expect_error missing "cannot open file" -- simulate "$tmp/does-not-exist.json"
 
+# status --all-done: exit 1 while a run is not done, 0 once all are. A pending run whose stored
+# parameters no longer parse as a scene (edited by hand, or written by another version) is marked
+# failed with the parse error stored, and the closing summary counts it as failed.
+cat >"$tmp/two.json" <<'J'
+{"name": "two", "base": {"pipe": {"length": 0.05, "aspect_ratio": 4},
+  "time": {"duration": 0.002, "transient": 0.001, "sample_interval": 0.0005}},
+ "grid": {"volume_fraction": [0.15, 0.2]}}
+J
+"$bin" run "$tmp/two.json" --db "$tmp/two.sqlite" --threads 1 --max-runs 1 >"$tmp/two.log" 2>&1 || bad "run --max-runs 1: $(cat "$tmp/two.log")"
+"$bin" status --db "$tmp/two.sqlite" --all-done >/dev/null; rc=$?
+[ $rc = 1 ] && ok || bad "status --all-done with a pending run: exit $rc"
+python3 - "$tmp/two.sqlite" <<'PY' || bad "could not edit the pending run"
+import sqlite3, sys
+c = sqlite3.connect(sys.argv[1])
+c.execute("UPDATE runs SET params_json = replace(params_json, '\"volume_fraction\"', '\"volume_fractoin\"') WHERE state = 'pending'")
+c.commit()
+PY
+"$bin" resume --db "$tmp/two.sqlite" --threads 1 >"$tmp/two-resume.log" 2>&1; rc=$?
+state="$("$bin" query --db "$tmp/two.sqlite" --format csv --sql "SELECT state || ':' || (error LIKE '%volume_fractoin%') FROM runs WHERE state != 'done'" | tail -1)"
+[ $rc = 1 ] && [ "$state" = "failed:1" ] && grep -q "this session: 0 done, 1 failed" "$tmp/two-resume.log" && ok ||
+  bad "unparsable run: exit $rc, state $state: $(cat "$tmp/two-resume.log")"
+"$bin" query --db "$tmp/two.sqlite" --format csv --sql "DELETE FROM runs" >/dev/null 2>"$tmp/refused.log"; rc=$?
+[ $rc = 2 ] && grep -q "^error: --sql = DELETE FROM runs: " "$tmp/refused.log" && ok || bad "refused query: exit $rc: $(cat "$tmp/refused.log")"
+"$bin" run "$tmp/two.json" --db "$tmp/done.sqlite" --threads 1 >/dev/null 2>&1 && "$bin" status --db "$tmp/done.sqlite" --all-done >/dev/null &&
+  ok || bad "status --all-done after a complete run"
+
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ]

@@ -1,0 +1,51 @@
+#include "sweep/run_export.hpp"
+
+#include <filesystem>
+#include <fstream>
+
+#include "engine/json_reader.hpp"
+
+namespace pipeflow {
+
+namespace {
+
+void write_series_csv(const std::string& path, const std::vector<db::SeriesColumn>& series) {
+  std::ofstream f(path);
+  f.precision(17);
+  for (std::size_t c = 0; c < series.size(); ++c) f << (c ? "," : "") << series[c].name;
+  f << "\n";
+  const std::size_t rows = series.empty() ? 0 : series[0].values.size();
+  for (std::size_t r = 0; r < rows; ++r) {
+    for (std::size_t c = 0; c < series.size(); ++c) f << (c ? "," : "") << series[c].values[r];
+    f << "\n";
+  }
+}
+
+void write_map_csv(const std::string& path, const db::SpaceTimeMap& m) {
+  std::ofstream f(path);
+  f.precision(7);  // the map holds float32 values
+  f << "time";
+  for (int b = 0; b < m.cols; ++b) f << ",z=" << m.z0 + b * m.dz;
+  f << "\n";
+  const auto cols = static_cast<std::size_t>(m.cols);
+  for (int r = 0; r < m.rows; ++r) {
+    f << m.t0 + r * m.dt;
+    for (std::size_t b = 0; b < cols; ++b) f << "," << m.data[static_cast<std::size_t>(r) * cols + b];
+    f << "\n";
+  }
+}
+
+}  // namespace
+
+void export_run(const std::string& dir, const std::string& params_json, const std::map<std::string, double>& scalars,
+                const std::vector<db::SeriesColumn>& series, const std::vector<db::SpaceTimeMap>& maps) {
+  std::filesystem::create_directories(dir);
+  write_series_csv(dir + "/timeseries.csv", series);
+  for (const auto& m : maps) write_map_csv(dir + "/" + m.name + ".csv", m);
+  std::ofstream(dir + "/scene.json") << parse_json_text(params_json, "run").dump(2) << "\n";
+  Json results = Json::object();
+  for (const auto& [k, v] : scalars) results[k] = v;
+  std::ofstream(dir + "/results.json") << results.dump(2) << "\n";
+}
+
+}  // namespace pipeflow
