@@ -88,13 +88,8 @@ void read_axes(const Json* block, const std::string& where, int zip_group, std::
   }
 }
 
-}  // namespace
-
-Campaign campaign_from_json(const Json& spec) {
-  std::vector<InputIssue> issues;
-  Campaign c;
-  c.spec = spec;
-  ObjectReader top(&spec, "", issues);
+/// The campaign's name: non-empty, and usable as a file name (it names the results file).
+void read_name(ObjectReader& top, Campaign& c) {
   c.name = top.string("name", "");
   if (c.name.empty()) top.issue("name", "a campaign needs a non-empty name");
   for (char ch : c.name)
@@ -102,197 +97,323 @@ Campaign campaign_from_json(const Json& spec) {
       top.issue("name", "use letters, digits, '-', '_' and '.' only (it names the results file)");
       break;
     }
-  c.description = top.string("description", "");
-  const Json* base_ptr = top.raw("base");
-  Json base = base_ptr ? *base_ptr : Json::object();
-  if (base_ptr && !base_ptr->is_object()) {
-    top.issue("base", "must be a scene object");
-    base = Json::object();
-  }
-  read_axes(top.raw("grid"), "grid", -1, c.axes, issues);
-  bool zip_is_list = false;  // "zip": [{...}, ...]: its axes are named zip[g].path in messages
-  if (const Json* zip = top.raw("zip")) {
-    if (zip->is_array()) {
-      zip_is_list = true;
-      for (std::size_t g = 0; g < zip->size(); ++g)
-        read_axes(&(*zip)[g], "zip[" + std::to_string(g) + "]", static_cast<int>(g), c.axes, issues);
-    } else {
-      read_axes(zip, "zip", 0, c.axes, issues);
-    }
-  }
-  std::vector<Json> excludes;
-  if (const Json* ex = top.raw("exclude")) {
-    if (!ex->is_array()) {
-      top.issue("exclude", "must be a list of partial assignments {\"path\": value, ...}");
-    } else {
-      for (std::size_t k = 0; k < ex->size(); ++k) {
-        const Json& e = (*ex)[k];
-        const std::string p = "exclude[" + std::to_string(k) + "]";
-        if (!e.is_object() || e.empty()) {
-          issues.push_back({p, brief(e), "must be a non-empty object of axis paths and values"});
-          continue;
-        }
-        for (auto it = e.begin(); it != e.end(); ++it) {
-          bool known = false;
-          for (const auto& a : c.axes) known |= a.path == it.key();
-          if (!known) issues.push_back({p + "." + it.key(), brief(it.value()), "not an axis of the grid or zip"});
-        }
-        excludes.push_back(e);
-      }
-    }
-  }
-  top.finish();
-  if (!issues.empty()) throw InputError(std::move(issues));
+}
 
-  // The base alone must be a valid scene (paths prefixed "base").
-  std::set<std::string> base_messages;  // the base's problems as a run reports them (no prefix)
+/// The base scene as written; {} when absent or not an object (which is reported).
+Json read_base(ObjectReader& top) {
+  const Json* base = top.raw("base");
+  if (!base) return Json::object();
+  if (!base->is_object()) {
+    top.issue("base", "must be a scene object");
+    return Json::object();
+  }
+  return *base;
+}
+
+/// The zip axes: one block {...} (group 0), or a list of blocks [{...}, ...] (group g each).
+/// Returns whether "zip" is a list, whose axes are then named zip[g].path in messages.
+bool read_zip(ObjectReader& top, std::vector<Axis>& axes, std::vector<InputIssue>& issues) {
+  const Json* zip = top.raw("zip");
+  if (!zip) return false;
+  if (!zip->is_array()) {
+    read_axes(zip, "zip", 0, axes, issues);
+    return false;
+  }
+  for (std::size_t g = 0; g < zip->size(); ++g)
+    read_axes(&(*zip)[g], "zip[" + std::to_string(g) + "]", static_cast<int>(g), axes, issues);
+  return true;
+}
+
+/// The exclude entries: partial assignments whose keys must be axes of the grid or zip.
+std::vector<Json> read_excludes(ObjectReader& top, const std::vector<Axis>& axes, std::vector<InputIssue>& issues) {
+  std::vector<Json> excludes;
+  const Json* ex = top.raw("exclude");
+  if (!ex) return excludes;
+  if (!ex->is_array()) {
+    top.issue("exclude", "must be a list of partial assignments {\"path\": value, ...}");
+    return excludes;
+  }
+  for (std::size_t k = 0; k < ex->size(); ++k) {
+    const Json& e = (*ex)[k];
+    const std::string p = "exclude[" + std::to_string(k) + "]";
+    if (!e.is_object() || e.empty()) {
+      issues.push_back({p, brief(e), "must be a non-empty object of axis paths and values"});
+      continue;
+    }
+    for (auto it = e.begin(); it != e.end(); ++it) {
+      bool known = false;
+      for (const auto& a : axes) known |= a.path == it.key();
+      if (!known) issues.push_back({p + "." + it.key(), brief(it.value()), "not an axis of the grid or zip"});
+    }
+    excludes.push_back(e);
+  }
+  return excludes;
+}
+
+/// What the top level of a spec holds beyond the Campaign's own fields.
+struct SpecBlocks {
+  Json base;                 ///< the base scene as written ({} if absent or not an object)
+  bool zip_is_list = false;  ///< "zip": [{...}, ...]: its axes are named zip[g].path in messages
+  std::vector<Json> excludes;
+};
+
+/// Reads the top level of the spec (name, description, base, grid and zip axes, excludes) into c
+/// and the returned blocks; every problem of form goes into issues, unknown keys last.
+SpecBlocks read_spec(const Json& spec, Campaign& c, std::vector<InputIssue>& issues) {
+  ObjectReader top(&spec, "", issues);
+  read_name(top, c);
+  c.description = top.string("description", "");
+  SpecBlocks blocks;
+  blocks.base = read_base(top);
+  read_axes(top.raw("grid"), "grid", -1, c.axes, issues);
+  blocks.zip_is_list = read_zip(top, c.axes, issues);
+  blocks.excludes = read_excludes(top, c.axes, issues);
+  top.finish();
+  return blocks;
+}
+
+/// The base alone must be a valid scene: its problems go into issues, named base.*. Returns the
+/// same problems in the words of a run that inherits them (unprefixed): each is reported once, as
+/// base.*, and not blamed on a grid value.
+std::set<std::string> check_base(const Json& base, std::vector<InputIssue>& issues) {
+  std::set<std::string> base_messages;
   try {
     scene_from_json(base, "base");
   } catch (const InputError& e) {
     issues.insert(issues.end(), e.issues().begin(), e.issues().end());
-    // Runs inheriting a problem from the base report it again, unprefixed: it is reported once,
-    // as base.*, and not blamed on a grid value.
     try {
       scene_from_json(base);
     } catch (const InputError& unprefixed) {
       for (const auto& i : unprefixed.issues()) base_messages.insert(i.text());
     }
   }
-  // Enumerate: product over the product axes and the zip groups (each group one "axis" of rows).
-  std::vector<std::vector<std::size_t>> dims;  // per dimension: axis indices that move together
-  std::vector<std::size_t> sizes;
-  for (std::size_t i = 0; i < c.axes.size(); ++i) {
-    const Axis& a = c.axes[i];
+  return base_messages;
+}
+
+/// The dimensions of the grid: each product axis is one, each zip block is one (its lists move
+/// together, one row per value index). Product axes come first, then the zip blocks in order.
+struct Dimensions {
+  std::vector<std::vector<std::size_t>> members;  ///< per dimension: indices into Campaign::axes
+  std::vector<std::size_t> sizes;                 ///< per dimension: its number of values
+};
+
+Dimensions dimensions_of(const std::vector<Axis>& axes) {
+  Dimensions dims;
+  for (std::size_t i = 0; i < axes.size(); ++i) {
+    const Axis& a = axes[i];
     if (a.zip_group < 0) {
-      dims.push_back({i});
-      sizes.push_back(a.values.size());
+      dims.members.push_back({i});
+      dims.sizes.push_back(a.values.size());
     }
   }
   std::map<int, std::size_t> group_dim;
-  for (std::size_t i = 0; i < c.axes.size(); ++i) {
-    const Axis& a = c.axes[i];
+  for (std::size_t i = 0; i < axes.size(); ++i) {
+    const Axis& a = axes[i];
     if (a.zip_group < 0) continue;
     auto it = group_dim.find(a.zip_group);
     if (it == group_dim.end()) {
-      group_dim[a.zip_group] = dims.size();
-      dims.push_back({i});
-      sizes.push_back(a.values.size());
+      group_dim[a.zip_group] = dims.members.size();
+      dims.members.push_back({i});
+      dims.sizes.push_back(a.values.size());
     } else {
-      dims[it->second].push_back(i);
+      dims.members[it->second].push_back(i);
     }
   }
+  return dims;
+}
+
+/// Refuses a grid of more than kMaxRuns points before enumerating it.
+void check_grid_size(const Dimensions& dims) {
   double total = 1;
-  for (auto s : sizes) total *= static_cast<double>(s);
+  for (auto s : dims.sizes) total *= static_cast<double>(s);
   if (total > static_cast<double>(kMaxRuns))
     throw InputError({{"grid", std::to_string(static_cast<long long>(total)) + " runs",
                        "grid too large to be meant: more than " + std::to_string(kMaxRuns) +
                            " runs; split it into several campaigns"}});
+}
 
-  std::vector<std::size_t> index(dims.size(), 0);
-  std::set<std::string> seen_ids;
-  // Invalid grid points: their indices and their problems (validated after enumeration, so that
-  // a value valid only in some combinations - e.g. a zip row - is judged by its combinations).
-  struct Bad {
-    std::vector<std::size_t> index;
-    std::string point;
-    std::vector<std::string> messages;
-  };
-  std::vector<Bad> bad;
-  std::vector<std::size_t> exclude_matches(excludes.size(), 0);
-  std::vector<std::map<std::size_t, std::size_t>> points_with(dims.size());  // dim -> value -> count
-  while (true) {
-    std::vector<std::pair<std::string, Json>> values;
-    for (std::size_t d = 0; d < dims.size(); ++d)
-      for (std::size_t ai : dims[d]) values.emplace_back(c.axes[ai].path, c.axes[ai].values[index[d]]);
-    bool excluded = false;
-    for (std::size_t k = 0; k < excludes.size(); ++k) {
-      const Json& e = excludes[k];
-      bool all = true;
-      for (auto it = e.begin(); it != e.end() && all; ++it) {
-        bool match = false;
-        for (const auto& [p, v] : values)
-          if (p == it.key()) match = same_value(v, it.value());
-        all = match;
-      }
-      if (all) ++exclude_matches[k];
-      excluded |= all;
+using PointValues = std::vector<std::pair<std::string, Json>>;  // axis path -> value, in dimension order
+
+/// The axis values at one grid point (index: a value index per dimension).
+PointValues point_values(const std::vector<Axis>& axes, const Dimensions& dims, const std::vector<std::size_t>& index) {
+  PointValues values;
+  for (std::size_t d = 0; d < dims.members.size(); ++d)
+    for (std::size_t ai : dims.members[d]) values.emplace_back(axes[ai].path, axes[ai].values[index[d]]);
+  return values;
+}
+
+/// Whether some exclude entry matches the point (every path of the entry has its value there).
+/// Every entry is tried, so that matches counts each entry's matches.
+bool is_excluded(const PointValues& values, const std::vector<Json>& excludes, std::vector<std::size_t>& matches) {
+  bool any = false;
+  for (std::size_t k = 0; k < excludes.size(); ++k) {
+    const Json& e = excludes[k];
+    bool all = true;
+    for (auto it = e.begin(); it != e.end() && all; ++it) {
+      bool match = false;
+      for (const auto& [p, v] : values)
+        if (p == it.key()) match = same_value(v, it.value());
+      all = match;
     }
-    if (excluded) {
+    if (all) ++matches[k];
+    any |= all;
+  }
+  return any;
+}
+
+/// Steps index to the next grid point, last dimension fastest; false when the first dimension
+/// wraps (every point has been visited).
+bool next_point(std::vector<std::size_t>& index, const std::vector<std::size_t>& sizes) {
+  bool carry = true;
+  for (std::size_t d = index.size(); carry && d > 0; --d) {
+    if (++index[d - 1] < sizes[d - 1]) carry = false;
+    else index[d - 1] = 0;
+  }
+  return !carry;
+}
+
+/// The run of a scene document (throws InputError when the scene is invalid).
+CampaignRun run_of(const Json& doc, const PointValues& values) {
+  CampaignRun r;
+  r.scene = scene_from_json(doc);
+  r.params = scene_to_json(r.scene);
+  r.run_id = run_id(r.scene);
+  r.grid_values = values;
+  return r;
+}
+
+/// An invalid grid point: its value indices and its own problems (those not the base's).
+struct BadPoint {
+  std::vector<std::size_t> index;
+  std::string point;  ///< "path=value, ..." for messages
+  std::vector<std::string> messages;
+};
+
+BadPoint bad_point(const std::vector<std::size_t>& index, const PointValues& values, const InputError& e,
+                   const std::set<std::string>& base_messages) {
+  BadPoint b{index, "", {}};
+  for (const auto& [p, v] : values) b.point += (b.point.empty() ? "" : ", ") + p + "=" + brief(v);
+  for (const auto& i : e.issues())
+    if (!base_messages.count(i.text())) b.messages.push_back(i.text());
+  return b;
+}
+
+/// What enumerating the grid found besides its runs: what assign_problems needs.
+struct Enumeration {
+  std::vector<BadPoint> bad;                 ///< invalid points with problems of their own
+  std::vector<std::size_t> exclude_matches;  ///< per exclude entry: the points it matched
+  std::vector<std::map<std::size_t, std::size_t>> points_with;  ///< per dimension: value -> points kept
+};
+
+/// Enumerates the grid (the product of its dimensions), drops the excluded points (c.excluded)
+/// and makes a run of every other point (c.runs, once per run id). Each point is validated as a
+/// whole, so that a value valid only in some combinations - e.g. a zip row - is judged by its
+/// combinations.
+Enumeration enumerate_grid(Campaign& c, const Dimensions& dims, const SpecBlocks& blocks,
+                           const std::set<std::string>& base_messages) {
+  Enumeration e;
+  e.exclude_matches.assign(blocks.excludes.size(), 0);
+  e.points_with.resize(dims.members.size());
+  std::set<std::string> seen_ids;
+  std::vector<std::size_t> index(dims.members.size(), 0);
+  do {
+    const PointValues values = point_values(c.axes, dims, index);
+    if (is_excluded(values, blocks.excludes, e.exclude_matches)) {
       ++c.excluded;
     } else {
-      for (std::size_t d = 0; d < dims.size(); ++d) ++points_with[d][index[d]];
-      Json doc = base;
+      for (std::size_t d = 0; d < dims.members.size(); ++d) ++e.points_with[d][index[d]];
+      Json doc = blocks.base;
       for (const auto& [p, v] : values) set_json_path(doc, p, v);
       try {
-        CampaignRun r;
-        r.scene = scene_from_json(doc);
-        r.params = scene_to_json(r.scene);
-        r.run_id = run_id(r.scene);
-        r.grid_values = values;
+        CampaignRun r = run_of(doc, values);
         if (seen_ids.insert(r.run_id).second) c.runs.push_back(std::move(r));
-      } catch (const InputError& e) {
-        Bad b{index, "", {}};
-        for (const auto& [p, v] : values) b.point += (b.point.empty() ? "" : ", ") + p + "=" + brief(v);
-        for (const auto& i : e.issues())
-          if (!base_messages.count(i.text())) b.messages.push_back(i.text());
-        if (!b.messages.empty()) bad.push_back(std::move(b));
+      } catch (const InputError& err) {
+        BadPoint b = bad_point(index, values, err, base_messages);
+        if (!b.messages.empty()) e.bad.push_back(std::move(b));
       }
     }
-    // Next grid point, last dimension fastest; done when the first dimension wraps.
-    bool carry = true;
-    for (std::size_t d = dims.size(); carry && d > 0; --d) {
-      if (++index[d - 1] < sizes[d - 1]) carry = false;
-      else index[d - 1] = 0;
-    }
-    if (carry) break;
-  }
-  // A problem shared by every (non-excluded) point with one axis value, and by no point with
-  // another value of that axis, is that value's problem, named by its place in the spec; any other
-  // problem is reported once, with one grid point. (Grouped by dimension and value first: a
-  // pairwise scan of values against points took 90 s for a 100,000-point grid.)
-  std::set<std::string> reported;
-  for (std::size_t d = 0; d < dims.size(); ++d) {
+  } while (next_point(index, dims.sizes));
+  return e;
+}
+
+/// The issue that names one value of a dimension by its place in the spec.
+InputIssue value_issue(const std::vector<Axis>& axes, const std::vector<std::size_t>& members, std::size_t value,
+                       bool zip_is_list, const std::string& message) {
+  const Axis& a = axes[members[0]];
+  const std::string block = a.zip_group < 0 ? "grid"
+                            : zip_is_list   ? "zip[" + std::to_string(a.zip_group) + "]"
+                                            : "zip";
+  if (members.size() == 1)
+    return {block + "." + a.path + "[" + std::to_string(value) + "]", brief(a.values[value]), message};
+  // A zip row of several lists: name the row and all its values, not just the first list's
+  // value (which need not be the one at fault).
+  std::string row;
+  for (std::size_t ai : members)
+    row += (row.empty() ? "(" : ", ") + axes[ai].path + "=" + brief(axes[ai].values[value]);
+  return {block + " row " + std::to_string(value), row + ")", message};
+}
+
+/// A problem shared by every (non-excluded) point with one axis value, and by no point with
+/// another value of that axis, is that value's problem, named by its place in the spec (and
+/// recorded in reported). (Grouped by dimension and value first: a pairwise scan of values
+/// against points took 90 s for a 100,000-point grid.)
+void blame_values(const Campaign& c, const Dimensions& dims, const Enumeration& e, bool zip_is_list,
+                  std::set<std::string>& reported, std::vector<InputIssue>& issues) {
+  for (std::size_t d = 0; d < dims.members.size(); ++d) {
     std::map<std::size_t, std::map<std::string, std::size_t>> count;  // value -> message -> points
     std::map<std::string, std::size_t> values_with;                   // message -> values it occurs at
-    for (const auto& b : bad)
+    for (const auto& b : e.bad)
       for (const auto& m : std::set<std::string>(b.messages.begin(), b.messages.end()))
         if (++count[b.index[d]][m] == 1) ++values_with[m];
     for (const auto& [value, per_message] : count)
       for (const auto& [m, k] : per_message) {
-        if (k != points_with[d][value] || values_with[m] != 1 || reported.count(m)) continue;
-        const Axis& a = c.axes[dims[d][0]];
-        const std::string block = a.zip_group < 0 ? "grid"
-                                  : zip_is_list   ? "zip[" + std::to_string(a.zip_group) + "]"
-                                                  : "zip";
-        if (dims[d].size() == 1) {
-          issues.push_back({block + "." + a.path + "[" + std::to_string(value) + "]", brief(a.values[value]), m});
-        } else {
-          // A zip row of several lists: name the row and all its values, not just the first list's
-          // value (which need not be the one at fault).
-          std::string row;
-          for (std::size_t ai : dims[d])
-            row += (row.empty() ? "(" : ", ") + c.axes[ai].path + "=" + brief(c.axes[ai].values[value]);
-          issues.push_back({block + " row " + std::to_string(value), row + ")", m});
-        }
+        // (at: every invalid point was counted in points_with.)
+        if (k != e.points_with[d].at(value) || values_with[m] != 1 || reported.count(m)) continue;
+        issues.push_back(value_issue(c.axes, dims.members[d], value, zip_is_list, m));
         reported.insert(m);
       }
   }
-  for (const auto& b : bad)
+}
+
+/// Every problem of the grid, each assigned to the place in the spec that causes it: a value
+/// (blame_values), else one grid point that has it; then the exclude entries that exclude nothing.
+/// A large grid can have a distinct problem at every point: the first kMaxShown are kept.
+void assign_problems(const Campaign& c, const Dimensions& dims, const Enumeration& e, const SpecBlocks& blocks,
+                     std::vector<InputIssue>& issues) {
+  std::set<std::string> reported;
+  blame_values(c, dims, e, blocks.zip_is_list, reported, issues);
+  for (const auto& b : e.bad)
     for (const auto& m : b.messages)
       if (reported.insert(m).second) issues.push_back({"grid point (" + b.point + ")", "", m});
   // An exclude entry that matches no grid point excludes nothing: a value or combination that is
   // not in the grid (a typo, or a point since removed from it).
-  for (std::size_t k = 0; k < excludes.size(); ++k)
-    if (exclude_matches[k] == 0)
-      issues.push_back({"exclude[" + std::to_string(k) + "]", brief(excludes[k]),
+  for (std::size_t k = 0; k < blocks.excludes.size(); ++k)
+    if (e.exclude_matches[k] == 0)
+      issues.push_back({"exclude[" + std::to_string(k) + "]", brief(blocks.excludes[k]),
                         "matches no grid point (no value or combination of the grid has it), so it excludes nothing"});
-  // A large grid can have a distinct problem at every point: show the first ones, not 100,000 lines.
   constexpr std::size_t kMaxShown = 50;
   if (issues.size() > kMaxShown) {
     const std::size_t more = issues.size() - kMaxShown;
     issues.resize(kMaxShown);
     issues.push_back({"spec", "", "... and " + std::to_string(more) + " more problems like these (not shown)"});
   }
+}
+
+}  // namespace
+
+Campaign campaign_from_json(const Json& spec) {
+  // A spec of the wrong form is refused before any scene is read; the base's problems and the
+  // grid's are then reported together.
+  std::vector<InputIssue> issues;
+  Campaign c;
+  c.spec = spec;
+  const SpecBlocks blocks = read_spec(spec, c, issues);
+  if (!issues.empty()) throw InputError(std::move(issues));
+  const std::set<std::string> base_messages = check_base(blocks.base, issues);
+  const Dimensions dims = dimensions_of(c.axes);
+  check_grid_size(dims);
+  const Enumeration e = enumerate_grid(c, dims, blocks, base_messages);
+  assign_problems(c, dims, e, blocks, issues);
   if (!issues.empty()) throw InputError(std::move(issues));
   if (c.runs.empty()) throw InputError({{"exclude", "", "every grid point is excluded: the campaign has no runs"}});
   return c;
