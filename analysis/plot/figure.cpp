@@ -301,7 +301,17 @@ void marker(cairo_t* cr, int kind, double x, double y, Rgb c) {
 }
 }  // namespace
 
-void draw_panel(cairo_t* cr, Rect r, const Panel& p) {
+namespace {
+/// The axes of a panel (its frame inside the margins for title, ticks and labels) and the scales
+/// from data to page.
+struct PanelAxes {
+  Rect a;
+  Scale sx, sy;
+};
+
+/// Frame and scales of a panel: the data range of its series (y with the error bars, and 0 when
+/// it draws y = 0), padded a little, or its fixed y range.
+PanelAxes panel_axes(Rect r, const Panel& p) {
   const double left = 66, right = 12, top = p.title.empty() ? 10 : 26, bottom = 44;
   const Rect a{r.x + left, r.y + top, r.w - left - right, r.h - top - bottom};
   std::vector<double> xs, ys;
@@ -323,12 +333,16 @@ void draw_panel(cairo_t* cr, Rect r, const Panel& p) {
     yhi += pad;
   }
   { const double pad = 0.03 * (xhi - xlo); xlo -= pad; xhi += pad; }
-  const Scale sx{xlo, xhi, a.x, a.x + a.w}, sy{ylo, yhi, a.y + a.h, a.y};
-  cairo_set_source_rgb(cr, 0, 0, 0);
-  if (!p.title.empty()) text(cr, a.x + 0.5 * a.w, r.y + 4, fit_text(cr, p.title, 12.5, r.w - 10, true), 12.5, HAlign::Centre, VAlign::Top, 0, true);
-  // Grid and ticks.
+  return {a, Scale{xlo, xhi, a.x, a.x + a.w}, Scale{ylo, yhi, a.y + a.h, a.y}};
+}
+
+/// Grid lines, ticks and tick labels of both axes; returns the width of the widest y tick label
+/// (the y axis label goes beyond it).
+double draw_ticks(cairo_t* cr, const PanelAxes& ax) {
+  const Rect& a = ax.a;
+  const Scale &sx = ax.sx, &sy = ax.sy;
   cairo_set_line_width(cr, 0.6);
-  const auto xt = nice_ticks(xlo, xhi, 6), yt = nice_ticks(ylo, yhi, 6);
+  const auto xt = nice_ticks(sx.lo, sx.hi, 6), yt = nice_ticks(sy.lo, sy.hi, 6);
   const double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1, ystep = yt.size() > 1 ? yt[1] - yt[0] : 1;
   for (double t : xt) {
     cairo_set_source_rgb(cr, 0.9, 0.9, 0.9);
@@ -355,11 +369,17 @@ void draw_panel(cairo_t* cr, Rect r, const Panel& p) {
     widest = std::max(widest, text_width(cr, l, 11));
     text(cr, a.x - 6, sy(t), l, 11, HAlign::Right, VAlign::Middle);
   }
-  if (p.zero_line && ylo < 0 && yhi > 0) {
+  return widest;
+}
+
+/// The y = 0 line (when asked for and inside the range), the frame and the axis labels.
+void draw_frame(cairo_t* cr, Rect r, const PanelAxes& ax, const Panel& p, double widest_y_tick) {
+  const Rect& a = ax.a;
+  if (p.zero_line && ax.sy.lo < 0 && ax.sy.hi > 0) {
     cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
     cairo_set_line_width(cr, 0.9);
-    cairo_move_to(cr, a.x, sy(0));
-    cairo_line_to(cr, a.x + a.w, sy(0));
+    cairo_move_to(cr, a.x, ax.sy(0));
+    cairo_line_to(cr, a.x + a.w, ax.sy(0));
     cairo_stroke(cr);
   }
   cairo_set_source_rgb(cr, 0, 0, 0);
@@ -367,94 +387,121 @@ void draw_panel(cairo_t* cr, Rect r, const Panel& p) {
   cairo_rectangle(cr, a.x, a.y, a.w, a.h);
   cairo_stroke(cr);
   text(cr, a.x + 0.5 * a.w, r.y + r.h - 4, p.xlabel, 12, HAlign::Centre, VAlign::Bottom);
-  text(cr, a.x - widest - 12, a.y + 0.5 * a.h, fit_text(cr, p.ylabel, 12, a.h), 12, HAlign::Centre, VAlign::Bottom, M_PI / 2);
+  text(cr, a.x - widest_y_tick - 12, a.y + 0.5 * a.h, fit_text(cr, p.ylabel, 12, a.h), 12, HAlign::Centre,
+       VAlign::Bottom, M_PI / 2);
+}
+
+/// One series: its line (broken at non-finite points), error bars and markers.
+void draw_series(cairo_t* cr, const PanelAxes& ax, const Series& s) {
+  const Scale &sx = ax.sx, &sy = ax.sy;
+  set_colour(cr, s.colour);
+  cairo_set_line_width(cr, 1.6);
+  if (s.dashed) {
+    const double d[] = {5, 3};
+    cairo_set_dash(cr, d, 2, 0);
+  }
+  if (s.line) {
+    bool pen = false;
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) { pen = false; continue; }
+      if (pen) cairo_line_to(cr, sx(s.x[i]), sy(s.y[i]));
+      else cairo_move_to(cr, sx(s.x[i]), sy(s.y[i]));
+      pen = true;
+    }
+    cairo_stroke(cr);
+  }
+  cairo_set_dash(cr, nullptr, 0, 0);
+  cairo_set_line_width(cr, 1.0);
+  for (std::size_t i = 0; i < s.yerr.size() && i < s.x.size(); ++i) {
+    if (!std::isfinite(s.yerr[i]) || !std::isfinite(s.y[i])) continue;
+    cairo_move_to(cr, sx(s.x[i]), sy(s.y[i] - s.yerr[i]));
+    cairo_line_to(cr, sx(s.x[i]), sy(s.y[i] + s.yerr[i]));
+    cairo_stroke(cr);
+  }
+  for (std::size_t i = 0; i < s.x.size(); ++i)
+    if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) marker(cr, s.marker, sx(s.x[i]), sy(s.y[i]), s.colour);
+}
+
+/// How many data points (with a 4 pt margin) and samples along the lines (five per segment, no
+/// margin) a legend box of lw x lh at (cx, cy) would cover.
+int points_covered(const PanelAxes& ax, const Panel& p, double cx, double cy, double lw, double lh) {
+  const Scale &sx = ax.sx, &sy = ax.sy;
+  int covered = 0;
+  for (const auto& s : p.series)
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+      const double px = sx(s.x[i]), py = sy(s.y[i]);
+      covered += px >= cx - 4 && px <= cx + lw + 4 && py >= cy - 4 && py <= cy + lh + 4;
+      if (s.line && i + 1 < s.x.size() && std::isfinite(s.x[i + 1]) && std::isfinite(s.y[i + 1]))
+        for (double t = 0.2; t < 1; t += 0.2) {
+          const double qx = px + t * (sx(s.x[i + 1]) - px), qy = py + t * (sy(s.y[i + 1]) - py);
+          covered += qx >= cx && qx <= cx + lw && qy >= cy && qy <= cy + lh;
+        }
+    }
+  return covered;
+}
+
+/// The legend of the labelled series, inside the axes in the corner whose box covers the fewest
+/// data points (points_covered); on a tie the first of top right, top left, bottom right, bottom
+/// left. No labelled series: no legend.
+void draw_legend(cairo_t* cr, const PanelAxes& ax, const Panel& p) {
+  const Rect& a = ax.a;
+  std::vector<const Series*> named;
+  for (const auto& s : p.series)
+    if (!s.label.empty()) named.push_back(&s);
+  if (named.empty()) return;
+  double w = 0;
+  for (auto* s : named) w = std::max(w, text_width(cr, s->label, 10.5));
+  const double lw = w + 38, lh = 15.0 * static_cast<double>(named.size()) + 6;
+  double lx = a.x + a.w - lw - 6, ly = a.y + 6;
+  int fewest = -1;
+  for (int corner = 0; corner < 4; ++corner) {
+    const double cx = corner % 2 == 0 ? a.x + a.w - lw - 6 : a.x + 6;
+    const double cy = corner < 2 ? a.y + 6 : a.y + a.h - lh - 6;
+    const int covered = points_covered(ax, p, cx, cy, lw, lh);
+    if (fewest < 0 || covered < fewest) fewest = covered, lx = cx, ly = cy;
+  }
+  cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
+  cairo_rectangle(cr, lx, ly, lw, lh);
+  cairo_fill_preserve(cr);
+  cairo_set_source_rgb(cr, 0.6, 0.6, 0.6);
+  cairo_set_line_width(cr, 0.6);
+  cairo_stroke(cr);
+  for (std::size_t i = 0; i < named.size(); ++i) {
+    const double y = ly + 10.5 + 15.0 * static_cast<double>(i);
+    set_colour(cr, named[i]->colour);
+    cairo_set_line_width(cr, 1.6);
+    if (named[i]->dashed) {
+      const double d[] = {5, 3};
+      cairo_set_dash(cr, d, 2, 0);
+    }
+    if (named[i]->line) {
+      cairo_move_to(cr, lx + 6, y);
+      cairo_line_to(cr, lx + 28, y);
+      cairo_stroke(cr);
+    }
+    cairo_set_dash(cr, nullptr, 0, 0);
+    marker(cr, named[i]->marker, lx + 17, y, named[i]->colour);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    text(cr, lx + 33, y, named[i]->label, 10.5, HAlign::Left, VAlign::Middle);
+  }
+}
+}  // namespace
+
+void draw_panel(cairo_t* cr, Rect r, const Panel& p) {
+  const PanelAxes ax = panel_axes(r, p);
+  const Rect& a = ax.a;
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  if (!p.title.empty()) text(cr, a.x + 0.5 * a.w, r.y + 4, fit_text(cr, p.title, 12.5, r.w - 10, true), 12.5, HAlign::Centre, VAlign::Top, 0, true);
+  const double widest_y_tick = draw_ticks(cr, ax);
+  draw_frame(cr, r, ax, p, widest_y_tick);
   // Series, clipped to the axes.
   cairo_save(cr);
   cairo_rectangle(cr, a.x, a.y, a.w, a.h);
   cairo_clip(cr);
-  for (const auto& s : p.series) {
-    set_colour(cr, s.colour);
-    cairo_set_line_width(cr, 1.6);
-    if (s.dashed) {
-      const double d[] = {5, 3};
-      cairo_set_dash(cr, d, 2, 0);
-    }
-    if (s.line) {
-      bool pen = false;
-      for (std::size_t i = 0; i < s.x.size(); ++i) {
-        if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) { pen = false; continue; }
-        if (pen) cairo_line_to(cr, sx(s.x[i]), sy(s.y[i]));
-        else cairo_move_to(cr, sx(s.x[i]), sy(s.y[i]));
-        pen = true;
-      }
-      cairo_stroke(cr);
-    }
-    cairo_set_dash(cr, nullptr, 0, 0);
-    cairo_set_line_width(cr, 1.0);
-    for (std::size_t i = 0; i < s.yerr.size() && i < s.x.size(); ++i) {
-      if (!std::isfinite(s.yerr[i]) || !std::isfinite(s.y[i])) continue;
-      cairo_move_to(cr, sx(s.x[i]), sy(s.y[i] - s.yerr[i]));
-      cairo_line_to(cr, sx(s.x[i]), sy(s.y[i] + s.yerr[i]));
-      cairo_stroke(cr);
-    }
-    for (std::size_t i = 0; i < s.x.size(); ++i)
-      if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) marker(cr, s.marker, sx(s.x[i]), sy(s.y[i]), s.colour);
-  }
+  for (const auto& s : p.series) draw_series(cr, ax, s);
   cairo_restore(cr);
-  // Legend (top right inside the axes).
-  std::vector<const Series*> named;
-  for (const auto& s : p.series)
-    if (!s.label.empty()) named.push_back(&s);
-  if (!named.empty()) {
-    double w = 0;
-    for (auto* s : named) w = std::max(w, text_width(cr, s->label, 10.5));
-    const double lw = w + 38, lh = 15.0 * static_cast<double>(named.size()) + 6;
-    // The corner whose box covers the fewest data points.
-    double lx = a.x + a.w - lw - 6, ly = a.y + 6;
-    int fewest = -1;
-    for (int corner = 0; corner < 4; ++corner) {
-      const double cx = corner % 2 == 0 ? a.x + a.w - lw - 6 : a.x + 6;
-      const double cy = corner < 2 ? a.y + 6 : a.y + a.h - lh - 6;
-      int covered = 0;
-      for (const auto& s : p.series)
-        for (std::size_t i = 0; i < s.x.size(); ++i) {
-          if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
-          const double px = sx(s.x[i]), py = sy(s.y[i]);
-          covered += px >= cx - 4 && px <= cx + lw + 4 && py >= cy - 4 && py <= cy + lh + 4;
-          // Line segments: a few points along each.
-          if (s.line && i + 1 < s.x.size() && std::isfinite(s.x[i + 1]) && std::isfinite(s.y[i + 1]))
-            for (double t = 0.2; t < 1; t += 0.2) {
-              const double qx = px + t * (sx(s.x[i + 1]) - px), qy = py + t * (sy(s.y[i + 1]) - py);
-              covered += qx >= cx && qx <= cx + lw && qy >= cy && qy <= cy + lh;
-            }
-        }
-      if (fewest < 0 || covered < fewest) fewest = covered, lx = cx, ly = cy;
-    }
-    cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
-    cairo_rectangle(cr, lx, ly, lw, lh);
-    cairo_fill_preserve(cr);
-    cairo_set_source_rgb(cr, 0.6, 0.6, 0.6);
-    cairo_set_line_width(cr, 0.6);
-    cairo_stroke(cr);
-    for (std::size_t i = 0; i < named.size(); ++i) {
-      const double y = ly + 10.5 + 15.0 * static_cast<double>(i);
-      set_colour(cr, named[i]->colour);
-      cairo_set_line_width(cr, 1.6);
-      if (named[i]->dashed) {
-        const double d[] = {5, 3};
-        cairo_set_dash(cr, d, 2, 0);
-      }
-      if (named[i]->line) {
-        cairo_move_to(cr, lx + 6, y);
-        cairo_line_to(cr, lx + 28, y);
-        cairo_stroke(cr);
-      }
-      cairo_set_dash(cr, nullptr, 0, 0);
-      marker(cr, named[i]->marker, lx + 17, y, named[i]->colour);
-      cairo_set_source_rgb(cr, 0, 0, 0);
-      text(cr, lx + 33, y, named[i]->label, 10.5, HAlign::Left, VAlign::Middle);
-    }
-  }
+  draw_legend(cr, ax, p);
 }
 
 void render_panels(const std::string& path, const std::string& title, const std::string& subtitle,
