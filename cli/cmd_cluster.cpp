@@ -87,7 +87,7 @@ void add_slurm_command(CLI::App& app) {
   cmd->add_option("--dir", o->dir, "Folder for the shard and merged databases (default results)");
   cmd->add_option("--pipeflow", o->pipeflow, "Path of the pipeflow binary on the cluster (default: this one)");
   cmd->add_option("--out", o->out, "Write the script here (default: stdout)");
-  cmd->callback([o, &app]() {
+  cmd->callback([o]() {
     const Campaign c = load_campaign(o->spec);  // validated now, not on the cluster
     std::string bin = o->pipeflow;
     if (bin.empty()) bin = std::filesystem::canonical("/proc/self/exe").string();
@@ -141,7 +141,6 @@ void add_slurm_command(CLI::App& app) {
       std::filesystem::permissions(o->out, std::filesystem::perms::owner_exec, std::filesystem::perm_options::add);
       std::fprintf(stderr, "wrote %s: sbatch %s\n", o->out.c_str(), o->out.c_str());
     }
-    (void)app;
   });
 }
 

@@ -283,7 +283,7 @@ void add_vfd_plot_command(CLI::App* plot) {
   add_facet_where_options(cmd, o->facet, o->where);
   cmd->add_flag("--contours", o->contours, "Draw contour lines");
   cmd->add_flag("--no-values", o->no_values, "Do not print the value in each cell");
-  cmd->add_option("--range", o->range, "Colour range LO:HI (default 0:max)");
+  cmd->add_option("--range", o->range, "Colour range LO:HI (campaign mode; default: the data's lowest to highest value)");
   add_out_option(cmd, o->out);
   cmd->callback([o, run]() {
     if (run->empty()) {
