@@ -23,7 +23,9 @@ std::string EngineVariant::describe() const {
 
 Engine::Engine(Scene scene, Particles p, std::vector<TextureSphere> texture, double a_n)
     : scene_(std::move(scene)), p_(std::move(p)), texture_(std::move(texture)),
-      dt_(scene_.time.dt), a_n_(a_n) {}
+      dt_(scene_.time.dt), a_n_(a_n), onsets_(scene_.species.size()) {
+  p_.wall_touch.resize(p_.size(), 0);  // a state built without the flags touches nothing yet
+}
 
 std::int64_t Engine::neighbor_builds() const { return neighbors().builds; }
 
@@ -89,9 +91,13 @@ std::unique_ptr<Engine> make_engine(const Scene& scene, Particles initial,
 // ---------------------------------------------------------------------------- checkpoints
 namespace {
 
-// "FLOWCKP2": format 2 (half-step velocities of the fused integrator) with a header that
-// describes the engine that wrote it; restore refuses a checkpoint of another shape.
-constexpr std::uint64_t kCheckpointMagic = 0x32'50'4b'43'57'4f'4c'46ull;
+// "FLOWCKP3": format 3 (format 2 - half-step velocities of the fused integrator, a header that
+// describes the engine that wrote it - plus the contact touch flags and the cumulative contact
+// onsets per species). restore refuses a checkpoint of another shape. Format 2 is refused by
+// name: it holds no onset counts, and a run resumed from it would count from zero mid-run, so
+// the run restarts from t = 0 instead (sweep/run_driver.cpp restarts on an unusable checkpoint).
+constexpr std::uint64_t kCheckpointMagic = 0x33'50'4b'43'57'4f'4c'46ull;
+constexpr std::uint64_t kCheckpointMagicFormat2 = 0x32'50'4b'43'57'4f'4c'46ull;
 
 struct CheckpointHeader {
   std::uint64_t particles;
@@ -139,17 +145,20 @@ namespace {
 void put_particles(std::ostream& o, const Particles& p) {
   put_vec(o, p.x); put_vec(o, p.v); put_vec(o, p.omega); put_vec(o, p.f); put_vec(o, p.tau);
   put_vec(o, p.wall_spring); put_vec(o, p.radius); put_vec(o, p.mass); put_vec(o, p.inv_mass);
-  put_vec(o, p.inv_inertia); put_vec(o, p.species); put_vec(o, p.id);
+  put_vec(o, p.inv_inertia); put_vec(o, p.species); put_vec(o, p.id); put_vec(o, p.wall_touch);
 }
 void get_particles(std::istream& i, Particles& q) {
   get_vec(i, q.x); get_vec(i, q.v); get_vec(i, q.omega); get_vec(i, q.f); get_vec(i, q.tau);
   get_vec(i, q.wall_spring); get_vec(i, q.radius); get_vec(i, q.mass); get_vec(i, q.inv_mass);
-  get_vec(i, q.inv_inertia); get_vec(i, q.species); get_vec(i, q.id);
+  get_vec(i, q.inv_inertia); get_vec(i, q.species); get_vec(i, q.id); get_vec(i, q.wall_touch);
 }
 /// Reads the header and scalars in front of the particle arrays.
 CheckpointHeader get_head(std::istream& in, std::int64_t& step, double& overlap, double& impulse, StepCounters& c) {
   std::uint64_t magic = 0;
   get(in, magic);
+  if (magic == kCheckpointMagicFormat2)
+    throw std::runtime_error("engine checkpoint format 2 (written before contact-onset counting) is not "
+                             "read by this pipeflow version");
   if (magic != kCheckpointMagic) throw std::runtime_error("not a checkpoint of this pipeflow version");
   CheckpointHeader head{};
   get(in, head);
@@ -176,6 +185,8 @@ void Engine::save(std::ostream& o) const {
   put_vec(o, nl.tstart); put_vec(o, nl.tpartner); put_vec(o, nl.tspring);
   put_vec(o, nl.x_at_build);
   put(o, nl.builds);
+  put_vec(o, nl.touch); put_vec(o, nl.ttouch);
+  put_vec(o, onsets_);
 }
 
 std::unique_ptr<Engine> restore_engine(const Scene& scene, std::istream& in) {
@@ -208,6 +219,9 @@ void Engine::restore(std::istream& i) {
   get_vec(i, nl.tstart); get_vec(i, nl.tpartner); get_vec(i, nl.tspring);
   get_vec(i, nl.x_at_build);
   get(i, nl.builds);
+  get_vec(i, nl.touch); get_vec(i, nl.ttouch);
+  std::vector<ContactOnsets> onsets;
+  get_vec(i, onsets);
   // Consistency of what was read (a checksum guards the bytes; this guards the meaning).
   const std::size_t n = q.size();
   bool ok = q.v.size() == n && q.omega.size() == n && q.f.size() == n && q.tau.size() == n &&
@@ -215,12 +229,21 @@ void Engine::restore(std::istream& i) {
             q.inv_mass.size() == n && q.inv_inertia.size() == n && q.species.size() == n &&
             q.id.size() == n && nl.start.size() == n + 1 && nl.tstart.size() == n + 1 &&
             nl.spring.size() == nl.partner.size() && nl.tspring.size() == nl.tpartner.size() &&
-            nl.x_at_build.size() == n && nl.start[n] == nl.partner.size() && nl.tstart[n] == nl.tpartner.size();
+            nl.x_at_build.size() == n && nl.start[n] == nl.partner.size() && nl.tstart[n] == nl.tpartner.size() &&
+            q.wall_touch.size() == n && nl.touch.size() == nl.partner.size() &&
+            nl.ttouch.size() == nl.tpartner.size() && onsets.size() == scene_.species.size();
   for (std::size_t k = 0; ok && k < nl.partner.size(); ++k) ok = nl.partner[k] < n;
   for (std::size_t k = 0; ok && k < nl.tpartner.size(); ++k) ok = nl.tpartner[k] < texture_.size();
   for (std::size_t k = 0; ok && k < n; ++k) ok = q.id[k] < n && q.species[k] < scene_.species.size();
   if (!ok) throw std::runtime_error("checkpoint is inconsistent (corrupt or from another scene)");
+  for (std::size_t k = 0; ok && k < n; ++k) ok = q.wall_touch[k] <= 1;
+  for (std::size_t k = 0; ok && k < nl.touch.size(); ++k) ok = nl.touch[k] <= 1;
+  for (std::size_t k = 0; ok && k < nl.ttouch.size(); ++k) ok = nl.ttouch[k] <= 1;
+  for (std::size_t k = 0; ok && k < onsets.size(); ++k)
+    ok = onsets[k].grain >= 0 && onsets[k].wall >= 0 && onsets[k].texture >= 0;
+  if (!ok) throw std::runtime_error("checkpoint is inconsistent (corrupt or from another scene)");
   nl.criterion = static_cast<RebuildCriterion>(head.criterion);
+  onsets_ = std::move(onsets);
   p_ = std::move(q);
 }
 

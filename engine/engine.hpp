@@ -20,6 +20,15 @@ struct StepCounters {
   double wall_force_z = 0;  ///< total force of cylinder + texture on the grains along z [N]
 };
 
+/// Contact onsets of the grains of one species since t = 0, by partner: a contact is counted
+/// once, at the force evaluation that first finds it (overlap > 0 with the entry's touch flag 0),
+/// however many steps, neighbour-list rebuilds, checkpoints and resumes it lasts.
+struct ContactOnsets {
+  std::int64_t grain = 0;    ///< with another grain (a pair onset counts once for each of the two)
+  std::int64_t wall = 0;     ///< with the cylinder wall
+  std::int64_t texture = 0;  ///< with a texture sphere
+};
+
 /// Which compile-time specialisation a run uses (reported in summaries).
 struct EngineVariant {
   ContactModel law;
@@ -55,6 +64,8 @@ class Engine {
   /// Impulse of the wall (cylinder + texture) on the grains along z since the last reset [N s],
   /// summed exactly as the integrator applies it (dt/2 per half kick).
   double interval_wall_impulse_z() const { return wall_impulse_z_; }
+  /// Cumulative contact onsets per species (index = species), since t = 0 (docs/physics.md).
+  const std::vector<ContactOnsets>& contact_onsets() const { return onsets_; }
   void reset_interval() {
     max_overlap_ratio_ = 0;
     wall_impulse_z_ = 0;
@@ -81,6 +92,7 @@ class Engine {
   StepCounters counters_;
   double max_overlap_ratio_ = 0;
   double wall_impulse_z_ = 0;
+  std::vector<ContactOnsets> onsets_;  ///< per species
   struct NeighborState;
   virtual class NeighborList& neighbors() = 0;
   virtual const class NeighborList& neighbors() const = 0;

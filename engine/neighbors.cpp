@@ -69,7 +69,8 @@ void NeighborList::configure(const NeighborSettings& s, const std::vector<Textur
 }
 
 void NeighborList::collect_history(const Particles& p) {
-  // Gather the active histories of the old list, keyed by permanent id.
+  // Gather the active entries of the old list (in contact, or with a non-zero history), keyed
+  // by permanent id.
   const std::size_t n = p.size();
   hist_start_.assign(n + 1, 0);
   thist_start_.assign(n + 1, 0);
@@ -78,11 +79,15 @@ void NeighborList::collect_history(const Particles& p) {
     thist_.clear();
     return;
   }
+  // Lists filled by hand (tests) may come without flags: then no entry counts as touching.
+  if (touch.size() != partner.size()) touch.assign(partner.size(), 0);
+  if (ttouch.size() != tpartner.size()) ttouch.assign(tpartner.size(), 0);
+  auto active = [](std::uint8_t t, const Vec3& h) { return t != 0 || h.squaredNorm() > 0; };
   for (std::size_t i = 0; i < n; ++i) {
     for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
-      if (spring[k].squaredNorm() > 0) ++hist_start_[std::min(p.id[i], p.id[partner[k]]) + 1];
+      if (active(touch[k], spring[k])) ++hist_start_[std::min(p.id[i], p.id[partner[k]]) + 1];
     for (std::uint32_t k = tstart[i]; k < tstart[i + 1]; ++k)
-      if (tspring[k].squaredNorm() > 0) ++thist_start_[p.id[i] + 1];
+      if (active(ttouch[k], tspring[k])) ++thist_start_[p.id[i] + 1];
   }
   for (std::size_t i = 0; i < n; ++i) {
     hist_start_[i + 1] += hist_start_[i];
@@ -94,13 +99,13 @@ void NeighborList::collect_history(const Particles& p) {
   std::vector<std::uint32_t> tfill(thist_start_.begin(), thist_start_.end() - 1);
   for (std::size_t i = 0; i < n; ++i) {
     for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
-      if (spring[k].squaredNorm() == 0) continue;
+      if (!active(touch[k], spring[k])) continue;
       const std::uint32_t a = p.id[i], b = p.id[partner[k]];
-      if (a < b) hist_[fill[a]++] = {b, spring[k]};
-      else hist_[fill[b]++] = {a, -spring[k]};
+      if (a < b) hist_[fill[a]++] = {b, spring[k], touch[k]};
+      else hist_[fill[b]++] = {a, -spring[k], touch[k]};
     }
     for (std::uint32_t k = tstart[i]; k < tstart[i + 1]; ++k)
-      if (tspring[k].squaredNorm() > 0) thist_[tfill[p.id[i]]++] = {tpartner[k], tspring[k]};
+      if (active(ttouch[k], tspring[k])) thist_[tfill[p.id[i]]++] = {tpartner[k], tspring[k], ttouch[k]};
   }
 }
 
@@ -171,6 +176,7 @@ void NeighborList::build(Particles& p) {
   partner.resize(count);
   start[n] = static_cast<std::uint32_t>(partner.size());
   spring.assign(partner.size(), Vec3::Zero());
+  touch.assign(partner.size(), 0);
 
   // Grain-texture list: only grains within reach of the wall look at the texture bins.
   tstart.assign(n + 1, 0);
@@ -199,6 +205,7 @@ void NeighborList::build(Particles& p) {
   }
   tstart[n] = static_cast<std::uint32_t>(tpartner.size());
   tspring.assign(tpartner.size(), Vec3::Zero());
+  ttouch.assign(tpartner.size(), 0);
 
   // Carry the histories over.
   if (!hist_.empty())
@@ -209,6 +216,7 @@ void NeighborList::build(Particles& p) {
         for (std::uint32_t h = hist_start_[lo]; h < hist_start_[lo + 1]; ++h)
           if (hist_[h].other == hi) {
             spring[k] = a == lo ? hist_[h].value : Vec3(-hist_[h].value);
+            touch[k] = hist_[h].touch;
             break;
           }
       }
@@ -219,6 +227,7 @@ void NeighborList::build(Particles& p) {
         for (std::uint32_t h = thist_start_[a]; h < thist_start_[a + 1]; ++h)
           if (thist_[h].other == tpartner[k]) {
             tspring[k] = thist_[h].value;
+            ttouch[k] = thist_[h].touch;
             break;
           }
       }

@@ -33,15 +33,21 @@ class NeighborList {
   void configure(const NeighborSettings& s, const std::vector<TextureSphere>& texture);
 
   /// Sorts the particles by cell (permuting `p`), rebuilds the pair and texture lists, and
-  /// carries every non-zero tangential history over to the new entries.
+  /// carries every contact (touch flag set) and every non-zero tangential history over to the
+  /// new entries: a contact that persists across a rebuild stays one contact.
   void build(Particles& p);
 
   /// Grain pairs (i < j by slot): entries start[i] .. start[i+1].
   std::vector<std::uint32_t> start, partner;
   std::vector<Vec3> spring;
+  /// Per pair entry: 1 while the two grains touch (as of the last force evaluation), else 0. A
+  /// contact found with the flag 0 is a contact onset. Invariant kept by the force loop: a
+  /// non-zero spring has its flag set, so clearing a flag is what clears a history.
+  std::vector<std::uint8_t> touch;
   /// Grain-texture pairs: entries tstart[i] .. tstart[i+1], tpartner = texture index.
   std::vector<std::uint32_t> tstart, tpartner;
   std::vector<Vec3> tspring;
+  std::vector<std::uint8_t> ttouch;  ///< as `touch`, per grain-texture entry
   /// Positions at the last build (for the skin/2 rebuild criterion).
   std::vector<Vec3> x_at_build;
   std::int64_t builds = 0;
@@ -54,6 +60,7 @@ class NeighborList {
   struct History {
     std::uint32_t other;
     Vec3 value;
+    std::uint8_t touch;
   };
   void collect_history(const Particles& p);
   NeighborSettings s_{};

@@ -12,6 +12,11 @@ Recorder::Recorder(const Scene& s) {
   maps.species = static_cast<int>(s.species.size());
   maps.bins = static_cast<int>(std::ceil(s.pipe.length / s.d_ref() - 1e-9));
   maps.bin_width = s.pipe.length / maps.bins;
+  radial.species = maps.species;
+  radial.pipe_radius = s.pipe_radius();
+  radial.length = s.pipe.length;
+  const double rr = s.pipe_radius() / s.d_ref();
+  radial.bins = std::max(4, static_cast<int>(std::ceil(4 * rr * rr - 1e-9)));
 }
 
 double mass_flux(const Engine& e) {
@@ -54,6 +59,19 @@ void Recorder::record(Engine& e) {
     int b = std::clamp(static_cast<int>(p.x[i].z() / maps.bin_width), 0, maps.bins - 1);
     base[p.species[i] * maps.bins + b] += inv_w;
   }
+
+  // Radial profile: bin = floor(bins rho^2 / R^2), one grain adds 1 / (pi (R^2 / bins) L) [1/m^3].
+  radial.data.resize((row + 1) * static_cast<std::size_t>(radial.species * radial.bins), 0.0f);
+  float* rbase = radial.data.data() + row * static_cast<std::size_t>(radial.species * radial.bins);
+  const double inv_r2 = 1.0 / (radial.pipe_radius * radial.pipe_radius);
+  const float per_grain = static_cast<float>(1.0 / (kPi * radial.bin_width_rho2() * radial.length));
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double w = (p.x[i].x() * p.x[i].x() + p.x[i].y() * p.x[i].y()) * inv_r2;  // rho^2 / R^2
+    const int b = std::clamp(static_cast<int>(w * radial.bins), 0, radial.bins - 1);
+    rbase[p.species[i] * radial.bins + b] += per_grain;
+  }
+  const auto& on = e.contact_onsets();
+  onsets.insert(onsets.end(), on.begin(), on.end());
   e.reset_interval();
 }
 
@@ -83,13 +101,20 @@ void Recorder::save(std::ostream& out) const {
   put_vector(out, samples);
   put_vector(out, maps.times);
   put_vector(out, maps.data);
+  put_vector(out, radial.data);
+  put_vector(out, onsets);
 }
 
 void Recorder::load(std::istream& in) {
   get_vector(in, samples);
   get_vector(in, maps.times);
   get_vector(in, maps.data);
-  if (maps.data.size() != maps.times.size() * static_cast<std::size_t>(maps.species * maps.bins))
+  get_vector(in, radial.data);
+  get_vector(in, onsets);
+  const std::size_t rows = maps.times.size();
+  if (maps.data.size() != rows * static_cast<std::size_t>(maps.species * maps.bins) ||
+      radial.data.size() != rows * static_cast<std::size_t>(radial.species * radial.bins) ||
+      onsets.size() != rows * static_cast<std::size_t>(maps.species) || samples.size() != rows)
     throw std::runtime_error("recorder checkpoint does not match the scene");
 }
 

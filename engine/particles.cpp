@@ -11,6 +11,7 @@ void Particles::add(const Vec3& pos, const Vec3& vel, double r, double density,
   f.push_back(Vec3::Zero());
   tau.push_back(Vec3::Zero());
   wall_spring.push_back(Vec3::Zero());
+  wall_touch.push_back(0);
   radius.push_back(r);
   mass.push_back(m);
   inv_mass.push_back(1.0 / m);
@@ -39,6 +40,8 @@ void Particles::permute(const std::vector<std::uint32_t>& order) {
   apply(mass, order, t1);
   apply(inv_mass, order, t1);
   apply(inv_inertia, order, t1);
+  std::vector<std::uint8_t> t8;
+  apply(wall_touch, order, t8);
   std::vector<std::uint16_t> ts;
   apply(species, order, ts);
   std::vector<std::uint32_t> ti;

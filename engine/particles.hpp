@@ -15,6 +15,9 @@ struct Particles {
   std::vector<Vec3> f;        ///< force [N]
   std::vector<Vec3> tau;      ///< torque [N m]
   std::vector<Vec3> wall_spring;  ///< tangential history of the cylinder-wall contact
+  /// 1 while the grain touches the cylinder wall (as of the last force evaluation), else 0:
+  /// the contact-onset test (a contact starts when it is found with the flag 0).
+  std::vector<std::uint8_t> wall_touch;
   std::vector<double> radius;     ///< [m]
   std::vector<double> mass;       ///< [kg]
   std::vector<double> inv_mass;   ///< [1/kg]

@@ -10,7 +10,8 @@ namespace pipeflow {
 ReferenceSimulation::ReferenceSimulation(const Scene& scene, Particles p,
                                          std::vector<TextureSphere> texture)
     : scene_(scene), p_(std::move(p)), tex_(std::move(texture)),
-      a_n_(scene.contact_model == ContactModel::Brilliantov ? scene_dissipation(scene) : 0.0) {
+      a_n_(scene.contact_model == ContactModel::Brilliantov ? scene_dissipation(scene) : 0.0),
+      onsets_(scene.species.size()) {
   forces();
 }
 
@@ -33,10 +34,11 @@ ContactForce contact(const Scene& s, double a_n, const ContactPair& pair, const 
 }  // namespace
 
 Vec3& ReferenceSimulation::history(std::map<std::pair<std::uint32_t, std::uint32_t>, History>& m,
-                                   std::uint32_t a, std::uint32_t b) {
-  History& h = m[{a, b}];
-  h.seen = evaluation_;
-  return h.value;
+                                   std::uint32_t a, std::uint32_t b, bool& created) {
+  const auto [it, inserted] = m.try_emplace({a, b});
+  created = inserted;
+  it->second.seen = evaluation_;
+  return it->second.value;
 }
 
 void ReferenceSimulation::forces() {
@@ -67,7 +69,9 @@ void ReferenceSimulation::forces() {
       if (d.norm() >= rs) continue;
       const double ri = p_.radius[i], rj = p_.radius[j];
       const ContactPair pair{ri * rj / (ri + rj), p_.mass[i] * p_.mass[j] / (p_.mass[i] + p_.mass[j])};
-      const Vec3 force = apply(i, d, rj, p_.v[j], p_.omega[j], pair, history(pair_hist_, p_.id[i], p_.id[j]));
+      bool onset = false;
+      const Vec3 force = apply(i, d, rj, p_.v[j], p_.omega[j], pair, history(pair_hist_, p_.id[i], p_.id[j], onset));
+      if (onset) ++onsets_[p_.species[i]].grain, ++onsets_[p_.species[j]].grain;
       // Newton's third law; torque on j from the same tangential force: -r_j n x F_t.
       p_.f[j] -= force;
       const Vec3 nrm = d.normalized();
@@ -81,7 +85,9 @@ void ReferenceSimulation::forces() {
       // overlap is ri - (R - rho) and the normal points into the pipe.
       const Vec3 inward(-xi.x() / rho, -xi.y() / rho, 0);
       const Vec3 d = (R - rho) * inward;
-      apply(i, d, 0.0, Vec3::Zero(), Vec3::Zero(), {ri, p_.mass[i]}, history(wall_hist_, p_.id[i], 0));
+      bool onset = false;
+      apply(i, d, 0.0, Vec3::Zero(), Vec3::Zero(), {ri, p_.mass[i]}, history(wall_hist_, p_.id[i], 0, onset));
+      if (onset) ++onsets_[p_.species[i]].wall;
     }
     for (std::uint32_t t = 0; t < tex_.size(); ++t) {
       Vec3 d = xi - tex_[t].x;
@@ -89,7 +95,10 @@ void ReferenceSimulation::forces() {
       const double rs = ri + tex_[t].radius;
       if (d.norm() >= rs) continue;
       const double rt = tex_[t].radius;
-      apply(i, d, rt, Vec3::Zero(), Vec3::Zero(), {ri * rt / (ri + rt), p_.mass[i]}, history(tex_hist_, p_.id[i], t));
+      bool onset = false;
+      apply(i, d, rt, Vec3::Zero(), Vec3::Zero(), {ri * rt / (ri + rt), p_.mass[i]},
+            history(tex_hist_, p_.id[i], t, onset));
+      if (onset) ++onsets_[p_.species[i]].texture;
     }
   }
   // A contact that ended loses its history (as the fast path zeroes its spring).

@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "engine/engine.hpp"  // ContactOnsets
 #include "engine/particles.hpp"
 #include "engine/scene.hpp"
 
@@ -17,6 +18,9 @@ class ReferenceSimulation {
   void advance(std::int64_t steps);
   /// Particles in the original (id) order.
   const Particles& particles() const { return p_; }
+  /// Contact onsets per species since construction: a contact counts when its history entry is
+  /// created (entries of contacts that ended are erased after every evaluation).
+  const std::vector<ContactOnsets>& contact_onsets() const { return onsets_; }
 
  private:
   void forces();
@@ -29,9 +33,12 @@ class ReferenceSimulation {
     Vec3 value = Vec3::Zero();
     std::int64_t seen = -1;
   };
-  Vec3& history(std::map<std::pair<std::uint32_t, std::uint32_t>, History>& m, std::uint32_t a, std::uint32_t b);
+  /// The history of contact (a, b); `created` tells whether the entry is new (a contact onset).
+  Vec3& history(std::map<std::pair<std::uint32_t, std::uint32_t>, History>& m, std::uint32_t a, std::uint32_t b,
+                bool& created);
   std::map<std::pair<std::uint32_t, std::uint32_t>, History> pair_hist_, tex_hist_, wall_hist_;
   std::int64_t evaluation_ = 0;
+  std::vector<ContactOnsets> onsets_;
 };
 
 }  // namespace pipeflow

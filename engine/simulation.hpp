@@ -164,9 +164,15 @@ class Simulation final : public Engine {
   /// Adds every contact force and torque to f and tau (which hold gravity, see reset_force).
   ///
   /// Shape: most listed entries are not in contact, so the scan over a grain's list is a tight
-  /// loop on plain doubles (distance test, history clearing); a contact found is handed to
+  /// loop on plain doubles (distance test, touch-flag clearing); a contact found is handed to
   /// pair_contact / wall_contact / texture_contact, which are always inlined (out of line they
   /// cost +12 % instructions on a contact-dense scene; docs/performance.md "Contact loop shape").
+  ///
+  /// Contact onsets: every list entry (and every grain for the cylinder) carries a touch flag,
+  /// set while in contact. A contact found with its flag 0 is an onset (one increment of the
+  /// species' counter); an entry found apart with its flag 1 has just separated: the flag and the
+  /// tangential history are cleared together (a set history implies a set flag, so the apart
+  /// path reads one byte instead of the 24-byte history).
   void compute_forces() {
     const std::size_t n = p_.size();
     const double L = scene_.pipe.length, halfL = 0.5 * L, R = scene_.pipe_radius();
@@ -177,6 +183,9 @@ class Simulation final : public Engine {
     const std::uint32_t* __restrict start = nl_.start.data();
     const std::uint32_t* __restrict partner = nl_.partner.data();
     Vec3* __restrict spring = nl_.spring.data();
+    std::uint8_t* __restrict touch = nl_.touch.data();
+    std::uint8_t* __restrict wall_touch = p_.wall_touch.data();
+    ContactOnsets* __restrict onsets = onsets_.data();
     for (std::size_t i = 0; i < n; ++i) {
       const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2], ri = radius[i];
       GrainSums g;
@@ -189,19 +198,25 @@ class Simulation final : public Engine {
         const double rsum = F::poly ? ri + radius[j] : 2 * ri;
         const double r2 = dx * dx + dy * dy + dz * dz;
         if (r2 >= rsum * rsum) {
-          if constexpr (F::friction) clear_history(spring[k]);
+          if (touch[k]) separate(touch[k], spring[k]);
           continue;
         }
+        if (!touch[k]) pair_onset(touch[k], i, j, onsets);
         pair_contact(i, j, k, ri, Vec3(dx, dy, dz), r2, g, sums);
       }
       // Cylinder wall: contact when the distance from the axis rho > R - r.
       const double lim = R - ri;
       const double rho2 = xi * xi + yi * yi;
-      if (rho2 > lim * lim) wall_contact(i, ri, xi, yi, rho2, lim, g, sums);
-      else if constexpr (F::friction) clear_history(p_.wall_spring[i]);
+      if (rho2 > lim * lim) {
+        if (!wall_touch[i]) fixed_onset(wall_touch[i], i, &ContactOnsets::wall, onsets);
+        wall_contact(i, ri, xi, yi, rho2, lim, g, sums);
+      } else if (wall_touch[i]) {
+        separate(wall_touch[i], p_.wall_spring[i]);
+      }
       if constexpr (F::texture) {
         const TextureSphere* __restrict tex = nl_.texture().data();
         const std::uint32_t* __restrict tpartner = nl_.tpartner.data();
+        std::uint8_t* __restrict ttouch = nl_.ttouch.data();
         for (std::uint32_t k = nl_.tstart[i]; k < nl_.tstart[i + 1]; ++k) {
           const TextureSphere& t = tex[tpartner[k]];
           const double dx = xi - t.x.x(), dy = yi - t.x.y();
@@ -210,9 +225,10 @@ class Simulation final : public Engine {
           else if (dz < -halfL) dz += L;
           const double rsum = ri + t.radius, r2 = dx * dx + dy * dy + dz * dz;
           if (r2 >= rsum * rsum) {
-            if constexpr (F::friction) clear_history(nl_.tspring[k]);
+            if (ttouch[k]) separate(ttouch[k], nl_.tspring[k]);
             continue;
           }
+          if (!ttouch[k]) fixed_onset(ttouch[k], i, &ContactOnsets::texture, onsets);
           texture_contact(i, k, ri, t.radius, Vec3(dx, dy, dz), r2, g, sums);
         }
       }
@@ -223,6 +239,30 @@ class Simulation final : public Engine {
     }
     counters_ = sums.c;
     max_overlap_ratio_ = sums.max_ratio;
+  }
+
+  /// A contact that was on (flag set) is found apart: clear the flag and, with friction, the
+  /// tangential history (the history of a contact that is over is forgotten, docs/physics.md).
+  static void separate(std::uint8_t& flag, Vec3& history) {
+    flag = 0;
+    if constexpr (F::friction) history.setZero();
+  }
+  /// Species slot of grain i in the onset table (0 when there is one species).
+  std::size_t onset_species(std::size_t i) const {
+    if constexpr (F::poly) return p_.species[i];
+    else return 0;
+  }
+  /// Pair (i, j) found in contact with its flag 0: one new contact for each of the two grains.
+  void pair_onset(std::uint8_t& flag, std::size_t i, std::uint32_t j, ContactOnsets* __restrict onsets) const {
+    flag = 1;
+    ++onsets[onset_species(i)].grain;
+    ++onsets[onset_species(j)].grain;
+  }
+  /// Grain i found touching a fixed body (cylinder or texture sphere) with its flag 0.
+  void fixed_onset(std::uint8_t& flag, std::size_t i, std::int64_t ContactOnsets::*kind,
+                   ContactOnsets* __restrict onsets) const {
+    flag = 1;
+    ++(onsets[onset_species(i)].*kind);
   }
 
   /// Grain pair (i, j) in contact (list entry k, radius r_i = ri): d = x_i - x_j (minimum image),

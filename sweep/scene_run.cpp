@@ -16,7 +16,10 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
-constexpr std::uint64_t kRunnerMagic = 0x31'4e'55'52'57'4f'4c'46ull;  // "FLOWRUN1"
+// "FLOWRUN2": the recorder holds radial profiles and contact-onset counts, the engine checkpoint
+// is format 3. "FLOWRUN1" (before them) is refused by name; the run then restarts from t = 0.
+constexpr std::uint64_t kRunnerMagic = 0x32'4e'55'52'57'4f'4c'46ull;         // "FLOWRUN2"
+constexpr std::uint64_t kRunnerMagicFormat1 = 0x31'4e'55'52'57'4f'4c'46ull;  // "FLOWRUN1"
 }  // namespace
 
 std::string eta_text(double s) {
@@ -45,6 +48,9 @@ SceneRunner::SceneRunner(const Scene& scene, const std::vector<std::uint8_t>& bl
   std::istringstream in(std::string(blob.begin(), blob.end()));
   std::uint64_t magic = 0;
   in.read(reinterpret_cast<char*>(&magic), sizeof magic);
+  if (in && magic == kRunnerMagicFormat1)
+    throw std::runtime_error("run checkpoint format 1 (written before radial profiles and contact-onset "
+                             "counting) is not read by this pipeflow version");
   if (!in || magic != kRunnerMagic) throw std::runtime_error("not a pipeflow run checkpoint");
   for (double* d : {&stepping_, &max_overlap_, &achieved_fraction_, &initial_overlap_})
     in.read(reinterpret_cast<char*>(d), sizeof *d);
