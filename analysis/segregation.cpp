@@ -13,7 +13,7 @@ Segregation segregation_of_counts(const std::vector<double>& a, const std::vecto
   const double nan = std::numeric_limits<double>::quiet_NaN();
   double na = 0, nb = 0;
   for (std::size_t k = 0; k < a.size(); ++k) na += a[k], nb += b[k];
-  if (!(na > 0) || !(nb > 0)) return {nan, nan, nan};
+  if (!(na > 0) || !(nb > 0)) return {nan, nan, nan, nan, nan};
   Segregation s;
   const double P = na / (na + nb);
   double weighted = 0, total = 0;
@@ -32,7 +32,27 @@ Segregation segregation_of_counts(const std::vector<double>& a, const std::vecto
   }
   const double s2 = weighted / total, s0 = P * (1 - P), sr = s0 / (total / occupied);
   s.lacey = s0 > sr ? (s0 - s2) / (s0 - sr) : nan;
+  s.lacey_variance = s2;
+  // Random labels on fixed cell totals: E[s^2] = P (1 - P) (C - 1) / (N - 1) (header).
+  s.lacey_variance_random = total > 1 ? s0 * (occupied - 1) / (total - 1) : nan;
   return s;
+}
+
+SpeciesPair size_extremes(const std::vector<double>& d, int species) {
+  SpeciesPair p;
+  if (species < 2) return p;
+  p.valid = true;
+  p.small = 0;
+  p.large = species - 1;
+  if (static_cast<int>(d.size()) != species) return p;
+  double lo = d[0], hi = d[0];
+  for (int s = 0; s < species; ++s) lo = std::min(lo, d[static_cast<std::size_t>(s)]), hi = std::max(hi, d[static_cast<std::size_t>(s)]);
+  if (lo == hi) return p;
+  for (int s = species - 1; s >= 0; --s)
+    if (d[static_cast<std::size_t>(s)] == lo) p.small = s;
+  for (int s = 0; s < species; ++s)
+    if (d[static_cast<std::size_t>(s)] == hi) p.large = s;
+  return p;
 }
 
 std::vector<double> cell_counts(const DensityMap& n, int row, int cells) {
@@ -59,6 +79,8 @@ SegregationSeries segregation_series(const DensityMap& a, const DensityMap& b, d
     out.vfd.push_back(s.vfd);
     out.vfd_random.push_back(s.vfd_random);
     out.lacey.push_back(s.lacey);
+    out.lacey_variance.push_back(s.lacey_variance);
+    out.lacey_variance_random.push_back(s.lacey_variance_random);
     if (r >= first && std::isfinite(s.vfd)) sv += s.vfd, sr += s.vfd_random, ++nv;
     if (r >= first && std::isfinite(s.lacey)) sl += s.lacey, ++nl;
   }

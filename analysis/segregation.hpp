@@ -18,6 +18,13 @@
 //   s0^2 = P (1 - P) (fully segregated), sr^2 = P (1 - P) / <n> (random), P = N_a / (N_a + N_b),
 // n_k = c_a(k) + c_b(k), <n> the mean grains per non-empty cell. M = 0 fully segregated,
 // M ~ 1 randomly mixed (slightly above 1 for an ordered, perfectly even mixture).
+// The variance s^2 has an exact random-mixture floor: with the cells' totals n_k fixed and the
+// species labels dealt at random (hypergeometric), E[(x_k - P)^2] = P (1 - P) (N - n_k) / (n_k (N - 1)),
+// so E[s^2] = P (1 - P) (C - 1) / (N - 1), C the non-empty cells, N = N_a + N_b (`lacey_variance_random`).
+//
+// More than two species (docs/analysis.md): every index compares the smallest species with the
+// largest (size_extremes); VFD and Lacey are symmetric in the two, so they are computed in species
+// order; the grains of the other species are left out.
 #pragma once
 #include <vector>
 
@@ -29,7 +36,18 @@ struct Segregation {
   double vfd = 0;
   double vfd_random = 0;
   double lacey = 0;
+  double lacey_variance = 0;         ///< s^2 of Lacey's index
+  double lacey_variance_random = 0;  ///< E[s^2] of a random mixture with the same cell totals
 };
+
+/// The two species the segregation indices compare: the smallest (first of equal minimum
+/// diameters) and the largest (last of equal maximum diameters); with all diameters equal (or
+/// none given), species 0 and species k - 1. `valid` is false for fewer than two species.
+struct SpeciesPair {
+  int small = 0, large = 1;
+  bool valid = false;
+};
+SpeciesPair size_extremes(const std::vector<double>& diameters, int species);
 
 /// One instant: grain counts per cell of the two species (same length).
 Segregation segregation_of_counts(const std::vector<double>& a, const std::vector<double>& b);
@@ -39,6 +57,7 @@ std::vector<double> cell_counts(const DensityMap& n, int row, int cells);
 
 struct SegregationSeries {
   std::vector<double> time, vfd, vfd_random, lacey;  ///< one per row
+  std::vector<double> lacey_variance, lacey_variance_random;  ///< one per row
   int cells = 0;
   double cell_width = 0;         ///< [m]
   double vfd_mean = 0, vfd_random_mean = 0, lacey_mean = 0;  ///< over rows with t >= t_start

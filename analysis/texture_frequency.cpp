@@ -1,5 +1,6 @@
 #include "analysis/texture_frequency.hpp"
 
+#include <cmath>
 #include <limits>
 
 namespace pipeflow::analysis {
@@ -9,5 +10,17 @@ double bulk_speed(double q, double mass, double length) {
 }
 
 double texture_frequency(double turns, double u, double length) { return turns * u / length; }
+
+double onset_rate(const std::vector<double>& time, const std::vector<double>& c, double grains, double t_start) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (c.size() != time.size() || !(grains > 0)) return nan;
+  std::size_t first = 0;
+  while (first < time.size() && time[first] < t_start - 1e-12) ++first;
+  if (time.size() < first + 2) return nan;
+  const std::size_t last = time.size() - 1;
+  const double span = time[last] - time[first];
+  if (!(span > 0) || !std::isfinite(c[first]) || !std::isfinite(c[last])) return nan;
+  return (c[last] - c[first]) / (grains * span);
+}
 
 }  // namespace pipeflow::analysis
