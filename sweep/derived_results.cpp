@@ -21,9 +21,13 @@ analysis::DensityMap to_density_map(const db::SpaceTimeMap& m) {
 }
 
 std::vector<analysis::DensityMap> species_maps(const std::vector<db::SpaceTimeMap>& maps) {
+  return numbered_maps(maps, "density_s");
+}
+
+std::vector<analysis::DensityMap> numbered_maps(const std::vector<db::SpaceTimeMap>& maps, const std::string& prefix) {
   std::vector<analysis::DensityMap> out;
   for (int s = 0;; ++s) {
-    const std::string name = "density_s" + std::to_string(s);
+    const std::string name = prefix + std::to_string(s);
     const db::SpaceTimeMap* found = nullptr;
     for (const auto& m : maps)
       if (m.name == name) found = &m;
@@ -56,6 +60,24 @@ std::map<std::string, double> analyze_stored_run(const Scene& scene, const std::
   }
   if (in.mass_flux.size() != in.time.size()) in.mass_flux.resize(in.time.size(), 0.0);
   in.species_maps = species_maps(maps);
+  in.radial_maps = numbered_maps(maps, "radial_s");
+  // Cumulative contact onsets per species: all three columns of every species, or none.
+  const std::size_t ns = scene.species.size();
+  for (std::size_t sp = 0; sp < ns; ++sp) {
+    analysis::OnsetSeries o;
+    const std::string suffix = "_s" + std::to_string(sp);
+    for (const auto& c : series) {
+      if (c.name == "onsets_grain" + suffix) o.grain = c.values;
+      else if (c.name == "onsets_wall" + suffix) o.wall = c.values;
+      else if (c.name == "onsets_texture" + suffix) o.texture = c.values;
+    }
+    if (o.grain.size() != in.time.size() || o.wall.size() != in.time.size() || o.texture.size() != in.time.size()) {
+      in.onsets.clear();
+      break;
+    }
+    in.onsets.push_back(std::move(o));
+  }
+  for (const auto& sp : scene.species) in.species_diameters.push_back(sp.diameter);
   in.t_start = scene.time.transient;
   in.length = scene.pipe.length;
   in.pipe_diameter = scene.pipe_diameter();
@@ -66,6 +88,7 @@ std::map<std::string, double> analyze_stored_run(const Scene& scene, const std::
     const double d = scene.species[s].diameter;
     mass += static_cast<double>(counts[s]) * scene.species[s].density * std::numbers::pi * d * d * d / 6;
     particles += static_cast<double>(counts[s]);
+    in.species_grains.push_back(static_cast<double>(counts[s]));
   }
   auto it = scalars.find("total_mass");
   in.mass = it != scalars.end() && std::isfinite(it->second) && it->second > 0 ? it->second : mass;

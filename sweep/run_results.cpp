@@ -45,6 +45,21 @@ db::RunResults results_of(const SceneRunner& r, const Scene& scene) {
   column("max_overlap_ratio", [](const Sample& x) { return x.max_overlap_ratio; });
   column("wall_force_z", [](const Sample& x) { return x.wall_force_z; });
   column("wall_impulse_z", [](const Sample& x) { return x.wall_impulse_z; });
+  // Cumulative contact onsets of each species' grains since t = 0, by partner (docs/schema.md).
+  const Recorder& rec = r.recorder();
+  for (int sp = 0; sp < rec.maps.species; ++sp) {
+    const std::string suffix = "_s" + std::to_string(sp);
+    for (int kind = 0; kind < 3; ++kind) {
+      static const char* const names[] = {"onsets_grain", "onsets_wall", "onsets_texture"};
+      db::SeriesColumn c{names[kind] + suffix, {}};
+      c.values.reserve(samples.size());
+      for (std::size_t row = 0; row < samples.size(); ++row) {
+        const ContactOnsets& o = rec.onsets_at(row, sp);
+        c.values.push_back(static_cast<double>(kind == 0 ? o.grain : kind == 1 ? o.wall : o.texture));
+      }
+      out.series.push_back(std::move(c));
+    }
+  }
   const DensityMaps& m = r.recorder().maps;
   for (int sp = 0; sp < m.species; ++sp) {
     db::SpaceTimeMap map;
@@ -57,6 +72,22 @@ db::RunResults results_of(const SceneRunner& r, const Scene& scene) {
     map.dz = m.bin_width;
     for (std::size_t row = 0; row < m.times.size(); ++row)
       for (int b = 0; b < m.bins; ++b) map.data.push_back(m.at(row, sp, b));
+    out.maps.push_back(std::move(map));
+  }
+  // Radial profiles n_s(rho, t) [1/m^3]: the map's axis is rho^2, column j covering
+  // [j dz, (j + 1) dz) with dz = R^2 / cols [m^2], z0 = dz / 2 (docs/schema.md).
+  const RadialMaps& rm = rec.radial;
+  for (int sp = 0; sp < rm.species; ++sp) {
+    db::SpaceTimeMap map;
+    map.name = "radial_s" + std::to_string(sp);
+    map.rows = static_cast<int>(m.times.size());
+    map.cols = rm.bins;
+    map.t0 = m.times.empty() ? 0 : m.times.front();
+    map.dt = static_cast<double>(scene.sample_every_steps()) * scene.time.dt;
+    map.dz = rm.bin_width_rho2();
+    map.z0 = 0.5 * map.dz;
+    for (std::size_t row = 0; row < m.times.size(); ++row)
+      for (int b = 0; b < rm.bins; ++b) map.data.push_back(rm.at(row, sp, b));
     out.maps.push_back(std::move(map));
   }
   // Derived results (flux trend, regime, wave speed, segregation, texture frequency), the same
