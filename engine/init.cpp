@@ -10,35 +10,50 @@ namespace pipeflow {
 
 namespace {
 
-/// One Gauss-Seidel sweep of overlap removal with every grain radius scaled by `inflate`;
-/// returns the largest overlap ratio seen (before the moves). With move = false it only measures.
-double relax_sweep(Particles& p, const std::vector<TextureSphere>& tex, double R, double L,
-                   double cell, Rng& rng, double inflate, bool move) {
+/// Grains binned into the cells of a grid over the pipe's bounding box (z periodic; one z cell
+/// when fewer than 3 fit), in CSR form: the grains of cell c are items[start[c] .. start[c+1]).
+struct CellBins {
+  int ncx = 1, ncz = 1;
+  std::vector<std::uint32_t> start, items, cellof;
+};
+
+CellBins bin_grains(const Particles& p, double R, double L, double cell) {
   const std::size_t n = p.size();
-  const double halfL = 0.5 * L;
-  const int ncx = std::max(1, static_cast<int>(2 * R / cell));
-  int ncz = static_cast<int>(L / cell);
-  if (ncz < 3) ncz = 1;
+  CellBins g;
+  g.ncx = std::max(1, static_cast<int>(2 * R / cell));
+  g.ncz = static_cast<int>(L / cell);
+  if (g.ncz < 3) g.ncz = 1;
+  const int ncx = g.ncx, ncz = g.ncz;
   const double cx_w = 2 * R / ncx, cz_w = L / ncz;
-  std::vector<std::uint32_t> start(static_cast<std::size_t>(ncx * ncx * ncz) + 1, 0), items(n), cellof(n);
+  g.start.assign(static_cast<std::size_t>(ncx * ncx * ncz) + 1, 0);
+  g.items.resize(n);
+  g.cellof.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& x = p.x[i];
     int a = std::clamp(static_cast<int>((x.x() + R) / cx_w), 0, ncx - 1);
     int b = std::clamp(static_cast<int>((x.y() + R) / cx_w), 0, ncx - 1);
     int c = std::clamp(static_cast<int>(x.z() / cz_w), 0, ncz - 1);
-    cellof[i] = static_cast<std::uint32_t>((c * ncx + b) * ncx + a);
-    ++start[cellof[i] + 1];
+    g.cellof[i] = static_cast<std::uint32_t>((c * ncx + b) * ncx + a);
+    ++g.start[g.cellof[i] + 1];
   }
-  for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
-  {
-    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) items[fill[cellof[i]]++] = static_cast<std::uint32_t>(i);
-  }
-  const double over = 1.05;  // overshoot so that shared neighbours do not re-create the overlap
+  for (std::size_t c = 1; c < g.start.size(); ++c) g.start[c] += g.start[c - 1];
+  std::vector<std::uint32_t> fill(g.start.begin(), g.start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) g.items[fill[g.cellof[i]]++] = static_cast<std::uint32_t>(i);
+  return g;
+}
+
+constexpr double kOvershoot = 1.05;  // moves overshoot so that shared neighbours do not re-create the overlap
+
+/// Grain pairs of the sweep (Gauss-Seidel: each move is seen by the pairs after it): returns the
+/// largest overlap ratio seen, before the moves; moves the pair apart only when move is set.
+double relax_pairs(Particles& p, const CellBins& g, double L, Rng& rng, double inflate, bool move) {
+  const std::size_t n = p.size();
+  const double halfL = 0.5 * L;
+  const int ncx = g.ncx, ncz = g.ncz;
   double worst = 0;
   const int zr = ncz >= 3 ? 1 : 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const int c = static_cast<int>(cellof[i]);
+    const int c = static_cast<int>(g.cellof[i]);
     const int a = c % ncx, b = (c / ncx) % ncx, cz = c / (ncx * ncx);
     for (int dz = -zr; dz <= zr; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
@@ -46,8 +61,8 @@ double relax_sweep(Particles& p, const std::vector<TextureSphere>& tex, double R
           const int a2 = a + dx, b2 = b + dy;
           if (a2 < 0 || b2 < 0 || a2 >= ncx || b2 >= ncx) continue;
           const int c2 = ((((cz + dz) % ncz + ncz) % ncz) * ncx + b2) * ncx + a2;
-          for (std::uint32_t k = start[c2]; k < start[c2 + 1]; ++k) {
-            const std::uint32_t j = items[k];
+          for (std::uint32_t k = g.start[c2]; k < g.start[c2 + 1]; ++k) {
+            const std::uint32_t j = g.items[k];
             if (j <= i) continue;
             Vec3 d = p.x[i] - p.x[j];
             if (d.z() > halfL) d.z() -= L;
@@ -69,11 +84,20 @@ double relax_sweep(Particles& p, const std::vector<TextureSphere>& tex, double R
             const double vi = p.radius[i] * p.radius[i] * p.radius[i];
             const double vj = p.radius[j] * p.radius[j] * p.radius[j];
             const double wi = vj / (vi + vj);
-            p.x[i] += (over * delta * wi) * nrm;
-            p.x[j] -= (over * delta * (1 - wi)) * nrm;
+            p.x[i] += (kOvershoot * delta * wi) * nrm;
+            p.x[j] -= (kOvershoot * delta * (1 - wi)) * nrm;
           }
         }
   }
+  return worst;
+}
+
+/// Each grain against the fixed bodies: the texture spheres (tex sorted by z) and the wall, then
+/// back into [0, L) along z. Returns the largest of worst and the overlap ratios seen here.
+double relax_boundary(Particles& p, const std::vector<TextureSphere>& tex, double R, double L, double inflate,
+                      bool move, double worst) {
+  const std::size_t n = p.size();
+  const double halfL = 0.5 * L;
   for (std::size_t i = 0; i < n; ++i) {
     Vec3& x = p.x[i];
     const double ri = inflate * p.radius[i];
@@ -92,7 +116,7 @@ double relax_sweep(Particles& p, const std::vector<TextureSphere>& tex, double R
           const double dist = std::sqrt(r2);
           const double delta = rs - dist;
           worst = std::max(worst, delta / (2 * std::min(ri, it->radius)));
-          if (move) x += (over * delta / std::max(dist, 1e-300)) * d;
+          if (move) x += (kOvershoot * delta / std::max(dist, 1e-300)) * d;
         }
       };
       const double reach = ri + rg;
@@ -112,6 +136,15 @@ double relax_sweep(Particles& p, const std::vector<TextureSphere>& tex, double R
     if (x.z() >= L) x.z() = 0;
   }
   return worst;
+}
+
+/// One Gauss-Seidel sweep of overlap removal with every grain radius scaled by `inflate`;
+/// returns the largest overlap ratio seen (before the moves). With move = false it only measures.
+double relax_sweep(Particles& p, const std::vector<TextureSphere>& tex, double R, double L,
+                   double cell, Rng& rng, double inflate, bool move) {
+  const CellBins g = bin_grains(p, R, L, cell);
+  const double worst = relax_pairs(p, g, L, rng, inflate, move);
+  return relax_boundary(p, tex, R, L, inflate, move, worst);
 }
 
 std::string fmt(double v) {
