@@ -77,13 +77,15 @@ Value column_value(const Statement& st, int column) {
 }
 
 // `query` runs under this authorizer: reading only. It closes what sqlite3_stmt_readonly lets
-// through (BEGIN/COMMIT/SAVEPOINT, ATTACH/DETACH, PRAGMAs that change connection settings).
-int read_only_authorizer(void*, int action, const char* arg1, const char* arg2, const char*,
-                         const char*) {
+// through (BEGIN/COMMIT/SAVEPOINT, ATTACH/DETACH, PRAGMAs that change connection settings,
+// load_extension). `denied` (a bool) records a refusal: prepare does not always report it as
+// SQLITE_AUTH (CREATE TEMP TABLE comes back as SQLITE_SCHEMA, "not authorized").
+int decide(int action, const char* arg1, const char* arg2) {
   switch (action) {
+    case SQLITE_FUNCTION:  // arg2: the function's name
+      return arg2 && sqlite3_stricmp(arg2, "load_extension") == 0 ? SQLITE_DENY : SQLITE_OK;
     case SQLITE_SELECT:
     case SQLITE_READ:
-    case SQLITE_FUNCTION:
     case SQLITE_RECURSIVE:
       return SQLITE_OK;
     case SQLITE_PRAGMA: {
@@ -105,18 +107,28 @@ int read_only_authorizer(void*, int action, const char* arg1, const char* arg2, 
   }
 }
 
+int read_only_authorizer(void* denied, int action, const char* arg1, const char* arg2, const char*,
+                         const char*) {
+  const int verdict = decide(action, arg1, arg2);
+  if (verdict == SQLITE_DENY) *static_cast<bool*>(denied) = true;
+  return verdict;
+}
+
 /// Installs the read-only authorizer on a connection for as long as it lives.
 class ReadOnlyAuthorizer {
  public:
   explicit ReadOnlyAuthorizer(const Database& db) : db_(db.handle()) {
-    sqlite3_set_authorizer(db_, read_only_authorizer, nullptr);
+    sqlite3_set_authorizer(db_, read_only_authorizer, &denied_);
   }
   ~ReadOnlyAuthorizer() { sqlite3_set_authorizer(db_, nullptr, nullptr); }
   ReadOnlyAuthorizer(const ReadOnlyAuthorizer&) = delete;
   ReadOnlyAuthorizer& operator=(const ReadOnlyAuthorizer&) = delete;
+  /// Something was refused since the authorizer was installed.
+  bool denied() const { return denied_; }
 
  private:
   sqlite3* db_;
+  bool denied_ = false;
 };
 
 }  // namespace
@@ -228,9 +240,9 @@ Table Reader::query(const std::string& sql) const {
     } catch (const NotOneStatement&) {
       throw refused("the text is not exactly one statement");
     } catch (const StoreError&) {
-      // The authorizer's refusal comes back from prepare as SQLITE_AUTH; any other failure
-      // (syntax, no such table, I/O) is not a refusal and keeps its own message.
-      if ((sqlite3_extended_errcode(db.handle()) & 0xFF) == SQLITE_AUTH)
+      // The authorizer's refusal (usually SQLITE_AUTH from prepare); any other failure (syntax,
+      // no such table, I/O) is not a refusal and keeps its own message.
+      if (reading_only.denied() || (sqlite3_extended_errcode(db.handle()) & 0xFF) == SQLITE_AUTH)
         throw refused("the statement reads and writes more than tables and views");
       throw;
     }

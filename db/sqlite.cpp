@@ -29,7 +29,11 @@ Database::Database(std::string path, int flags)
   try {
     if (sqlite3_busy_timeout(db_, kBusyTimeoutMs) != SQLITE_OK) raise("busy_timeout");
     exec("PRAGMA foreign_keys = ON");
-    if (!read_only_) {
+    // A file SQLite could only open for reading (permissions, a read-only file system) cannot be
+    // switched to WAL; on a read-only mount the attempt failed with "unable to open database
+    // file" (no -shm can be created there), hiding the reason. Leave such a connection as it is:
+    // Store::open then says the file is read-only (tests/faults/faults.py read-only-mount).
+    if (!read_only_ && sqlite3_db_readonly(db_, "main") != 1) {
       const std::string mode = [&] {
         Statement wal(*this, "PRAGMA journal_mode = WAL");
         return wal.step() ? wal.column_text(0) : std::string();
