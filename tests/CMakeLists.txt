@@ -45,14 +45,33 @@ add_test(NAME bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input/run_c
 set_tests_properties(bad_input PROPERTIES LABELS unit TIMEOUT 600)
 
 # ---- Fault injection (issue 6; docs/faults.md), label stress: SIGKILL at >= 20 random moments and
-# inside checkpoint writes / result commits (gdb, if installed) with resumes; disk full, read-only
-# file, two runners, corrupted checkpoints; thread-count and session independence. Each about 1 min
-# (about 2 on a loaded machine). Long variants: tests/faults/kill_resume.sh BIN 200 --targeted 28.
-add_test(NAME faults_kill_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/kill_resume.sh $<TARGET_FILE:pipeflow> 20)
-add_test(NAME faults_scenarios COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/faults.sh $<TARGET_FILE:pipeflow>)
-add_test(NAME faults_threads_repro COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/threads_repro.sh $<TARGET_FILE:pipeflow>)
-set_tests_properties(faults_kill_resume faults_scenarios faults_threads_repro PROPERTIES
-                     LABELS stress TIMEOUT 400 RUN_SERIAL TRUE)
+# inside checkpoint writes / result commits (gdb) with resumes; disk full, read-only file, two
+# runners, corrupted checkpoints; thread-count and session independence. Each about 1 min (about 2
+# on a loaded machine). Long variants: tests/faults/kill_resume.sh BIN 200 --targeted 28.
+# A part that needs what this machine may lack (gdb that can attach, root for mounts, setpriv) is
+# an entry of its own that exits 77 without it: ctest shows it as skipped, never as passed.
+set(_faults ${CMAKE_CURRENT_SOURCE_DIR}/faults)
+add_test(NAME faults_kill_resume COMMAND bash ${_faults}/kill_resume.sh $<TARGET_FILE:pipeflow> 20 --targeted 0)
+add_test(NAME faults_kill_targeted COMMAND bash ${_faults}/kill_resume.sh $<TARGET_FILE:pipeflow> 0 --targeted 7 --require-gdb)
+add_test(NAME faults_scenarios COMMAND bash ${_faults}/faults.sh $<TARGET_FILE:pipeflow>
+         disk-full-rlimit two-runners corrupt-checkpoint)
+add_test(NAME faults_disk_full COMMAND bash ${_faults}/faults.sh $<TARGET_FILE:pipeflow> disk-full)
+add_test(NAME faults_read_only COMMAND bash ${_faults}/faults.sh $<TARGET_FILE:pipeflow> read-only)
+add_test(NAME faults_read_only_mount COMMAND bash ${_faults}/faults.sh $<TARGET_FILE:pipeflow> read-only-mount)
+add_test(NAME faults_threads_repro COMMAND bash ${_faults}/threads_repro.sh $<TARGET_FILE:pipeflow>)
+set_tests_properties(faults_kill_resume faults_kill_targeted faults_scenarios faults_disk_full faults_read_only
+                     faults_read_only_mount faults_threads_repro PROPERTIES
+                     LABELS stress TIMEOUT 400 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+# Every write of the results file failing once (issue 17; docs/faults.md §5): a test VFS fails the
+# Nth xWrite/xSync/xTruncate of a 3-run campaign, of one save_checkpoint and of one merge_from; each
+# N in its own process, then resumed. ctest takes the campaign's first and last writes and a stride
+# between (PIPEFLOW_IO_SWEEP=full build/tests/io_failure_test: every N). Not RUN_SERIAL: nothing in
+# it depends on timing.
+add_executable(io_failure_test faults/io_failure_test.cpp)
+target_link_libraries(io_failure_test PRIVATE pipeflow_sweep SQLite::SQLite3 GTest::gtest GTest::gtest_main
+                      pipeflow_warnings)
+gtest_discover_tests(io_failure_test TEST_PREFIX faults_io. DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS stress TIMEOUT 900)
 # ---- end fault injection -------------------------------------------------------------------------
 
 # Benchmark programs (not registered with ctest): tests/bench/dt (time step against error).

@@ -16,11 +16,24 @@ cat >"$tmp/spec.json" <<'J'
  "grid": {"volume_fraction": [0.15, 0.3, 0.45], "initial.seed": [1, 2]}}
 J
 "$bin" run "$tmp/spec.json" --db "$tmp/local.sqlite" --threads 2 >"$tmp/local.log" 2>&1 || bad "local run"
+q() { "$bin" query --db "$1" --sql "$2" --format csv 2>/dev/null | tail -1; }
 for i in 0 1 2; do
-  "$bin" shard "$tmp/spec.json" --shards 3 --index $i --db "$tmp/shard-$i.sqlite" --threads 1 >"$tmp/s$i.log" 2>&1 &
+  "$bin" shard "$tmp/spec.json" --shards 3 --index $i --db "$tmp/shard-$i.sqlite" --threads 1 --checkpoint-every 0.1 \
+    >"$tmp/s$i.log" 2>&1 &
+  pid[$i]=$!
 done
-# Kill shard 2 part-way and resume it, as a resubmitted array task would.
-sleep 1; pkill -9 -f "index 2 --db $tmp/shard-2.sqlite"; wait
+# Kill shard 2 part-way and resume it, as a resubmitted array task would. The kill must hit a run in
+# progress (otherwise the resume below proves nothing): wait until one of shard 2's runs is running
+# with a checkpoint, then SIGKILL it there, and check that the file shows it so.
+running_with_checkpoint="SELECT count(*) FROM runs JOIN checkpoints USING (run_id) WHERE state = 'running'"
+for _ in $(seq 1 600); do
+  [ -f "$tmp/shard-2.sqlite" ] && [ "$(q "$tmp/shard-2.sqlite" "$running_with_checkpoint")" -gt 0 ] 2>/dev/null && break
+  kill -0 ${pid[2]} 2>/dev/null || break
+  sleep 0.05
+done
+kill -9 ${pid[2]} 2>/dev/null; wait ${pid[2]} 2>/dev/null; wait
+n=$(q "$tmp/shard-2.sqlite" "$running_with_checkpoint")
+[ "${n:-0}" -gt 0 ] && ok || bad "the kill of shard 2 did not land in a run with a checkpoint (running with checkpoints: ${n:-none}): $(tail -3 "$tmp/s2.log")"
 "$bin" resume --db "$tmp/shard-2.sqlite" --threads 1 >>"$tmp/s2.log" 2>&1 || bad "shard 2 resume"
 n=0; for i in 0 1 2; do
   k=$("$bin" query --db "$tmp/shard-$i.sqlite" --sql "SELECT count(*) FROM runs" --format csv | tail -1); n=$((n + k)); done

@@ -182,20 +182,33 @@ def run_digest(con, run_id):
     return h.hexdigest()
 
 
-# 11 results from the run summary + 15 derived by analysis::analyze_run (docs/analysis.md).
-def check_invariants(db, species=2, series=11, results=27, previous=None, allow_failed=False):
+def result_shapes(reference):
+    """{run_id: (scalar results, series, maps)} of the done runs of a reference results file."""
+    con = connect_ro(reference)
+    try:
+        return {r: (a, b, c) for r, a, b, c in con.execute(
+            "SELECT run_id, (SELECT count(*) FROM results x WHERE x.run_id = r.run_id), "
+            "(SELECT count(*) FROM series x WHERE x.run_id = r.run_id), "
+            "(SELECT count(*) FROM maps x WHERE x.run_id = r.run_id) FROM runs r WHERE state = 'done'")}
+    finally:
+        con.close()
+
+
+def check_invariants(db, reference, previous=None, allow_failed=False):
     """The invariants that must hold in a results file at ANY moment, e.g. right after a SIGKILL
     (read-only; returns (problems, snapshot)):
     - PRAGMA integrity_check = ok, foreign_key_check empty;
     - every run is pending, running or done (a kill is never a run failure);
-    - a done run has finished_at, exactly `results` scalars, `series` series, `species` maps and no
-      checkpoints; a run that is not done has no results, series or maps;
+    - a done run has finished_at, as many scalars, series and maps as the same run in the
+      uninterrupted `reference` file (so the counts follow what the engine and the analysis write),
+      and no checkpoints; a run that is not done has no results, series or maps;
     - at most 2 checkpoints per run, each with a matching CRC-32, none of a run that is not in the
       database;
     - a run done in `previous` (an earlier snapshot) is still done with the same digest (finished
       once, never written again).
     snapshot = {run_id: (state, digest or None, n_checkpoints, newest checkpoint step)}."""
     problems = []
+    shapes = result_shapes(reference)
     con = connect_ro(db)
     try:
         ic = con.execute("PRAGMA integrity_check").fetchall()
@@ -219,9 +232,12 @@ def check_invariants(db, species=2, series=11, results=27, previous=None, allow_
             if state == "done":
                 if not finished:
                     problems.append(f"done run {run_id} has no finished_at")
-                if (nres, nser, nmap) != (results, series, species):
+                want = shapes.get(run_id)
+                if want is None:
+                    problems.append(f"done run {run_id} is not done in the reference file")
+                elif (nres, nser, nmap) != want:
                     problems.append(f"done run {run_id} has {nres} results, {nser} series, {nmap} maps "
-                                    f"(expected {results}, {series}, {species})")
+                                    f"(the reference: {want[0]}, {want[1]}, {want[2]})")
                 if nck:
                     problems.append(f"done run {run_id} still has {nck} checkpoints (orphaned)")
             elif nres or nser or nmap:
@@ -353,6 +369,21 @@ def stop_process(pid, timeout=5.0):
 def have_gdb():
     from shutil import which
     return which("gdb") is not None and os.environ.get("FAULTS_NO_GDB", "") == ""
+
+
+def gdb_can_attach():
+    """gdb can attach to a process of ours (ptrace may be forbidden, e.g. in a container)."""
+    victim = subprocess.Popen(["sleep", "30"])
+    try:
+        g = subprocess.run(["gdb", "-nx", "-batch", "-p", str(victim.pid), "-ex", "detach"],
+                           capture_output=True, text=True, timeout=60)
+        out = g.stdout + g.stderr
+        return g.returncode == 0 and "ptrace" not in out and "Operation not permitted" not in out
+    except (OSError, subprocess.TimeoutExpired):
+        return False
+    finally:
+        victim.kill()
+        victim.wait()
 
 
 def where_is_writer(pid, kill=True, timeout=30):

@@ -2,12 +2,16 @@
 """Fault scenarios of the campaign runner and its results file (see docs/faults.md):
 
   disk-full           the results file's file system fills up during a campaign (a small tmpfs
-                      with a ballast file; without root: RLIMIT_FSIZE): the run fails with a clear
+                      with a ballast file; needs root, else skipped): the run fails with a clear
                       error and a non-zero exit, the file stays intact, and after space is freed
                       `resume` completes with results identical to an uninterrupted run
+  disk-full-rlimit    the same with a file-size limit (RLIMIT_FSIZE) instead of a full file system
+                      (any user; the writes fail with EFBIG)
   read-only           a results file that cannot be written (chmod 444, as an unprivileged user;
-                      a read-only mount, as root): `run`/`resume` refuse with a clear message and do
-                      not modify the file; `status`/`query` still work
+                      as root through setpriv, else skipped): `run`/`resume` refuse with a clear
+                      message and do not modify the file; `status`/`query` still work
+  read-only-mount     the same on a read-only mount, closed cleanly and with the -wal/-shm of a
+                      killed campaign (needs root, else skipped)
   two-runners         a second `run`/`resume` on a database in use refuses (flock on DB.lock),
                       also through another spelling of the path or a symbolic link; after the first
                       is killed the lock is free at once
@@ -16,7 +20,9 @@
                       CRC): `resume` warns, falls back to the older checkpoint or restarts, and ends
                       identical to an uninterrupted run
 
-usage: faults.py PIPEFLOW_BIN [SCENARIO ...]   (default: all; prints `N passed, M failed`)"""
+usage: faults.py PIPEFLOW_BIN [SCENARIO ...]   (default: all; prints `N passed, M failed`)
+Exit status: 1 if a check failed; else 77 (ctest's SKIP_RETURN_CODE) if a scenario could not run
+here (one `SKIPPED: scenario: reason` line each); else 0."""
 
 import hashlib
 import os
@@ -34,6 +40,11 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import faultlib as fl  # noqa: E402
 
 IS_ROOT = os.geteuid() == 0
+SKIP_EXIT = 77  # ctest SKIP_RETURN_CODE (tests/CMakeLists.txt)
+
+
+class Skip(Exception):
+    """A scenario that cannot run on this machine (no root, no setpriv, a mount that fails)."""
 
 
 def sha256(path):
@@ -89,10 +100,25 @@ class Env:
 
 
 def disk_full(e):
-    t, b = e.t, e.bin
+    """A tmpfs that fills up (root only)."""
+    if not IS_ROOT:
+        raise Skip("needs root to mount a small tmpfs (disk-full-rlimit runs the same checks with RLIMIT_FSIZE)")
     d = os.path.join(e.tmp, "full")
     os.makedirs(d, exist_ok=True)
-    use_tmpfs = mount_tmpfs(d, "16M")
+    if not mount_tmpfs(d, "16M"):
+        raise Skip("mount -t tmpfs failed")
+    disk_full_checks(e, d, True)
+
+
+def disk_full_rlimit(e):
+    """A file-size limit instead of a full file system (any user)."""
+    d = os.path.join(e.tmp, "full-rlimit")
+    os.makedirs(d, exist_ok=True)
+    disk_full_checks(e, d, False)
+
+
+def disk_full_checks(e, d, use_tmpfs):
+    t, b = e.t, e.bin
     limit = 300 * 1024
     try:
         db = os.path.join(d, "f.sqlite")
@@ -108,8 +134,9 @@ def disk_full(e):
             def preexec():
                 signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
                 resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
-            how = f"RLIMIT_FSIZE of {limit // 1024} KB (not root: no tmpfs)"
-        fl.log(f"disk-full: {how}")
+            how = f"RLIMIT_FSIZE of {limit // 1024} KB"
+        label = "disk-full" if use_tmpfs else "disk-full-rlimit"
+        fl.log(f"{label}: {how}")
 
         # a) Full from the start: the database cannot even be created.
         if use_tmpfs:
@@ -137,7 +164,7 @@ def disk_full(e):
         t.check(full_lines, f"disk-full: no 'database or disk is full' message: {p.stderr[-400:]}")
         fl.log(f"disk-full during the run: exit {p.returncode} after {took:.1f} s, {len(lines)} lines on stderr, "
                f"{len(full_lines)} name the full disk; last: {lines[-1:]}")
-        problems, snap = fl.check_invariants(db, species=2, allow_failed=True)
+        problems, snap = fl.check_invariants(db, e.ref, allow_failed=True)
         t.check(not problems, f"disk-full: results file after the failure: {problems}")
         st = fl.run(b, "status", "--db", db)
         t.check(st.returncode == 0, f"disk-full: status on the full disk: {st.stderr.strip()}")
@@ -152,7 +179,7 @@ def disk_full(e):
             os.remove(os.path.join(d, "ballast"))
         p = fl.run(b, "resume", "--db", db, "--threads", "2", "--checkpoint-every", "0.02")
         t.check(p.returncode == 0, f"disk-full: resume after freeing space: exit {p.returncode}: {p.stderr[-300:]}")
-        problems, snap = fl.check_invariants(db, species=2)
+        problems, snap = fl.check_invariants(db, e.ref)
         t.check(not problems, f"disk-full: after the resume: {problems}")
         t.check(e.done_count(db) == 4, f"disk-full: {e.done_count(db)} of 4 runs done after the resume")
         fl.compare_results(t, b, e.ref, db, "disk-full, resumed")
@@ -200,8 +227,7 @@ def read_only_checks(e, label, db, runner_prefix=(), reader_prefix=()):
 
 
 def read_only(e):
-    t = e.t
-    # a) chmod 444: as an unprivileged user (root ignores file modes).
+    # chmod 444: as an unprivileged user (root ignores file modes).
     d = os.path.join(e.tmp, "ro-mode")
     os.makedirs(d, exist_ok=True)
     db = os.path.join(d, "r.sqlite")
@@ -217,20 +243,19 @@ def read_only(e):
             os.chmod(e.spec, 0o644)
             prefix = ("setpriv", f"--reuid={nobody.pw_uid}", f"--regid={nobody.pw_gid}", "--clear-groups")
         else:
-            fl.log("read-only (chmod 444): skipped: root ignores file modes and setpriv is missing")
-            prefix = None
-    if prefix is not None:
-        os.chmod(db, 0o444)
-        read_only_checks(e, "chmod 444", db, prefix, prefix)
+            raise Skip("root ignores file modes, and setpriv (to run as nobody) is missing")
+    os.chmod(db, 0o444)
+    read_only_checks(e, "chmod 444", db, prefix, prefix)
 
-    # b) A read-only mount (root): the file as left by a clean close (no -wal, no -shm) ...
+
+def read_only_mount(e):
+    t = e.t
+    # A read-only mount (root): the file as left by a clean close (no -wal, no -shm) ...
     if not IS_ROOT:
-        fl.log("read-only mount: skipped (not root)")
-        return
+        raise Skip("needs root to mount and remount a tmpfs read-only")
     m = os.path.join(e.tmp, "ro-mount")
     if not mount_tmpfs(m, "16M"):
-        fl.log("read-only mount: skipped (mount failed)")
-        return
+        raise Skip("mount -t tmpfs failed")
     try:
         db = os.path.join(m, "r.sqlite")
         partly_done_db(e, db)
@@ -325,7 +350,7 @@ def two_runners(e):
     fl.log(f"two-runners: first runner {'killed mid-campaign' if alive else 'had already ended'} (lock file says "
            f"pid {stale}); resume: exit {p.returncode} in {time.time() - start:.1f} s: "
            f"{p.stderr.strip().splitlines()[0][:100]}")
-    problems, _ = fl.check_invariants(db, species=2)
+    problems, _ = fl.check_invariants(db, e.ref)
     t.check(not problems, f"two-runners: {problems}")
     fl.compare_results(t, b, e.ref, db, "two-runners")
 
@@ -428,12 +453,13 @@ def corrupt_checkpoint(e):
             t.check(all(w in mine for w in want),
                     f"corrupt-checkpoint {k} ({hows}): run {rid}: expected warnings {want}, got: {mine[:400]}")
             fl.log(f"corrupt-checkpoint {k}: run {rid} ({'+'.join(hows)}): {mine[:240] or '(no warning)'}")
-        problems, _ = fl.check_invariants(db, species=2)
+        problems, _ = fl.check_invariants(db, ref)
         t.check(not problems, f"corrupt-checkpoint {k}: {problems}")
         fl.compare_results(t, b, ref, db, f"corrupt-checkpoint {k} ({label})")
 
 
-SCENARIOS = {"disk-full": disk_full, "read-only": read_only, "two-runners": two_runners,
+SCENARIOS = {"disk-full": disk_full, "disk-full-rlimit": disk_full_rlimit, "read-only": read_only,
+             "read-only-mount": read_only_mount, "two-runners": two_runners,
              "corrupt-checkpoint": corrupt_checkpoint}
 
 
@@ -448,15 +474,25 @@ def main():
             fl.die(f"unknown scenario {n}; one of {', '.join(SCENARIOS)}")
     tmp = tempfile.mkdtemp(prefix="pf-faults-")
     start = time.time()
+    skipped = []
     try:
         e = Env(binary, tmp)
         for n in names:
             s = time.time()
             before = e.t.failed
-            SCENARIOS[n](e)
+            try:
+                SCENARIOS[n](e)
+            except Skip as why:
+                skipped.append(n)
+                fl.log(f"SKIPPED: {n}: {why}")
+                continue
             fl.log(f"--- {n}: {'ok' if e.t.failed == before else 'FAILED'} in {time.time() - s:.1f} s")
         fl.log(f"faults: {time.time() - start:.1f} s")
-        return e.t.finish()
+        rc = e.t.finish()
+        if rc == 0 and skipped:
+            fl.log(f"{len(skipped)} of {len(names)} scenarios skipped: {', '.join(skipped)}")
+            return SKIP_EXIT
+        return rc
     finally:
         for m in ("full", "ro-mount"):
             umount(os.path.join(tmp, m))

@@ -10,8 +10,9 @@ SQLite copies the WAL back into the database). After every kill the results file
 checkpoint CRCs, and the targeted transaction either complete or absent). At the end the campaign
 is resumed to completion and compared bit for bit with an uninterrupted run.
 
-usage: kill_resume.py PIPEFLOW_BIN [KILLS] [--targeted N] [--seed S] [--keep DIR]
-Prints `N passed, M failed`; exit status 0 if nothing failed."""
+usage: kill_resume.py PIPEFLOW_BIN [KILLS] [--targeted N] [--require-gdb] [--seed S] [--keep DIR]
+Prints `N passed, M failed`; exit status 0 if nothing failed, 1 if something did, and 77 (ctest's
+SKIP_RETURN_CODE) with --require-gdb when gdb is missing or cannot attach to a process here."""
 
 import argparse
 import json
@@ -27,6 +28,8 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import faultlib as fl  # noqa: E402
+
+SKIP_EXIT = 77  # ctest SKIP_RETURN_CODE (tests/CMakeLists.txt)
 
 # The targeted kill points, in the order they are used (cycled when --targeted exceeds 7).
 TARGETS = [
@@ -46,6 +49,9 @@ def main():
     ap.add_argument("kills", nargs="?", type=int, default=20, help="random SIGKILLs (default 20)")
     ap.add_argument("--targeted", type=int, default=None,
                     help="kills at exact transaction points with gdb (default 7 if gdb is installed, else 0)")
+    ap.add_argument("--require-gdb", action="store_true",
+                    help="the targeted kills are the point of this run: without a working gdb, exit 77 (skipped) "
+                         "instead of leaving them out")
     ap.add_argument("--seed", type=int, default=None, help="random seed (default: from the clock; printed)")
     ap.add_argument("--keep", default=None, help="work in this folder and keep it")
     ap.add_argument("--checkpoint-every", type=float, default=0.05)
@@ -55,9 +61,15 @@ def main():
     seed = a.seed if a.seed is not None else int(time.time() * 1000) % 1000000
     rng = random.Random(seed)
     gdb = fl.have_gdb()
+    why_not = "" if gdb else "gdb not installed (or FAULTS_NO_GDB set)"
+    if gdb and not fl.gdb_can_attach():
+        gdb, why_not = False, "gdb cannot attach to a process here (ptrace not permitted)"
+    if a.require_gdb and not gdb:
+        fl.log(f"SKIPPED: targeted kills: {why_not}")
+        return SKIP_EXIT
     targeted = a.targeted if a.targeted is not None else (len(TARGETS) if gdb else 0)
     if targeted and not gdb:
-        fl.log("note: gdb not found: no targeted kills")
+        fl.log(f"note: {why_not}: no targeted kills")
         targeted = 0
     tmp = a.keep or tempfile.mkdtemp(prefix="pf-kill-")
     os.makedirs(tmp, exist_ok=True)
@@ -230,7 +242,7 @@ def main():
 
         # Right after the kill, before anything opens the file: the WAL as recovery will see it.
         rec["wal"] = fl.wal_state(db)
-        problems, snap = fl.check_invariants(db, previous=snap)
+        problems, snap = fl.check_invariants(db, ref, previous=snap)
         t.check(not problems, f"kill {session} ({rec['class']}): {problems}")
         st = fl.run(binary, "status", "--db", db, "--json")
         t.check(st.returncode == 0, f"kill {session}: status after the kill failed: {st.stderr.strip()}")
@@ -266,7 +278,7 @@ def main():
                           str(a.checkpoint_every)], stdout=logf, stderr=logf, timeout=1200)
     t_final = time.time() - start
     t.check(fin.returncode == 0, f"final resume: {fl.describe_exit(fin.returncode)}")
-    problems, snap = fl.check_invariants(db, previous=snap)
+    problems, snap = fl.check_invariants(db, ref, previous=snap)
     t.check(not problems, f"after the final resume: {problems}")
     states = [s[0] for s in snap.values()]
     t.check(len(states) == total and all(s == "done" for s in states),
@@ -323,6 +335,8 @@ def main():
             f"the campaign finished after {len(killed)} kills; fewer than {a.kills} landed mid-run")
     t.check(len(mid) >= a.kills, f"only {len(mid)} kills landed mid-run (wanted >= {a.kills})")
     t.check(count("targeted-missed") == 0, f"{count('targeted-missed')} targeted kills missed their point")
+    t.check(count("targeted:") == targeted,
+            f"{count('targeted:')} of {targeted} targeted kills landed (the campaign ended before the rest)")
     rc = t.finish()
     if rc == 0 and not a.keep:
         shutil.rmtree(tmp, ignore_errors=True)

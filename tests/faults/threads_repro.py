@@ -67,7 +67,7 @@ def main():
                f"max attempts {attempts}")
 
         for label in ("B", "C", "D"):
-            problems, _ = fl.check_invariants(dbs[label])
+            problems, _ = fl.check_invariants(dbs[label], dbs["A"])
             t.check(not problems, f"{label}: {problems}")
             same = fl.compare_results(t, b, dbs["A"], dbs[label], f"{label} against A")
             fl.log(f"{label} against A (1 thread, uninterrupted): {'bit-identical' if same else 'DIFFERENT'}")
