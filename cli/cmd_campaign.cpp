@@ -14,6 +14,7 @@
 #include "cli/common.hpp"
 #include "sweep/campaign_runs.hpp"
 #include "sweep/mpi_campaign.hpp"
+#include "sweep/refine_runs.hpp"
 #include "sweep/run_export.hpp"
 #include "sweep/scene_run.hpp"
 #include "sweep/scheduler.hpp"
@@ -160,7 +161,9 @@ void run_session(const std::function<MpiTarget()>& prepare, const SessionOptions
     return;
   }
   const MpiTarget t = prepare();
-  const SchedulerReport r = run_campaign(t.db_path, t.campaign, opt);
+  // A campaign with a refine block goes on round by round (sweep/refine_runs.hpp); one without
+  // runs as before. (In MPI mode each session runs the rounds registered when it starts.)
+  const SchedulerReport r = run_campaign_refining(t.db_path, t.campaign, opt);
   if (int code = finish_report(r, t.db_path)) throw CLI::RuntimeError(code);
 }
 
@@ -185,20 +188,28 @@ void add_plan_command(CLI::App& app) {
       throughput = measured_throughput(store);
     }
     const CostEstimate e = estimate_cost(c, already, throughput, std::thread::hardware_concurrency());
+    const auto refine = refine_of(c);
     Json axes = Json::array();
     for (const auto& a : c.axes) axes.push_back({{"path", a.path}, {"values", a.values.size()}, {"zip", a.zip_group >= 0}});
     Json j{{"campaign", c.name}, {"runs", c.runs.size()}, {"excluded", c.excluded}, {"axes", axes},
            {"already_done", already}, {"database", path}, {"particle_steps", e.particle_steps},
            {"particle_steps_to_do", e.particle_steps_to_do}, {"throughput_per_core", e.throughput_per_core},
            {"throughput_measured", e.throughput_measured}, {"cores", e.cores}, {"estimated_wall_seconds", e.wall_seconds}};
+    if (refine)
+      j["refine"] = {{"axes", {refine->x_axis, refine->y_axis}}, {"by", refine->by}, {"rounds", refine->rounds},
+                     {"max_runs", refine->max_runs}};
     if (o->json) {
       std::cout << j.dump(2) << std::endl;
       return;
     }
-    std::printf("campaign %s: %zu runs (%zu excluded)\n", c.name.c_str(), c.runs.size(), c.excluded);
+    std::printf("campaign %s: %zu runs%s (%zu excluded)\n", c.name.c_str(), c.runs.size(),
+                refine ? " in the base grid" : "", c.excluded);
     for (const auto& a : c.axes)
       std::printf("  %-28s %3zu values%s\n", a.path.c_str(), a.values.size(), a.zip_group >= 0 ? " (zip)" : "");
-    std::printf("already done in %s: %ld\n", path.c_str(), already);
+    if (refine)
+      std::printf("refine: up to %ld more runs in %d rounds over %s x %s by %s (not in the estimate)\n",
+                  refine->max_runs, refine->rounds, refine->x_axis.c_str(), refine->y_axis.c_str(), refine->by.c_str());
+    std::printf("already done in %s: %ld%s\n", path.c_str(), already, refine ? " (of the base grid)" : "");
     std::printf("work: %.3g particle-steps in all, %.3g to do\n", e.particle_steps, e.particle_steps_to_do);
     std::printf("estimate: %s on %u cores at %.3g particle-steps/s per core (%s)\n", eta_text(e.wall_seconds).c_str(),
                 e.cores, e.throughput_per_core,
@@ -219,7 +230,7 @@ void add_run_command(CLI::App& app) {
       const std::string path = o->db.empty() ? default_db(c) : o->db;
       auto lock = lock_results(path);
       db::Store store = create_results(path);
-      register_campaign(store, c);
+      register_campaign_refined(store, c);  // with the refined rounds its results already decide
       return MpiTarget{path, c.name, lock};
     }, o->session);
   });
@@ -242,12 +253,33 @@ void add_resume_command(CLI::App& app) {
   });
 }
 
-/// `status` for people: one line per campaign, then its running and failed runs.
+/// A refined campaign's runs and done runs per refine_round (docs/campaigns.md "Refinement");
+/// an empty list for a campaign without refinement.
+Json refine_rounds(const db::Reader& store, const std::string& campaign) {
+  Json rounds = Json::array();
+  const auto axes = store.campaign_axes(campaign);
+  if (std::find(axes.begin(), axes.end(), kRefineRoundAxis) == axes.end()) return rounds;
+  std::string quoted;  // campaign names are letters, digits, '-', '_', '.'; quoted all the same
+  for (char ch : campaign) quoted += ch == '\'' ? std::string("''") : std::string(1, ch);
+  const db::Table t = store.query(
+      "SELECT CAST(json_extract(cr.grid_json, '$.refine_round') AS INTEGER) AS round, count(*), "
+      "sum(r.state = 'done') FROM campaign_runs AS cr JOIN runs AS r ON r.run_id = cr.run_id "
+      "WHERE cr.campaign = '" + quoted + "' GROUP BY round ORDER BY round");
+  for (const auto& row : t.rows)
+    rounds.push_back({{"round", json_of(row[0])}, {"runs", json_of(row[1])}, {"done", json_of(row[2])}});
+  return rounds;
+}
+
+/// `status` for people: one line per campaign, its rounds of refinement, then its running and
+/// failed runs.
 void print_status(const Json& campaigns) {
   for (const auto& c : campaigns) {
     std::printf("%s: %lld pending, %lld running, %lld done, %lld failed\n", c["campaign"].get<std::string>().c_str(),
                 c["pending"].get<long long>(), c["running"].get<long long>(), c["done"].get<long long>(),
                 c["failed"].get<long long>());
+    for (const auto& r : c["refine_rounds"])
+      std::printf("  refine_round %lld: %lld runs, %lld done\n", r["round"].get<long long>(), r["runs"].get<long long>(),
+                  r["done"].get<long long>());
     for (const auto& r : c["running_runs"])
       std::printf("  running %s  %5.1f%%\n", r["run_id"].get<std::string>().c_str(), 100 * r["progress"].get<double>());
     for (const auto& r : c["failed_runs"])
@@ -276,7 +308,8 @@ void add_status_command(CLI::App& app) {
       for (const auto& r : store.runs(c.campaign, db::kFailed))
         failed.push_back({{"run_id", r.run_id}, {"attempts", r.attempts}, {"error", r.error}});
       j.push_back({{"campaign", c.campaign}, {"pending", c.pending}, {"running", c.running}, {"done", c.done},
-                   {"failed", c.failed}, {"running_runs", running}, {"failed_runs", failed}});
+                   {"failed", c.failed}, {"running_runs", running}, {"failed_runs", failed},
+                   {"refine_rounds", refine_rounds(store, c.campaign)}});
     }
     if (o->json) std::cout << j.dump(2) << std::endl;
     else print_status(j);

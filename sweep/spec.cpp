@@ -1,5 +1,7 @@
 #include "sweep/spec.hpp"
 
+#include "sweep/refine_spec.hpp"
+
 #include <openssl/evp.h>
 
 #include <cctype>
@@ -168,6 +170,7 @@ SpecBlocks read_spec(const Json& spec, Campaign& c, std::vector<InputIssue>& iss
   read_axes(top.raw("grid"), "grid", -1, c.axes, issues);
   blocks.zip_is_list = read_zip(top, c.axes, issues);
   blocks.excludes = read_excludes(top, c.axes, issues);
+  read_refine_block(top.raw("refine"), c.axes, issues);  // kept in c.spec; refine_of(c) reads it
   top.finish();
   return blocks;
 }

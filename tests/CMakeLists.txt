@@ -84,3 +84,9 @@ if(PIPEFLOW_HAVE_MPI)
   add_test(NAME e2e_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/mpi_test.sh $<TARGET_FILE:pipeflow> ${MPIEXEC_EXECUTABLE})
   set_tests_properties(e2e_mpi PROPERTIES LABELS unit TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
+
+# Self-refining phase diagrams (issue 13): the refinement rule on synthetic boundaries and the
+# refine spec block; tests/e2e/refine_test.sh runs a refined campaign, killed and resumed.
+pipeflow_test(refine_unit_tests unit pipeflow_sweep sweep/refine_test.cpp sweep/refine_spec_test.cpp)
+add_test(NAME e2e_refine COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/refine_test.sh $<TARGET_FILE:pipeflow>)
+set_tests_properties(e2e_refine PROPERTIES LABELS unit TIMEOUT 600)
