@@ -10,6 +10,7 @@
 #include "analysis/fundamental.hpp"
 #include "analysis/regime.hpp"
 #include "cli/common.hpp"
+#include "sweep/refine_runs.hpp"  // kRefineRoundAxis
 
 #include "engine/json_reader.hpp"
 #include "engine/scene.hpp"
@@ -166,6 +167,9 @@ Selection select_runs(const CampaignData& c, const std::vector<std::pair<std::st
   }
   for (const auto& axis : c.axes) {
     const bool is_used = std::any_of(used.begin(), used.end(), [&](const auto& u) { return u.second == axis; });
+    // refine_round records which round chose a point, not a parameter: the points of different
+    // rounds differ in the refined axes already (docs/campaigns.md "Refinement").
+    if (axis == kRefineRoundAxis) continue;
     if (!is_used && s.levels[axis].size() > 1)
       throw InputError({{"--where", axis, "axis " + axis + " has " + std::to_string(s.levels[axis].size()) +
                                               " values (" + join(s.levels[axis]) + ") in the selection; fix one with --where " +

@@ -45,6 +45,11 @@ head -1 "$tmp/query.csv" | grep -q "refine_round" && ok || bad "query lacks refi
 "$bin" status --db "$tmp/ref.sqlite" >"$tmp/status.txt"
 grep -q "refine_round 2: 3 runs, 3 done" "$tmp/status.txt" && ok || bad "status: $(cat "$tmp/status.txt")"
 
+# plot phase takes the irregular point set (refine_round is not a parameter to fix with --where).
+"$bin" plot phase --db "$tmp/ref.sqlite" --x volume_fraction --y pipe.aspect_ratio --metric mass_flux_mean \
+  --out "$tmp/phase.svg" >"$tmp/plot.log" 2>&1 && grep -q "12 runs" "$tmp/plot.log" && [ -s "$tmp/phase.svg" ] && ok ||
+  bad "plot phase on a refined campaign: $(cat "$tmp/plot.log")"
+
 # 2. Killed with SIGKILL at several moments (base grid and rounds), resumed each time.
 "$bin" run "$tmp/spec.json" --db "$tmp/kill.sqlite" --threads 2 --checkpoint-every 0.2 >"$tmp/kill.log" 2>&1 &
 pid=$!; sleep 1.0; kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
