@@ -1,4 +1,4 @@
-// Fail every write once (issue 17; docs/faults.md "Every write failing once"). A test VFS, a thin
+// Fail every write once (issue 17; docs/faults.md §5). A test VFS, a thin
 // wrapper over SQLite's default VFS registered as the process's default, fails the Nth xWrite,
 // xSync or xTruncate (counted together over every file SQLite opens: the database, its WAL, a
 // rollback journal, temporary files) with an I/O error (SQLITE_IOERR_WRITE / _FSYNC / _TRUNCATE),
@@ -17,16 +17,16 @@
 //               (`pipeflow resume`: run_campaign; or `pipeflow run` again if registration failed);
 //               the file must then equal the uninterrupted one in every run's state, scalars,
 //               series and maps (wall times and timestamps left out), and no run may have been
-//               finished twice (a test-only trigger logs every transition to done).
+//               finished twice (a test-only trigger logs every update to done).
 //   checkpoint: one save_checkpoint (and the close of the store) on an existing file with two
 //               checkpoints: afterwards the file holds the checkpoints from before or from after,
 //               exactly as the call reported; a retry gives the state after.
 //   merge:      one merge_from of a shard into an existing file (and the close): the same.
 //
-// The sweep covers every N of every case when PIPEFLOW_IO_SWEEP=full; by default (ctest) the first
-// and last kEdge writes of each case and every kStride-th in between (the two variants at offset
-// strides). PIPEFLOW_IO_SWEEP=K takes every K-th. The summary lines ("io sweep ...") give W, the
-// outcomes and the time.
+// The single operations are swept over every N. The campaign's W is larger: by default (ctest) its
+// first and last kEdge writes and every kStride-th in between (the two variants at offset strides);
+// PIPEFLOW_IO_SWEEP=full takes every N, PIPEFLOW_IO_SWEEP=K every K-th (of every case). The summary
+// lines ("io sweep ...") give W, the outcomes and the time; PIPEFLOW_IO_KEEP=1 keeps the files.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -592,14 +592,15 @@ SchedulerOptions campaign_options() {
   return o;
 }
 
-/// A trigger (test-only, in the results file) logs every run that becomes done: a run finished
-/// twice would leave two rows. Installed by the test between registration and run_campaign.
+/// A trigger (test-only, in the results file) logs every update that sets a run's state to done
+/// (committed ones only: a rolled-back finish takes its row with it), so a run finished twice
+/// leaves two rows. Installed by the test between registration and run_campaign.
 void install_done_log(const std::string& path) {
   Paused p;
   Sql s(path, true);
   s.exec("CREATE TABLE IF NOT EXISTS test_done_log (run_id TEXT NOT NULL);"
          "CREATE TRIGGER IF NOT EXISTS test_done_log_trigger AFTER UPDATE OF state ON runs "
-         "WHEN NEW.state = 'done' AND OLD.state <> 'done' BEGIN "
+         "WHEN NEW.state = 'done' BEGIN "
          "INSERT INTO test_done_log (run_id) VALUES (NEW.run_id); END;");
 }
 
@@ -716,8 +717,11 @@ void check_final(const std::string& db, const Dump& ref, Report& r) {
   if (!twice.empty()) r.problems.push_back("a run was finished more than once: " + twice[0]);
   const std::string n = s.one("SELECT count(DISTINCT run_id) FROM test_done_log");
   if (n != "i3") r.problems.push_back("done log holds " + n + " runs, expected 3");
+  // An attempt cut short from outside (the database failing, not the run) is given back (release,
+  // requeue_running; db/store.hpp): every run ends with the one attempt that finished it.
   r.kv["max_attempts"] = s.value("SELECT max(attempts) FROM runs");
-  if (r.num("max_attempts") > 2) r.problems.push_back("a run took " + r.kv["max_attempts"] + " attempts");
+  const std::string other = s.value("SELECT count(*) FROM runs WHERE attempts <> 1");
+  if (other != "0") r.problems.push_back(other + " runs with attempts other than 1 (max " + r.kv["max_attempts"] + ")");
 }
 
 /// One N of the campaign sweep (in the child).
