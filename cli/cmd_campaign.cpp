@@ -1,6 +1,7 @@
 // `pipeflow plan | run | resume | status | query | export`: campaigns over the results database.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -270,6 +271,27 @@ Json refine_rounds(const db::Reader& store, const std::string& campaign) {
   return rounds;
 }
 
+/// The named columns of `t`, in the order given; InputError naming --columns for a name it lacks.
+db::Table only_columns(const db::Table& t, const std::vector<std::string>& names) {
+  std::vector<std::size_t> keep;
+  for (const auto& n : names) {
+    const auto it = std::find(t.columns.begin(), t.columns.end(), n);
+    if (it == t.columns.end()) {
+      std::string known;
+      for (const auto& c : t.columns) known += (known.empty() ? "" : ", ") + c;
+      throw InputError({{"--columns", n, "no such column (the table has: " + known + ")"}});
+    }
+    keep.push_back(static_cast<std::size_t>(it - t.columns.begin()));
+  }
+  db::Table out;
+  for (auto k : keep) out.columns.push_back(t.columns[k]);
+  for (const auto& row : t.rows) {
+    out.rows.emplace_back();
+    for (auto k : keep) out.rows.back().push_back(row[k]);
+  }
+  return out;
+}
+
 /// `status` for people: one line per campaign, its rounds of refinement, then its running and
 /// failed runs.
 void print_status(const Json& campaigns) {
@@ -321,14 +343,20 @@ void add_status_command(CLI::App& app) {
 }
 
 void add_query_command(CLI::App& app) {
-  struct O { std::string db, campaign, sql, format = "table"; };
+  struct O { std::string db, campaign, sql, format = "table"; std::vector<std::string> columns; };
   auto o = std::make_shared<O>();
   auto* cmd = app.add_subcommand("query", "One row per run (grid parameters, state, scalar results), or any SELECT");
   cmd->add_option("--db", o->db, "Results database")->required();
   cmd->add_option("--campaign", o->campaign, "Campaign (default: the only one)");
   cmd->add_option("--sql", o->sql, "A read-only SQL statement (see docs/schema.md)");
+  cmd->add_option("--columns", o->columns,
+                  "Only these columns of the per-run table, in this order (comma-separated names, e.g. "
+                  "run_id,volume_fraction,state,mass_flux_mean)")
+      ->delimiter(',');
   cmd->add_option("--format", o->format, "table, csv or json")->check(CLI::IsMember({"table", "csv", "json"}));
   cmd->callback([o]() {
+    if (!o->sql.empty() && !o->columns.empty())
+      throw InputError({{"--columns", "", "selects columns of the per-run table; with --sql, name them in the SELECT"}});
     db::Reader store = open_results_to_read(o->db);
     if (!o->sql.empty()) {
       try {
@@ -339,7 +367,8 @@ void add_query_command(CLI::App& app) {
       return;
     }
     const std::string name = resolve_campaign(store, o->campaign, o->db);
-    print_table(with_regime_names(store.campaign_table(name)), o->format);
+    const db::Table t = with_regime_names(store.campaign_table(name));
+    print_table(o->columns.empty() ? t : only_columns(t, o->columns), o->format);
   });
 }
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Set up (missing Debian packages, Release build), then run the quick-start campaign
 # (campaigns/quickstart.json: 8 short runs over volume fraction x texture, dt auto, about 10 s on
-# 2 cores) into results/quickstart.sqlite, print their table, draw the phase diagram
+# 2 cores) into results/quickstart.sqlite, print a few key columns of their table, draw the phase diagram
 # (results/quickstart-phase.png) and print where the database and the figure are.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
@@ -13,7 +13,9 @@ echo
 # run skips what an earlier demo already finished; Ctrl-C checkpoints, `pipeflow resume` continues.
 "$bin" run campaigns/quickstart.json --db "$db"
 echo
-"$bin" query --db "$db" --campaign quickstart
+# A few columns a person reads at a glance; `query` without --columns prints every stored result.
+"$bin" query --db "$db" --campaign quickstart \
+  --columns pipe.texture,volume_fraction,state,mass_flux_mean,mass_flux_stderr,regime_name,wave_speed
 echo
 fig="$PIPEFLOW_ROOT/results/quickstart-phase.png"
 "$bin" plot phase --db "$db" --campaign quickstart --x volume_fraction --y pipe.texture \
@@ -22,4 +24,4 @@ echo
 echo "Database: $db"
 echo "Figure:   $fig  (mass flux over volume fraction x texture; more in docs/analysis.md)"
 echo "  e.g.  sqlite3 $db 'SELECT * FROM campaign_status'"
-echo "        $bin query --db $db --format csv"
+echo "        $bin query --db $db --format csv      # every column: grid values and all stored results"

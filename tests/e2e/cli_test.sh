@@ -100,6 +100,11 @@ state="$("$bin" query --db "$tmp/two.sqlite" --format csv --sql "SELECT state ||
 [ $rc = 2 ] && grep -q "^error: --sql = DELETE FROM runs: " "$tmp/refused.log" && ok || bad "refused query: exit $rc: $(cat "$tmp/refused.log")"
 "$bin" run "$tmp/two.json" --db "$tmp/done.sqlite" --threads 1 >/dev/null 2>&1 && "$bin" status --db "$tmp/done.sqlite" --all-done >/dev/null &&
   ok || bad "status --all-done after a complete run"
+# query --columns: only the named columns, in that order; an unknown name is bad input (exit 2).
+[ "$("$bin" query --db "$tmp/done.sqlite" --format csv --columns state,volume_fraction | head -2 | tr '\n' ' ')" = "state,volume_fraction done,0.15 " ] &&
+  ok || bad "query --columns: $("$bin" query --db "$tmp/done.sqlite" --format csv --columns state,volume_fraction 2>&1 | head -3)"
+"$bin" query --db "$tmp/done.sqlite" --columns state,nonesuch >/dev/null 2>"$tmp/cols.log"; rc=$?
+[ $rc = 2 ] && grep -q "^error: --columns = nonesuch: no such column" "$tmp/cols.log" && ok || bad "query --columns nonesuch: exit $rc: $(cat "$tmp/cols.log")"
 
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ]
