@@ -109,13 +109,13 @@ void NeighborList::collect_history(const Particles& p) {
   }
 }
 
-void NeighborList::build(Particles& p) {
-  collect_history(p);
-  const std::size_t n = p.size();
-  const double R = s_.pipe_radius, L = s_.length, halfL = 0.5 * L;
-  const int ncells = ncx_ * ncx_ * ncz_;
+// The steps of build after collect_history, declared [[gnu::always_inline]] (neighbors.hpp).
 
+void NeighborList::sort_by_cell(Particles& p) {
   // Counting sort of the particles by cell, then reorder all particle arrays.
+  const std::size_t n = p.size();
+  const double R = s_.pipe_radius;
+  const int ncells = ncx_ * ncx_ * ncz_;
   cell_of_.resize(n);
   count_.assign(ncells + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
@@ -137,10 +137,15 @@ void NeighborList::build(Particles& p) {
     for (std::size_t i = 0; i < n; ++i) order_[fill[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
   }
   p.permute(order_);
+}
 
+void NeighborList::list_pairs(const Particles& p) {
   // Pair list over each cell's stencil runs (configure), j > i by slot, in slot order. Every
   // candidate is written and the count advanced only when it is within the cut-off: no branch on
   // the distance test (about half the candidates pass, an unpredictable branch).
+  const std::size_t n = p.size();
+  const double L = s_.length, halfL = 0.5 * L;
+  const int ncells = ncx_ * ncx_ * ncz_;
   start.assign(n + 1, 0);
   spring.clear();
   const double skin = s_.skin;
@@ -177,8 +182,12 @@ void NeighborList::build(Particles& p) {
   start[n] = static_cast<std::uint32_t>(partner.size());
   spring.assign(partner.size(), Vec3::Zero());
   touch.assign(partner.size(), 0);
+}
 
+void NeighborList::list_texture(const Particles& p) {
   // Grain-texture list: only grains within reach of the wall look at the texture bins.
+  const std::size_t n = p.size();
+  const double R = s_.pipe_radius, L = s_.length, halfL = 0.5 * L;
   tstart.assign(n + 1, 0);
   tpartner.clear();
   const int br = tbins_ >= 3 ? 1 : 0;
@@ -206,8 +215,12 @@ void NeighborList::build(Particles& p) {
   tstart[n] = static_cast<std::uint32_t>(tpartner.size());
   tspring.assign(tpartner.size(), Vec3::Zero());
   ttouch.assign(tpartner.size(), 0);
+}
 
-  // Carry the histories over.
+void NeighborList::carry_history(const Particles& p) {
+  // What collect_history gathered from the old list, onto the new entries of the same two
+  // bodies (grains by permanent id): history and touch flag.
+  const std::size_t n = p.size();
   if (!hist_.empty())
     for (std::size_t i = 0; i < n; ++i)
       for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
@@ -231,6 +244,14 @@ void NeighborList::build(Particles& p) {
             break;
           }
       }
+}
+
+void NeighborList::build(Particles& p) {
+  collect_history(p);
+  sort_by_cell(p);
+  list_pairs(p);
+  list_texture(p);
+  carry_history(p);
   x_at_build = p.x;
   ++builds;
 }

@@ -63,6 +63,12 @@ class NeighborList {
     std::uint8_t touch;
   };
   void collect_history(const Particles& p);
+  // The further steps of build, in this order (engine/neighbors.cpp). Always inlined: build stays
+  // one function as before the split, and its inner pair loop the same instructions.
+  [[gnu::always_inline]] inline void sort_by_cell(Particles& p);         // cell_start_; permutes p
+  [[gnu::always_inline]] inline void list_pairs(const Particles& p);     // start, partner, spring, touch
+  [[gnu::always_inline]] inline void list_texture(const Particles& p);   // tstart, tpartner, tspring, ttouch
+  [[gnu::always_inline]] inline void carry_history(const Particles& p);  // histories onto the new entries
   NeighborSettings s_{};
   std::vector<TextureSphere> texture_;
   std::vector<std::uint32_t> tbin_start_;  // texture spheres sorted by z bin
