@@ -230,6 +230,8 @@ Scene scene_from_json(const Json& j, const std::string& prefix) {
   return s;
 }
 
+// A flat list of checks, one per line, in the order of docs/scene.md (long on purpose: each line
+// is one field's rule, with its unit in the message).
 void validate_scene(const Scene& s, std::vector<InputIssue>& issues, const std::string& prefix) {
   auto at = [&](const std::string& p) { return prefix.empty() ? p : prefix + "." + p; };
   auto bad = [&](const std::string& p, double v, const std::string& msg) {

@@ -74,7 +74,7 @@ PhaseLayout phase_layout(const PhaseFigure& f) {
   l.rows = (n + l.columns - 1) / l.columns;
   int nx = 1, ny = 1;
   for (const auto& x : f.facets) nx = std::max<int>(nx, static_cast<int>(x.xlevels.size())), ny = std::max<int>(ny, static_cast<int>(x.ylevels.size()));
-  // Cells at least 34 pt, facets at least 300 x 240.
+  // Cells of 34 to 70 pt, heat maps at least 240 x 200 pt.
   const double cell = std::clamp(360.0 / std::max(nx, ny), 34.0, 70.0);
   l.aw = std::max(240.0, cell * nx);
   l.ah = std::max(200.0, cell * ny);
