@@ -25,8 +25,9 @@
 //
 // The single operations are swept over every N. The campaign's W is larger: by default (ctest) its
 // first and last kEdge writes and every kStride-th in between (the two variants at offset strides);
-// PIPEFLOW_IO_SWEEP=full takes every N, PIPEFLOW_IO_SWEEP=K every K-th (of every case). The summary
-// lines ("io sweep ...") give W, the outcomes and the time; PIPEFLOW_IO_KEEP=1 keeps the files.
+// PIPEFLOW_IO_SWEEP=full takes every N, PIPEFLOW_IO_SWEEP=K every K-th (of every case),
+// PIPEFLOW_IO_SWEEP=n:17,230 just those. The summary lines ("io sweep ...") give W, the outcomes and
+// the time; PIPEFLOW_IO_KEEP=1 keeps the files (and the last case's stderr) in /tmp/pf-iofault-*.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -505,6 +506,14 @@ std::vector<long> selection(long w, long edge, long stride, long offset, std::st
   if (mode == "full" || mode == "1") {
     for (long n = 1; n <= w; ++n) out.push_back(n);
     *how = "every N (PIPEFLOW_IO_SWEEP=full)";
+    return out;
+  }
+  if (mode.rfind("n:", 0) == 0) {  // n:17,230: just these (to look at one N again)
+    std::stringstream list(mode.substr(2));
+    std::string item;
+    while (std::getline(list, item, ','))
+      if (const long n = std::atol(item.c_str()); n >= 1 && n <= w) out.push_back(n);
+    *how = "N in " + mode.substr(2) + " (PIPEFLOW_IO_SWEEP=" + mode + ")";
     return out;
   }
   if (!mode.empty() && std::atol(mode.c_str()) > 1) {
