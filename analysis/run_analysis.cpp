@@ -42,6 +42,75 @@ std::vector<std::string> run_scalar_names(std::size_t species) {
   return names;
 }
 
+namespace {
+
+using Scalars = std::map<std::string, double>;
+
+/// VFD and Lacey of the smallest against the largest species, with their growth measures.
+void add_axial_segregation(Scalars& out, const RunInput& in, const SpeciesPair& pair, std::size_t species) {
+  if (!(pair.valid && in.species_maps.size() == species)) return;
+  // VFD and Lacey are symmetric in the two species: computed in species order.
+  const auto lo = static_cast<std::size_t>(std::min(pair.small, pair.large));
+  const auto hi = static_cast<std::size_t>(std::max(pair.small, pair.large));
+  const SegregationSeries s =
+      segregation_series(in.species_maps[lo], in.species_maps[hi], in.pipe_diameter, in.t_start);
+  out["vfd"] = s.vfd_mean;
+  out["vfd_final"] = s.vfd_final;
+  out["vfd_random"] = s.vfd_random_mean;
+  out["lacey_index"] = s.lacey_mean;
+  out["vfd_cell_width"] = s.cell_width;
+  out["vfd_last_third_over_floor"] = last_third_over_floor(s.time, s.vfd, s.vfd_random, in.t_start);
+  const Trend tv = batch_trend(s.time, s.vfd, in.t_start);
+  out["vfd_slope"] = tv.slope;
+  out["vfd_slope_stderr"] = tv.stderr_;
+  out["lacey_last_third_over_floor"] =
+      last_third_over_floor(s.time, s.lacey_variance, s.lacey_variance_random, in.t_start);
+  const Trend tl = batch_trend(s.time, s.lacey, in.t_start);
+  out["lacey_slope"] = tl.slope;
+  out["lacey_slope_stderr"] = tl.stderr_;
+}
+
+/// The radial index S_r of the smallest against the largest species, with its growth measures.
+void add_radial_segregation(Scalars& out, const RunInput& in, const SpeciesPair& pair, std::size_t species) {
+  if (!(pair.valid && in.radial_maps.size() == species && in.species_diameters.size() == species)) return;
+  const auto small = static_cast<std::size_t>(pair.small), large = static_cast<std::size_t>(pair.large);
+  const double R = 0.5 * in.pipe_diameter;
+  const RadialGeometry g{R, in.length, R - 0.5 * in.species_diameters[small], R - 0.5 * in.species_diameters[large]};
+  const RadialSeries r = radial_segregation_series(in.radial_maps[small], in.radial_maps[large], g, in.t_start);
+  out["radial_segregation"] = r.index_mean;
+  out["radial_random"] = r.random_mean;
+  std::vector<double> magnitude(r.index.size());
+  for (std::size_t k = 0; k < r.index.size(); ++k) magnitude[k] = std::fabs(r.index[k]);
+  out["radial_last_third_over_floor"] = last_third_over_floor(r.time, magnitude, r.random, in.t_start);
+  const Trend tr = batch_trend(r.time, r.index, in.t_start);
+  out["radial_slope"] = tr.slope;
+  out["radial_slope_stderr"] = tr.stderr_;
+}
+
+/// Collision rates per species and over all grains [1/s per grain].
+void add_collision_rates(Scalars& out, const RunInput& in, std::size_t species) {
+  if (!(in.onsets.size() == species && in.species_grains.size() == species)) return;
+  for (int kind = 0; kind < 3; ++kind) {
+    std::vector<double> total(in.time.size(), 0.0);
+    double grains = 0;
+    bool complete = true;
+    for (std::size_t sp = 0; sp < species; ++sp) {
+      const OnsetSeries& o = in.onsets[sp];
+      const std::vector<double>& c = kind == 0 ? o.grain : kind == 1 ? o.wall : o.texture;
+      out[rate_name(kOnsetKinds[kind], sp)] = onset_rate(in.time, c, in.species_grains[sp], in.t_start);
+      if (c.size() != in.time.size()) {
+        complete = false;
+        continue;
+      }
+      for (std::size_t i = 0; i < c.size(); ++i) total[i] += c[i];
+      grains += in.species_grains[sp];
+    }
+    if (complete) out[std::string("collision_rate_") + kOnsetKinds[kind]] = onset_rate(in.time, total, grains, in.t_start);
+  }
+}
+
+}  // namespace
+
 std::map<std::string, double> analyze_run(const RunInput& in, const RegimeThresholds& th) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::map<std::string, double> out;
@@ -81,62 +150,9 @@ std::map<std::string, double> analyze_run(const RunInput& in, const RegimeThresh
     out["segregation_species_small"] = pair.small;
     out["segregation_species_large"] = pair.large;
   }
-  if (pair.valid && in.species_maps.size() == species) {
-    // VFD and Lacey are symmetric in the two species: computed in species order.
-    const auto lo = static_cast<std::size_t>(std::min(pair.small, pair.large));
-    const auto hi = static_cast<std::size_t>(std::max(pair.small, pair.large));
-    const SegregationSeries s =
-        segregation_series(in.species_maps[lo], in.species_maps[hi], in.pipe_diameter, in.t_start);
-    out["vfd"] = s.vfd_mean;
-    out["vfd_final"] = s.vfd_final;
-    out["vfd_random"] = s.vfd_random_mean;
-    out["lacey_index"] = s.lacey_mean;
-    out["vfd_cell_width"] = s.cell_width;
-    out["vfd_last_third_over_floor"] = last_third_over_floor(s.time, s.vfd, s.vfd_random, in.t_start);
-    const Trend tv = batch_trend(s.time, s.vfd, in.t_start);
-    out["vfd_slope"] = tv.slope;
-    out["vfd_slope_stderr"] = tv.stderr_;
-    out["lacey_last_third_over_floor"] =
-        last_third_over_floor(s.time, s.lacey_variance, s.lacey_variance_random, in.t_start);
-    const Trend tl = batch_trend(s.time, s.lacey, in.t_start);
-    out["lacey_slope"] = tl.slope;
-    out["lacey_slope_stderr"] = tl.stderr_;
-  }
-  if (pair.valid && in.radial_maps.size() == species && in.species_diameters.size() == species) {
-    const auto small = static_cast<std::size_t>(pair.small), large = static_cast<std::size_t>(pair.large);
-    const double R = 0.5 * in.pipe_diameter;
-    const RadialGeometry g{R, in.length, R - 0.5 * in.species_diameters[small], R - 0.5 * in.species_diameters[large]};
-    const RadialSeries r = radial_segregation_series(in.radial_maps[small], in.radial_maps[large], g, in.t_start);
-    out["radial_segregation"] = r.index_mean;
-    out["radial_random"] = r.random_mean;
-    std::vector<double> magnitude(r.index.size());
-    for (std::size_t k = 0; k < r.index.size(); ++k) magnitude[k] = std::fabs(r.index[k]);
-    out["radial_last_third_over_floor"] = last_third_over_floor(r.time, magnitude, r.random, in.t_start);
-    const Trend tr = batch_trend(r.time, r.index, in.t_start);
-    out["radial_slope"] = tr.slope;
-    out["radial_slope_stderr"] = tr.stderr_;
-  }
-
-  // Collision rates per species and over all grains [1/s per grain].
-  if (in.onsets.size() == species && in.species_grains.size() == species) {
-    for (int kind = 0; kind < 3; ++kind) {
-      std::vector<double> total(in.time.size(), 0.0);
-      double grains = 0;
-      bool complete = true;
-      for (std::size_t sp = 0; sp < species; ++sp) {
-        const OnsetSeries& o = in.onsets[sp];
-        const std::vector<double>& c = kind == 0 ? o.grain : kind == 1 ? o.wall : o.texture;
-        out[rate_name(kOnsetKinds[kind], sp)] = onset_rate(in.time, c, in.species_grains[sp], in.t_start);
-        if (c.size() != in.time.size()) {
-          complete = false;
-          continue;
-        }
-        for (std::size_t i = 0; i < c.size(); ++i) total[i] += c[i];
-        grains += in.species_grains[sp];
-      }
-      if (complete) out[std::string("collision_rate_") + kOnsetKinds[kind]] = onset_rate(in.time, total, grains, in.t_start);
-    }
-  }
+  add_axial_segregation(out, in, pair, species);
+  add_radial_segregation(out, in, pair, species);
+  add_collision_rates(out, in, species);
   if (flux.samples >= 2) {
     RegimeInput r{flux, wave, in.mass, in.length, in.pipe_diameter, in.gravity, in.stopped_jammed};
     out["regime"] = static_cast<double>(static_cast<int>(classify_regime(r, th)));
