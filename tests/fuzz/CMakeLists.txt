@@ -11,9 +11,12 @@ add_executable(spec_fuzzer spec_fuzzer.cpp
   ${PROJECT_SOURCE_DIR}/engine/scene_error.cpp
   ${PROJECT_SOURCE_DIR}/engine/json_reader.cpp
   ${PROJECT_SOURCE_DIR}/engine/scene.cpp
-  ${PROJECT_SOURCE_DIR}/sweep/spec.cpp)
+  ${PROJECT_SOURCE_DIR}/sweep/spec.cpp
+  ${PROJECT_SOURCE_DIR}/sweep/refine_spec.cpp)
 target_include_directories(spec_fuzzer PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(spec_fuzzer PRIVATE ${PIPEFLOW_FUZZ_FLAGS} -g)
 target_link_options(spec_fuzzer PRIVATE ${PIPEFLOW_FUZZ_FLAGS})
-target_link_libraries(spec_fuzzer PRIVATE nlohmann_json::nlohmann_json Eigen3::Eigen OpenSSL::Crypto)
+# The refine block's checks name the results a run stores (sweep/scene_run, analysis/run_analysis):
+# those come uninstrumented from the project's library.
+target_link_libraries(spec_fuzzer PRIVATE pipeflow_sweep nlohmann_json::nlohmann_json Eigen3::Eigen OpenSSL::Crypto)
 set_target_properties(spec_fuzzer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
