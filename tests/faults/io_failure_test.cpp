@@ -549,15 +549,19 @@ struct Tally {
     const auto it = r.kv.find("outcome");
     const std::string o = it == r.kv.end() ? "(no report)" : it->second;
     const auto op = r.kv.find("fired");
-    ++outcomes[o + (op == r.kv.end() ? "" : " [" + op->second + "]")];
+    const std::string key = o + (op == r.kv.end() ? "" : " [" + op->second + "]");
+    ++outcomes[key];
+    if (const auto e = r.kv.find("example"); e != r.kv.end() && !examples.count(o)) examples[o] = e->second;
     for (const auto& p : r.problems) problems.push_back(label + " N=" + std::to_string(n) + ": " + p);
     max_attempts = std::max(max_attempts, r.num("max_attempts"));
   }
   long max_attempts = -1;
+  std::map<std::string, std::string> examples;  // outcome -> the first message seen
   void print(double seconds, const std::string& how) const {
     std::printf("io sweep %s: W = %ld; %ld of them tried (%s) in %.1f s; %zu problems\n", label.c_str(), w, tried,
                 how.c_str(), seconds, problems.size());
     for (const auto& [o, k] : outcomes) std::printf("io sweep %s:   %5ld x %s\n", label.c_str(), k, o.c_str());
+    for (const auto& [o, e] : examples) std::printf("io sweep %s: e.g. %s: %s\n", label.c_str(), o.c_str(), e.c_str());
     if (max_attempts >= 0)
       std::printf("io sweep %s: at most %ld attempts for a run after the resume\n", label.c_str(), max_attempts);
     for (std::size_t i = 0; i < problems.size() && i < 40; ++i) std::printf("  %s\n", problems[i].c_str());
@@ -774,7 +778,8 @@ void campaign_case(const CampaignFixture& f, const Dump& ref, long n, int code, 
     r.kv["outcome"] = "incomplete without an error";
     r.problems.push_back("session ended with " + std::to_string(first.report.done) + " done and no error");
   }
-  if (!first.error.empty()) r.kv["error"] = first_line(first.error, 160);
+  if (!first.error.empty()) r.kv["example"] = first_line(first.error, 300);
+  else if (scheduler_said) r.kv["example"] = first_line(first.err_text.substr(first.err_text.find("pipeflow: error:")), 300);
   check_after_failure(db, ref, r);
   // Fault off: resume (or run again, if the campaign never got registered).
   const bool registered = first.phase != "open/register";
@@ -848,7 +853,9 @@ class IoFailure : public ::testing::Test {
                 ref.kv.at("series").c_str(), ref.kv.at("maps").c_str());
     std::string how;
     const auto ns = selection(w, kEdge, kStride, offset, &how);
-    Tally t{"campaign " + code_name(code), w, {}, {}, 0};
+    Tally t;
+    t.label = "campaign " + code_name(code);
+    t.w = w;
     const auto t0 = std::chrono::steady_clock::now();
     for (const long n : ns) {
       const Report r = in_child(
@@ -895,7 +902,9 @@ class IoFailure : public ::testing::Test {
     std::printf("io sweep %s: W = %ld (%s)\n", label.c_str(), w, prep.kv.at("writes").c_str());
     std::string how;
     const auto ns = selection(w, kEdge, 1, offset, &how);
-    Tally t{label + " " + code_name(code), w, {}, {}, 0};
+    Tally t;
+    t.label = label + " " + code_name(code);
+    t.w = w;
     const auto t0 = std::chrono::steady_clock::now();
     for (const long n : ns) {
       const Report r = in_child(
@@ -921,6 +930,7 @@ class IoFailure : public ::testing::Test {
             const Dump now = dump(f, tables);
             if (!error.empty()) {
               rep.kv["outcome"] = "StoreError";
+              rep.kv["example"] = first_line(error, 300);
               if (!contains(error, sqlite_text(code)))
                 rep.problems.push_back("unclear StoreError (want '" + sqlite_text(code) + "'): " + first_line(error));
               if (now != before)
