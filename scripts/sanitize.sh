@@ -38,6 +38,8 @@ if [ "$sanitizers" = address,undefined ]; then
   # (detect_stack_use_after_return=1 finds more but made the runs another 1.6x slower.)
   export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:check_initialization_order=1:strict_init_order=1:abort_on_error=1}"
   export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+  # fontconfig's process-lifetime cache (cairo text in the figures) is not ours: tests/faults/lsan.supp.
+  export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$root/tests/faults/lsan.supp}"
   rc=0
   # The campaign end-to-end tests run 5-10x slower instrumented than their ctest timeouts allow
   # (measured: e2e_campaign 365 s): they run afterwards, one at a time, without a timeout.
