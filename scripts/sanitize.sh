@@ -2,9 +2,10 @@
 # Sanitizer builds (docs/faults.md). Each mode configures its own build folder, builds, runs and
 # prints how long the build and the run took.
 #   scripts/sanitize.sh address [CTEST ARGS]   ASan + UBSan (-DPIPEFLOW_SANITIZE=address,undefined)
-#                                              in build-asan; ctest -L "unit|validation", then the
-#                                              campaign and cluster e2e scripts without a timeout
-#                                              (SANITIZE_QUICK=1: ctest only)
+#                                              in build-asan; ctest -L "unit|validation" (e2e_mpi
+#                                              without leak checks), then the campaign, cluster and
+#                                              refine e2e scripts without a timeout
+#                                              (SANITIZE_QUICK=1: ctest only; what .ci/run runs)
 #   scripts/sanitize.sh thread                 TSan (-DPIPEFLOW_SANITIZE=thread) in build-tsan; the
 #                                              scheduler end to end: tests/e2e/campaign_test.sh and a
 #                                              2-thread campaign with frequent checkpoints, Ctrl-C,
@@ -42,12 +43,18 @@ if [ "$sanitizers" = address,undefined ]; then
   export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$root/tests/faults/lsan.supp}"
   rc=0
   # The campaign end-to-end tests run 5-10x slower instrumented than their ctest timeouts allow
-  # (measured: e2e_campaign 365 s): they run afterwards, one at a time, without a timeout.
-  ctest --test-dir "$build" -L "unit|validation" -E "^e2e_(campaign|cluster)$" --output-on-failure -j "$jobs" "$@" || rc=$?
+  # (measured: e2e_campaign 365 s), and e2e_refine times its kills for the Release binary (under
+  # ASan they all landed before the refinement rounds, 17 Dec): they run afterwards, one at a time,
+  # without a timeout (not in the quick pass).
+  ctest --test-dir "$build" -L "unit|validation" -E "^e2e_(campaign|cluster|refine|mpi)$" --output-on-failure -j "$jobs" "$@" || rc=$?
+  # e2e_mpi (when MPI is built) without leak detection: Open MPI leaks at exit, mostly from its
+  # plugins, unloaded by then, so no suppression can name them (measured 17 Dec: ~120 kB in ~3,400
+  # allocations per rank). ASan's and UBSan's other checks stay on.
+  ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0" ctest --test-dir "$build" -R "^e2e_mpi$" --output-on-failure || rc=$?
   t2=$(date +%s)
-  echo "sanitize address: ctest -L \"unit|validation\" (without e2e_campaign, e2e_cluster) took $((t2 - t1)) s"
+  echo "sanitize address: ctest -L \"unit|validation\" (without e2e_campaign, e2e_cluster, e2e_refine; e2e_mpi without leak checks) took $((t2 - t1)) s"
   if [ "${SANITIZE_QUICK:-0}" = 0 ]; then
-    for t in campaign cluster; do
+    for t in campaign cluster refine; do
       s=$(date +%s)
       if [ -f "$root/tests/e2e/${t}_test.sh" ]; then
         bash "$root/tests/e2e/${t}_test.sh" "$build/pipeflow" || rc=1
