@@ -7,6 +7,7 @@
 
 #include "analysis/regime.hpp"
 #include "sweep/campaign_runs.hpp"
+#include "sweep/replicate_runs.hpp"
 
 namespace pipeflow {
 namespace {
@@ -176,21 +177,43 @@ RefineOutcome store_outcome(const db::Reader& store, const RefineSpec& s, int ma
 
 std::size_t register_campaign_refined(db::Store& store, const Campaign& c, int max_attempts) {
   const auto spec = refine_of(c);
-  if (!spec) {
+  const auto reps = replicates_of(c.spec);
+  if (!spec && !reps) {
     register_campaign(store, c);
     return c.runs.size();
   }
-  const RefinementPlan plan = plan_refinement(c, *spec, store_outcome(store, *spec, max_attempts));
   std::vector<std::string> axes;
   for (const auto& a : c.axes) axes.push_back(a.path);
-  axes.push_back(kRefineRoundAxis);
+  // The points: the base grid, and with a refine block every refined run decided so far.
+  std::vector<CampaignRun> points;
+  bool points_final = true;
+  if (spec) {
+    axes.push_back(kRefineRoundAxis);
+    RefinementPlan plan = plan_refinement(c, *spec, store_outcome(store, *spec, max_attempts));
+    for (auto& r : plan.runs) points.push_back(std::move(r.run));
+    points_final = plan.complete;
+  } else {
+    points = c.runs;
+  }
+  // Replicates begin once the refinement has decided its last round.
+  std::vector<CampaignRun> seeds;
+  if (reps) {
+    axes.push_back(kSeedAxis);
+    const Json base = c.spec.contains("base") ? c.spec["base"] : Json::object();
+    if (points_final) seeds = plan_replicates(points, base, *reps, store_replicate_outcome(store, *reps, max_attempts)).runs;
+    else
+      for (auto& p : points) p.grid_values.emplace_back(kSeedAxis, p.scene.initial.seed);
+  }
   std::vector<db::Store::NewRun> runs;
-  for (std::size_t k = 0; k < plan.runs.size(); ++k) {
-    const auto& r = plan.runs[k].run;
-    db::Store::NewRun n{r.run_id, r.params.dump(), {}, static_cast<std::int64_t>(k)};
+  std::set<std::string> ids;
+  auto add_run = [&](const CampaignRun& r) {
+    if (!ids.insert(r.run_id).second) return;
+    db::Store::NewRun n{r.run_id, r.params.dump(), {}, static_cast<std::int64_t>(runs.size())};
     for (const auto& [path, value] : r.grid_values) n.grid_values[path] = value.dump();
     runs.push_back(std::move(n));
-  }
+  };
+  for (const auto& r : points) add_run(r);
+  for (const auto& r : seeds) add_run(r);
   store.register_campaign(c.name, c.spec.dump(), axes, runs);
   return runs.size();
 }
@@ -205,7 +228,8 @@ void add(SchedulerReport& total, const SchedulerReport& r) {
   total.unsaved += r.unsaved;
 }
 
-/// Registers the next decided round of every refined campaign among `names`; whether any run was added.
+/// Registers the next decided round (of refinement or replicates) of every such campaign among
+/// `names`; whether any run was added.
 bool register_next_rounds(const std::string& db_path, const std::string& campaign, int max_attempts) {
   db::Store store = db::Store::open(db_path);
   const std::vector<std::string> names = campaign.empty() ? store.campaigns() : std::vector<std::string>{campaign};
@@ -214,7 +238,7 @@ bool register_next_rounds(const std::string& db_path, const std::string& campaig
     const auto text = store.campaign_spec(name);
     if (!text) continue;
     const Json spec = Json::parse(*text);
-    if (!spec.is_object() || !spec.contains("refine")) continue;
+    if (!spec.is_object() || !(spec.contains("refine") || spec.contains("replicates"))) continue;
     const Campaign c = campaign_from_json(spec);
     const std::size_t before = store.runs(name).size();
     added |= register_campaign_refined(store, c, max_attempts) > before;

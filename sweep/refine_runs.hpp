@@ -46,12 +46,15 @@ RefinementPlan plan_refinement(const Campaign& c, const RefineSpec& spec, const 
 /// still succeed, so it is not final).
 RefineOutcome store_outcome(const db::Reader& store, const RefineSpec& spec, int max_attempts);
 
-/// Registers campaign `c` (one transaction): without a refine block as register_campaign does;
-/// with one, the base grid and every refined run the store's results already decide, each with its
-/// refine_round. Returns the number of runs registered.
+/// Registers campaign `c` (one transaction): without a refine or replicates block as
+/// register_campaign does; with a refine block, the base grid and every refined run the store's
+/// results already decide, each with its refine_round; with a replicates block (once the
+/// refinement is decided to its end) every seed the results decide (sweep/replicate_runs.hpp),
+/// each with its initial.seed. Returns the number of runs registered.
 std::size_t register_campaign_refined(db::Store& store, const Campaign& c, int max_attempts = SchedulerOptions{}.max_attempts);
 
-/// run_campaign, then, for the campaign named (every campaign when empty) that has a refine block,
+/// run_campaign, then, for the campaign named (every campaign when empty) that has a refine or a
+/// replicates block,
 /// the next round once its inputs are final: registered and run, until no round adds a run, the
 /// session is stopped, a write fails, or `options.max_runs` is used up. The caller holds the run lock.
 SchedulerReport run_campaign_refining(const std::string& db_path, const std::string& campaign,

@@ -7,10 +7,7 @@
 #include "sweep/scene_run.hpp"
 
 namespace pipeflow {
-namespace {
 
-/// The results a numeric `by` may name: the run summary's numbers and the derived scalars
-/// (per-species names for up to 16 species). `regime` is a code, not a quantity: use regime_name.
 bool is_numeric_result(const std::string& name) {
   if (name == "regime") return false;
   // (A default summary holds NaN for what was not measured, which JSON shows as null.)
@@ -20,6 +17,8 @@ bool is_numeric_result(const std::string& name) {
   const auto names = analysis::run_scalar_names(16);
   return std::find(names.begin(), names.end(), name) != names.end();
 }
+
+namespace {
 
 /// One entry of refine.axes: a product axis of "grid" whose values are all numbers, at least two
 /// of them distinct (a midpoint needs two ends). Returns the path, or "" after an issue.

@@ -27,6 +27,10 @@ inline constexpr int kMaxRefineRounds = 20;
 std::optional<RefineSpec> read_refine_block(const Json* block, const std::vector<Axis>& axes,
                                             std::vector<InputIssue>& issues);
 
+/// Whether `name` is a numeric result a run stores: the run summary's numbers and the derived
+/// scalars (per-species names for up to 16 species). `regime` is a code, not a quantity.
+bool is_numeric_result(const std::string& name);
+
 /// The refine block of a validated campaign (nullopt: it has none).
 std::optional<RefineSpec> refine_of(const Campaign& c);
 

@@ -1,6 +1,7 @@
 #include "sweep/spec.hpp"
 
 #include "sweep/refine_spec.hpp"
+#include "sweep/replicate_spec.hpp"
 
 #include <openssl/evp.h>
 
@@ -171,6 +172,7 @@ SpecBlocks read_spec(const Json& spec, Campaign& c, std::vector<InputIssue>& iss
   blocks.zip_is_list = read_zip(top, c.axes, issues);
   blocks.excludes = read_excludes(top, c.axes, issues);
   read_refine_block(top.raw("refine"), c.axes, issues);  // kept in c.spec; refine_of(c) reads it
+  read_replicates_block(top.raw("replicates"), c.axes, issues);  // likewise: replicates_of(c.spec)
   top.finish();
   return blocks;
 }
