@@ -20,6 +20,7 @@
 #include "cli/commands.hpp"
 #include "cli/common.hpp"
 #include "cli/plot_data.hpp"
+#include "cli/plot_figures.hpp"
 #include "sweep/derived_results.hpp"
 
 namespace pipeflow {
@@ -27,83 +28,6 @@ namespace pipeflow {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-void check_out(const std::string& out) {
-  try {
-    plot::format_of(out);
-  } catch (const std::invalid_argument&) {
-    throw InputError({{"--out", out, "unknown picture format (use a .png, .svg or .pdf name)"}});
-  }
-  const auto parent = std::filesystem::path(out).parent_path();
-  if (!parent.empty() && !std::filesystem::is_directory(parent))
-    throw InputError({{"--out", out, "folder " + parent.string() + " does not exist"}});
-}
-
-void require_metric(const CampaignData& c, const std::string& metric, const char* option = "--metric") {
-  if (c.column(metric) >= 0 && c.column(metric) > c.column("state")) return;
-  std::string known;
-  for (const auto& m : c.metrics()) known += (known.empty() ? "" : ", ") + m;
-  throw InputError({{option, metric, "no such result in campaign " + c.name + " (results: " +
-                                         (known.empty() ? "none yet: no run is done" : known) + ")"}});
-}
-
-std::size_t index_of(const std::vector<std::string>& v, const std::string& x) {
-  return static_cast<std::size_t>(std::find(v.begin(), v.end(), x) - v.begin());
-}
-
-/// A heat map of `metric` over x, y, faceted by `facet` ("" = one facet).
-plot::PhaseFigure phase_figure(const CampaignData& c, const Selection& s, const std::string& x, const std::string& y,
-                               const std::string& facet, const std::string& metric, bool arrows) {
-  plot::PhaseFigure f;
-  f.xlabel = axis_title(x);
-  f.ylabel = axis_title(y);
-  f.metric_label = metric_title(metric);
-  const std::vector<std::string> facets = facet.empty() ? std::vector<std::string>{""} : s.levels.at(facet);
-  const auto& xl = s.levels.at(x);
-  const auto& yl = s.levels.at(y);
-  for (const auto& fv : facets) {
-    plot::PhaseFacet p;
-    p.title = facet.empty() ? "" : facet + " = " + fv;
-    p.xlevels = xl;
-    p.ylevels = yl;
-    const std::size_t n = xl.size() * yl.size();
-    p.values.assign(n, kNaN);
-    p.marks.assign(n, plot::CellMark::Missing);
-    p.direction.assign(n, 0);
-    for (auto r : s.rows) {
-      if (!facet.empty() && run_label(c, r, facet) != fv) continue;
-      const std::size_t k = index_of(yl, run_label(c, r, y)) * xl.size() + index_of(xl, run_label(c, r, x));
-      if (!is_done(c, r)) continue;
-      const double v = cell_number(c, r, metric);
-      p.values[k] = v;
-      const auto reg = analysis::regime_from_code(cell_number(c, r, "regime"));
-      const std::string id = std::get<std::string>(c.table.rows[r][0]);
-      const bool jammed = (reg && *reg == analysis::Regime::Jammed) || c.stop_reason.at(id) == "jammed";
-      p.marks[k] = jammed ? plot::CellMark::Jammed : std::isfinite(v) ? plot::CellMark::None : plot::CellMark::Missing;
-      const double w = cell_number(c, r, "wave_speed");
-      if (arrows && reg && *reg == analysis::Regime::DensityWaves && std::isfinite(w) && w != 0) p.direction[k] = w > 0 ? 1 : -1;
-    }
-    f.facets.push_back(std::move(p));
-  }
-  double lo = 0, hi = 0;
-  std::vector<double> all;
-  for (const auto& p : f.facets) all.insert(all.end(), p.values.begin(), p.values.end());
-  plot::finite_range(all, lo, hi);
-  if (lo < 0 && hi > 0) {  // signed metric: diverging colours, symmetric about 0
-    f.colormap = plot::Colormap::Diverging;
-    f.fixed_range = true;
-    f.hi = std::max(-lo, hi);
-    f.lo = -f.hi;
-  }
-  return f;
-}
-
-struct PhaseOptions {
-  std::string db, campaign, x, y, metric = "mass_flux_mean", facet, out;
-  std::vector<std::string> where;
-  bool contours = false, no_values = false, no_arrows = false;
-  std::string range;
-};
 
 // The options every plot kind shares, declared once.
 void add_db_option(CLI::App* cmd, std::string& db) {
@@ -121,6 +45,15 @@ void add_out_option(CLI::App* cmd, std::string& out) {
   cmd->add_option("--out", out, "Output file (.png, .svg or .pdf)")->required();
 }
 
+void add_cells_options(CLI::App* cmd, PhaseOptions& o) {
+  cmd->add_option("--cells", o.cells,
+                  "auto (default): nearest-point (Voronoi) cells when the runs are not a full grid of two numeric "
+                  "axes (a refined campaign), else equal grid cells; grid; voronoi");
+  cmd->add_option("--boundary", o.boundary,
+                  "With nearest-point cells: the result whose change the boundary line marks (regime_name or a numeric "
+                  "result; default: the refine block's \"by\"; none: no line)");
+}
+
 void add_common(CLI::App* cmd, PhaseOptions& o, bool metric) {
   add_db_option(cmd, o.db);
   add_campaign_option(cmd, o.campaign);
@@ -132,37 +65,14 @@ void add_common(CLI::App* cmd, PhaseOptions& o, bool metric) {
   cmd->add_flag("--no-values", o.no_values, "Do not print the value in each cell");
   cmd->add_flag("--no-arrows", o.no_arrows, "No density-wave direction arrows");
   cmd->add_option("--range", o.range, "Colour range LO:HI (default: the data's)");
+  add_cells_options(cmd, o);
   add_out_option(cmd, o.out);
-}
-
-void apply_range(plot::PhaseFigure& f, const std::string& range) {
-  if (range.empty()) return;
-  double lo = 0, hi = 0;
-  char extra = 0;
-  if (std::sscanf(range.c_str(), "%lf:%lf%c", &lo, &hi, &extra) != 2 || !(hi > lo))
-    throw InputError({{"--range", range, "expected LO:HI with LO < HI, e.g. 0:1"}});
-  f.fixed_range = true;
-  f.lo = lo;
-  f.hi = hi;
 }
 
 void plot_phase(const PhaseOptions& o, const std::string& metric, const std::string& what) {
   check_out(o.out);
-  if (o.y.empty()) throw InputError({{"--y", "", "a phase diagram needs a second grid axis (--y)"}});
   db::Reader store = open_results_to_read(o.db);
-  const CampaignData c = load_campaign_data(store, o.campaign, o.db);
-  require_metric(c, metric);
-  std::vector<std::pair<std::string, std::string>> used = {{"--x", o.x}, {"--y", o.y}};
-  if (!o.facet.empty()) used.push_back({"--facet", o.facet});
-  const Selection s = select_runs(c, used, o.where);
-  plot::PhaseFigure f = phase_figure(c, s, o.x, o.y, o.facet, metric, !o.no_arrows);
-  f.contours = o.contours;
-  f.annotate = !o.no_values;
-  apply_range(f, o.range);
-  f.title = "campaign " + c.name + ": " + what;
-  f.subtitle = fixed_text(c, s, {o.x, o.y, o.facet});
-  plot::render_phase(o.out, f);
-  std::printf("wrote %s (%s over %s x %s, %zu runs)\n", o.out.c_str(), metric.c_str(), o.x.c_str(), o.y.c_str(), s.rows.size());
+  std::printf("%s\n", write_phase(store, o, metric, what).c_str());
 }
 
 std::string scene_text(const Scene& s) {
@@ -187,8 +97,7 @@ void add_phase_plot_command(CLI::App* plot) {
 }
 
 void add_fundamental_plot_command(CLI::App* plot) {
-  struct O { std::string db, campaign, x = "volume_fraction", group, facet, metric = "mass_flux_mean", out, csv; std::vector<std::string> where; };
-  auto o = std::make_shared<O>();
+  auto o = std::make_shared<FundamentalOptions>();
   auto* cmd = plot->add_subcommand("fundamental",
                                    "Fundamental diagram q(phi) per group, dq/dphi and the kinematic-wave prediction "
                                    "against the measured wave speed; prints the table");
@@ -201,29 +110,8 @@ void add_fundamental_plot_command(CLI::App* plot) {
   cmd->add_option("--csv", o->csv, "Also write the table as CSV to this file");
   add_out_option(cmd, o->out);
   cmd->callback([o]() {
-    check_out(o->out);
     db::Reader store = open_results_to_read(o->db);
-    const CampaignData c = load_campaign_data(store, o->campaign, o->db);
-    require_metric(c, o->metric);
-    std::string group = o->group;
-    if (group.empty() && std::find(c.axes.begin(), c.axes.end(), "pipe.aspect_ratio") != c.axes.end() &&
-        o->x != "pipe.aspect_ratio" && o->facet != "pipe.aspect_ratio")
-      group = "pipe.aspect_ratio";
-    std::vector<std::pair<std::string, std::string>> used = {{"--x", o->x}};
-    if (!group.empty()) used.push_back({"--group", group});
-    if (!o->facet.empty()) used.push_back({"--facet", o->facet});
-    const Selection s = select_runs(c, used, o->where);
-    const FundamentalTable t = fundamental_table(c, s, o->x, group, o->facet, o->metric);
-    std::vector<std::string> varying = {o->x, group, o->facet};
-    plot::render_fundamental(o->out, "campaign " + c.name + ": fundamental diagram " + o->metric + "(" + o->x + ")",
-                             fixed_text(c, s, varying) + (fixed_text(c, s, varying).empty() ? "" : "; ") +
-                                 "filled circles: measured wave speed of runs in the density_waves regime",
-                             t.facets);
-    std::cout << t.csv;
-    if (!o->csv.empty()) {
-      std::ofstream f(o->csv);
-      if (!(f << t.csv)) throw InputError({{"--csv", o->csv, "cannot write"}});
-    }
+    std::cout << write_fundamental(store, *o);
     std::fprintf(stderr, "wrote %s\n", o->out.c_str());
   });
 }
@@ -284,6 +172,7 @@ void add_vfd_plot_command(CLI::App* plot) {
   cmd->add_flag("--contours", o->contours, "Draw contour lines");
   cmd->add_flag("--no-values", o->no_values, "Do not print the value in each cell");
   cmd->add_option("--range", o->range, "Colour range LO:HI (campaign mode; default: the data's lowest to highest value)");
+  add_cells_options(cmd, *o);
   add_out_option(cmd, o->out);
   cmd->callback([o, run]() {
     if (run->empty()) {

@@ -11,6 +11,8 @@
 #include "analysis/regime.hpp"
 #include "cli/common.hpp"
 #include "sweep/refine_runs.hpp"  // kRefineRoundAxis
+#include "sweep/replicate_spec.hpp"
+#include "sweep/replicate_table.hpp"
 
 #include "engine/json_reader.hpp"
 #include "engine/scene.hpp"
@@ -36,6 +38,15 @@ CampaignData load_campaign_data(const db::Reader& store, const std::string& name
   c.name = resolve_campaign(store, name, db_path);
   c.axes = store.campaign_axes(c.name);
   c.table = store.campaign_table(c.name);
+  const auto text = store.campaign_spec(c.name);
+  c.spec = text ? Json::parse(*text, nullptr, false) : Json();
+  const auto seed = std::find(c.axes.begin(), c.axes.end(), kSeedAxis);
+  if (seed != c.axes.end() && !c.spec.is_discarded()) {
+    if (const auto reps = replicates_of(c.spec)) {
+      c.table = aggregate_seeds(c.table, kSeedAxis, reps->result, reps->rule);
+      c.axes.erase(seed);
+    }
+  }
   for (const auto& r : store.runs(c.name)) {
     c.params[r.run_id] = r.params_json;
     c.stop_reason[r.run_id] = r.stop_reason;

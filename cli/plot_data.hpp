@@ -15,7 +15,10 @@ namespace pipeflow {
 struct CampaignData {
   std::string name;
   std::vector<std::string> axes;
-  db::Table table;  ///< Store::campaign_table
+  /// Store::campaign_table; for a campaign with replicates its aggregate over seeds (one row per
+  /// point, sweep/replicate_table.hpp), and initial.seed is then not among `axes`.
+  db::Table table;
+  Json spec;  ///< the campaign's spec as registered
   std::map<std::string, std::string> params;  ///< run_id -> params_json
   std::map<std::string, std::string> stop_reason;
   /// Column index of a name, or -1.
@@ -24,7 +27,8 @@ struct CampaignData {
   std::vector<std::string> metrics() const;
 };
 
-/// Loads a campaign; an empty name means the only campaign. Throws InputError naming --campaign.
+/// Loads a campaign (with replicates: aggregated over seeds); an empty name means the only
+/// campaign. Throws InputError naming --campaign.
 CampaignData load_campaign_data(const db::Reader& store, const std::string& name, const std::string& db_path);
 
 /// Human label of a grid value: numbers as %g, texture objects as "helix pitch=0.05", text as is.

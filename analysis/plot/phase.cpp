@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "analysis/plot/voronoi.hpp"
+
 namespace pipeflow::plot {
 
 namespace {
@@ -99,7 +101,21 @@ struct ColourRange {
 /// The symbols drawn in some cell, for the legend.
 struct SymbolsUsed {
   bool jammed = false, missing = false, direction = false;
+  bool points = false, boundary = false, missed = false;
 };
+
+/// A dashed outline just inside the current path (which it clips to): a cell that missed its
+/// error target.
+void outline_inside(cairo_t* cr, double ink) {
+  cairo_save(cr);
+  cairo_clip_preserve(cr);
+  cairo_set_source_rgb(cr, ink, ink, ink);
+  cairo_set_line_width(cr, 3.6);
+  const double dash[2] = {4.0, 3.0};
+  cairo_set_dash(cr, dash, 2, 0);
+  cairo_stroke(cr);
+  cairo_restore(cr);
+}
 
 /// Hatching over a cell without a result.
 void hatch(cairo_t* cr, double x0, double y0, double cw, double ch) {
@@ -135,6 +151,11 @@ void draw_cell(cairo_t* cr, const PhaseFigure& f, const PhaseFacet& p, int i, in
     used.missing = true;
     hatch(cr, x0, y0, cw, ch);
     return;
+  }
+  if (idx < p.missed.size() && p.missed[idx]) {
+    used.missed = true;
+    cairo_rectangle(cr, x0, y0, cw, ch);
+    outline_inside(cr, ink);
   }
   const double s = std::min(cw, ch);
   if (m == CellMark::Jammed) {
@@ -181,6 +202,140 @@ double draw_level_ticks(cairo_t* cr, const PhaseFacet& p, const Rect& a, const S
   return wy;
 }
 
+/// The values of a numeric axis that an irregular facet spans, mapped to [0, 1].
+struct AxisSpan {
+  double lo = 0, hi = 1;
+  double u(double v) const { return hi > lo ? (v - lo) / (hi - lo) : 0.5; }
+};
+
+AxisSpan span_of(const std::vector<PhasePoint>& pts, bool x) {
+  AxisSpan s{INFINITY, -INFINITY};
+  for (const auto& q : pts) {
+    s.lo = std::min(s.lo, x ? q.x : q.y);
+    s.hi = std::max(s.hi, x ? q.x : q.y);
+  }
+  return s;
+}
+
+/// Whether the boundary runs between two neighbouring points (see PhasePoint).
+bool differs(const PhaseFigure& f, const PhasePoint& a, const PhasePoint& b) {
+  if (f.boundary_step > 0)
+    return std::isfinite(a.level) && std::isfinite(b.level) && std::fabs(a.level - b.level) > f.boundary_step;
+  return !a.category.empty() && !b.category.empty() && a.category != b.category;
+}
+
+void polygon(cairo_t* cr, const std::vector<P2>& poly, const Rect& a) {
+  for (std::size_t k = 0; k < poly.size(); ++k) {
+    const double x = a.x + poly[k].x * a.w, y = a.y + a.h - poly[k].y * a.h;
+    if (k == 0) cairo_move_to(cr, x, y);
+    else cairo_line_to(cr, x, y);
+  }
+  cairo_close_path(cr);
+}
+
+/// Numeric ticks of an irregular facet's axes. Returns the width of the widest y tick label.
+double draw_number_ticks(cairo_t* cr, const Rect& a, const AxisSpan& xs, const AxisSpan& ys) {
+  const Scale sx{xs.lo, xs.hi, a.x, a.x + a.w}, sy{ys.lo, ys.hi, a.y + a.h, a.y};
+  const auto tx = nice_ticks(xs.lo, xs.hi, 5), ty = nice_ticks(ys.lo, ys.hi, 5);
+  const double stx = tx.size() > 1 ? tx[1] - tx[0] : 1, sty = ty.size() > 1 ? ty[1] - ty[0] : 1;
+  for (double v : tx) {
+    cairo_move_to(cr, sx(v), a.y + a.h);
+    cairo_line_to(cr, sx(v), a.y + a.h + 4);
+    cairo_stroke(cr);
+    text(cr, sx(v), a.y + a.h + 6, tick_label(v, stx), 10.5, HAlign::Centre, VAlign::Top);
+  }
+  double wy = 0;
+  for (double v : ty) {
+    cairo_move_to(cr, a.x - 4, sy(v));
+    cairo_line_to(cr, a.x, sy(v));
+    cairo_stroke(cr);
+    const std::string l = tick_label(v, sty);
+    wy = std::max(wy, text_width(cr, l, 10.5));
+    text(cr, a.x - 6, sy(v), l, 10.5, HAlign::Right, VAlign::Middle);
+  }
+  return wy;
+}
+
+/// An irregular facet in the map a: each point's nearest-point cell in the axes' normalised
+/// coordinates, coloured by its value (hatched: none; dashed outline: missed its error target),
+/// the boundary between neighbours that differ, and the points as dots (X: jammed). Returns the
+/// width of the widest y tick label.
+double draw_point_cells(cairo_t* cr, const PhaseFigure& f, const PhaseFacet& p, const Rect& a, const ColourRange& range,
+                        SymbolsUsed& used) {
+  const AxisSpan xs = span_of(p.points, true), ys = span_of(p.points, false);
+  std::vector<P2> norm;
+  for (const auto& q : p.points) norm.push_back({xs.u(q.x), ys.u(q.y)});
+  const auto cells = voronoi_cells(norm);
+  auto ink_of = [&](const PhasePoint& q) {
+    const Rgb c = colour(f.colormap, range.t(q.value));
+    return 0.299 * c.r + 0.587 * c.g + 0.114 * c.b > 0.55 ? 0.0 : 1.0;
+  };
+  for (std::size_t i = 0; i < p.points.size(); ++i) {
+    const PhasePoint& q = p.points[i];
+    if (cells[i].empty()) continue;
+    set_colour(cr, colour(f.colormap, range.t(q.value)));
+    polygon(cr, cells[i], a);
+    cairo_fill(cr);
+    if (q.mark == CellMark::Missing || !std::isfinite(q.value)) {
+      used.missing = true;
+      cairo_save(cr);
+      polygon(cr, cells[i], a);
+      cairo_clip(cr);
+      hatch(cr, a.x, a.y, a.w, a.h);
+      cairo_restore(cr);
+    } else if (q.missed_target) {
+      used.missed = true;
+      polygon(cr, cells[i], a);
+      outline_inside(cr, ink_of(q));
+    }
+  }
+  // Thin cell edges, then the boundary on top (a white halo under a black line).
+  cairo_set_source_rgba(cr, 1, 1, 1, 0.35);
+  cairo_set_line_width(cr, 0.6);
+  for (const auto& c : cells)
+    if (!c.empty()) polygon(cr, c, a), cairo_stroke(cr);
+  const auto edges = voronoi_edges(norm);
+  for (const double width : {4.2, 2.0}) {
+    for (const auto& e : edges) {
+      if (!differs(f, p.points[e.a], p.points[e.b])) continue;
+      used.boundary = true;
+      cairo_move_to(cr, a.x + e.p.x * a.w, a.y + a.h - e.p.y * a.h);
+      cairo_line_to(cr, a.x + e.q.x * a.w, a.y + a.h - e.q.y * a.h);
+    }
+    if (width > 3) cairo_set_source_rgb(cr, 1, 1, 1);
+    else cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_set_line_width(cr, width);
+    cairo_stroke(cr);
+  }
+  for (std::size_t i = 0; i < p.points.size(); ++i) {
+    const PhasePoint& q = p.points[i];
+    const double x = a.x + norm[i].x * a.w, y = a.y + a.h - norm[i].y * a.h;
+    used.points = true;
+    if (q.mark == CellMark::Jammed) {
+      used.jammed = true;
+      const double ink = ink_of(q);
+      cairo_set_source_rgb(cr, ink, ink, ink);
+      cross(cr, x, y, 4);
+    } else {
+      cairo_arc(cr, x, y, 2.4, 0, 2 * M_PI);
+      cairo_set_source_rgb(cr, 0, 0, 0);
+      cairo_fill_preserve(cr);
+      cairo_set_source_rgb(cr, 1, 1, 1);
+      cairo_set_line_width(cr, 0.8);
+      cairo_stroke(cr);
+    }
+    if (q.direction != 0) {
+      used.direction = true;
+      const double ink = ink_of(q);
+      cairo_set_source_rgb(cr, ink, ink, ink);
+      arrow(cr, x + 8, y, 10, q.direction);
+    }
+  }
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_line_width(cr, 1);
+  return draw_number_ticks(cr, a, xs, ys);
+}
+
 /// Facet k at its place in the grid: title, cells, contours (at the colour bar's ticks), frame,
 /// level ticks and axis labels.
 void draw_facet(cairo_t* cr, const PhaseFigure& f, int k, const PhaseLayout& l, const ColourRange& range,
@@ -193,6 +348,14 @@ void draw_facet(cairo_t* cr, const PhaseFigure& f, int k, const PhaseLayout& l, 
   const Scale sx{-0.5, fx - 0.5, a.x, a.x + a.w}, sy{-0.5, fy - 0.5, a.y + a.h, a.y};
   cairo_set_source_rgb(cr, 0, 0, 0);
   if (!p.title.empty()) text(cr, a.x + 0.5 * a.w, oy + 8, fit_text(cr, p.title, 12.5, l.fw - 10, true), 12.5, HAlign::Centre, VAlign::Top, 0, true);
+  if (!p.points.empty()) {
+    const double wy = draw_point_cells(cr, f, p, a, range, used);
+    cairo_rectangle(cr, a.x, a.y, a.w, a.h);
+    cairo_stroke(cr);
+    text(cr, a.x + 0.5 * a.w, oy + l.fh - 8, f.xlabel, 12, HAlign::Centre, VAlign::Bottom);
+    text(cr, a.x - wy - 12, a.y + 0.5 * a.h, fit_text(cr, f.ylabel, 12, a.h), 12, HAlign::Centre, VAlign::Bottom, M_PI / 2);
+    return;
+  }
   for (int j = 0; j < fy; ++j)
     for (int i = 0; i < fx; ++i) draw_cell(cr, f, p, i, j, a, cw, ch, range, used);
   if (f.contours) {
@@ -210,8 +373,11 @@ void draw_facet(cairo_t* cr, const PhaseFigure& f, int k, const PhaseLayout& l, 
 }
 
 /// One line below the facets naming the symbols that some cell shows (none: no line).
-void draw_symbol_legend(cairo_t* cr, const SymbolsUsed& used, double x, double y) {
+void draw_symbol_legend(cairo_t* cr, const PhaseFigure& f, const SymbolsUsed& used, double x, double y) {
   std::string legend_text;
+  if (used.points) legend_text += "dots = runs (cells: nearest run)    ";
+  if (used.boundary) legend_text += "line = " + f.boundary_label + "    ";
+  if (used.missed) legend_text += "dashed outline = error target missed    ";
   if (used.jammed) legend_text += "X = jammed    ";
   if (used.direction) legend_text += "arrow down = density waves travel with the flow, up = against it    ";
   if (used.missing) legend_text += "hatched = no result";
@@ -230,7 +396,10 @@ void render_phase(const std::string& path, const PhaseFigure& f) {
   ColourRange range{f.lo, f.hi};
   if (!f.fixed_range) {
     std::vector<double> all;
-    for (const auto& x : f.facets) all.insert(all.end(), x.values.begin(), x.values.end());
+    for (const auto& x : f.facets) {
+      all.insert(all.end(), x.values.begin(), x.values.end());
+      for (const auto& q : x.points) all.push_back(q.value);
+    }
     finite_range(all, range.lo, range.hi);
   }
   draw_header(cr, canvas.width(), f.title, f.subtitle);
@@ -241,7 +410,7 @@ void render_phase(const std::string& path, const PhaseFigure& f) {
   for (int k = 0; k < static_cast<int>(f.facets.size()); ++k) draw_facet(cr, f, k, l, range, used);
   colour_bar(cr, Rect{20 + l.columns * l.fw - 4, l.head + l.top, 16, std::min(l.ah, l.rows * l.fh - l.top - l.bottom)},
              range.lo, range.hi, f.colormap, f.metric_label);
-  draw_symbol_legend(cr, used, 10 + l.left - shift + 10, canvas.height() - 12);
+  draw_symbol_legend(cr, f, used, 10 + l.left - shift + 10, canvas.height() - 12);
   canvas.finish();
 }
 

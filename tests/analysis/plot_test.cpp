@@ -12,6 +12,7 @@
 #include "analysis/plot/lines.hpp"
 #include "analysis/plot/phase.hpp"
 #include "analysis/plot/spacetime.hpp"
+#include "analysis/plot/voronoi.hpp"
 
 namespace pipeflow::plot {
 namespace {
@@ -127,6 +128,81 @@ TEST(Plot, UnknownExtensionIsRefusedByName) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("phase.bmp"), std::string::npos);
   }
+}
+
+double area(const std::vector<P2>& poly) {
+  double a = 0;
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const P2 p = poly[i], q = poly[(i + 1) % poly.size()];
+    a += p.x * q.y - q.x * p.y;
+  }
+  return 0.5 * a;
+}
+
+TEST(Voronoi, CornersOfTheSquareGetAQuarterEachAndFourEdges) {
+  const std::vector<P2> pts = {{0, 0}, {1, 0}, {0, 1}, {1, 1}};
+  const auto cells = voronoi_cells(pts);
+  for (const auto& c : cells) EXPECT_NEAR(area(c), 0.25, 1e-12);
+  // The centre is equidistant from all four: the diagonal pairs touch in a point, not an edge.
+  const auto edges = voronoi_edges(pts);
+  EXPECT_EQ(edges.size(), 4u);
+  for (const auto& e : edges) EXPECT_NEAR(std::hypot(e.q.x - e.p.x, e.q.y - e.p.y), 0.5, 1e-12);
+}
+
+TEST(Voronoi, CellsTileTheSquareAndHoldTheirPoints) {
+  std::vector<P2> pts;
+  unsigned s = 12345;
+  auto next = [&]() { return (s = s * 1103515245u + 12345u) / 4294967296.0; };
+  for (int i = 0; i < 40; ++i) pts.push_back({next(), next()});
+  pts.push_back(pts[3]);  // a point given twice: its copy has no cell
+  const auto cells = voronoi_cells(pts);
+  double total = 0;
+  for (const auto& c : cells) total += area(c);
+  EXPECT_NEAR(total, 1.0, 1e-9);
+  EXPECT_TRUE(cells.back().empty());
+  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+    // Inside a convex counter-clockwise polygon: left of every edge.
+    const auto& c = cells[i];
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      const P2 a = c[k], b = c[(k + 1) % c.size()];
+      EXPECT_GE((b.x - a.x) * (pts[i].y - a.y) - (b.y - a.y) * (pts[i].x - a.x), -1e-12);
+    }
+  }
+  // Every edge lies on the bisector of its two points.
+  for (const auto& e : voronoi_edges(pts))
+    for (const P2 m : {e.p, e.q})
+      EXPECT_NEAR(std::hypot(m.x - pts[e.a].x, m.y - pts[e.a].y), std::hypot(m.x - pts[e.b].x, m.y - pts[e.b].y), 1e-9);
+}
+
+TEST(Plot, IrregularPointSetIsDrawnAsCells) {
+  PhaseFigure f = sample_phase();
+  f.facets.resize(1);
+  f.boundary_label = "the regime changes";
+  PhaseFacet& p = f.facets[0];
+  for (double x : {0.1, 0.2, 0.3, 0.4})
+    for (double y : {4.0, 6.0}) {
+      PhasePoint q;
+      q.x = x;
+      q.y = y;
+      q.value = x * y;
+      q.category = x < 0.25 ? "free_fall" : "steady";
+      q.missed_target = x == 0.4;
+      p.points.push_back(q);
+    }
+  PhasePoint mid;  // a refined point
+  mid.x = 0.25, mid.y = 5, mid.value = NAN, mid.mark = CellMark::Missing;
+  p.points.push_back(mid);
+  const std::string path = temp("cells.png"), svg = temp("cells.svg");
+  render_phase(path, f);
+  render_phase(svg, f);
+  EXPECT_EQ(head(path, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_GT(distinct_colours(path), 10);
+  std::ifstream in(svg);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_NE(ss.str().find("</svg>"), std::string::npos);
+  std::filesystem::remove(path);
+  std::filesystem::remove(svg);
 }
 
 TEST(Plot, NiceTicks) {
