@@ -16,6 +16,8 @@
 #include "sweep/campaign_runs.hpp"
 #include "sweep/mpi_campaign.hpp"
 #include "sweep/refine_runs.hpp"
+#include "sweep/replicate_spec.hpp"
+#include "sweep/replicate_table.hpp"
 #include "sweep/run_export.hpp"
 #include "sweep/scene_run.hpp"
 #include "sweep/scheduler.hpp"
@@ -199,6 +201,10 @@ void add_plan_command(CLI::App& app) {
     if (refine)
       j["refine"] = {{"axes", {refine->x_axis, refine->y_axis}}, {"by", refine->by}, {"rounds", refine->rounds},
                      {"max_runs", refine->max_runs}};
+    const auto reps = replicates_of(c.spec);
+    if (reps)
+      j["replicates"] = {{"result", reps->result}, {"stderr_rel", reps->rule.stderr_rel}, {"min", reps->rule.min},
+                         {"max", reps->rule.max}};
     if (o->json) {
       std::cout << j.dump(2) << std::endl;
       return;
@@ -210,7 +216,11 @@ void add_plan_command(CLI::App& app) {
     if (refine)
       std::printf("refine: up to %ld more runs in %d rounds over %s x %s by %s (not in the estimate)\n",
                   refine->max_runs, refine->rounds, refine->x_axis.c_str(), refine->y_axis.c_str(), refine->by.c_str());
-    std::printf("already done in %s: %ld%s\n", path.c_str(), already, refine ? " (of the base grid)" : "");
+    if (reps)
+      std::printf("replicates: %zu to %zu seeds per point until the seed-to-seed standard error of %s is <= %g of |mean| "
+                  "(up to %zu more runs per point, not in the estimate)\n",
+                  reps->rule.min, reps->rule.max, reps->result.c_str(), reps->rule.stderr_rel, reps->rule.max - 1);
+    std::printf("already done in %s: %ld%s\n", path.c_str(), already, refine || reps ? " (of the base grid)" : "");
     std::printf("work: %.3g particle-steps in all, %.3g to do\n", e.particle_steps, e.particle_steps_to_do);
     std::printf("estimate: %s on %u cores at %.3g particle-steps/s per core (%s)\n", eta_text(e.wall_seconds).c_str(),
                 e.cores, e.throughput_per_core,
@@ -343,7 +353,7 @@ void add_status_command(CLI::App& app) {
 }
 
 void add_query_command(CLI::App& app) {
-  struct O { std::string db, campaign, sql, format = "table"; std::vector<std::string> columns; };
+  struct O { std::string db, campaign, sql, format = "table"; std::vector<std::string> columns; bool aggregate = false; };
   auto o = std::make_shared<O>();
   auto* cmd = app.add_subcommand("query", "One row per run (grid parameters, state, scalar results), or any SELECT");
   cmd->add_option("--db", o->db, "Results database")->required();
@@ -353,8 +363,13 @@ void add_query_command(CLI::App& app) {
                   "Only these columns of the per-run table, in this order (comma-separated names, e.g. "
                   "run_id,volume_fraction,state,mass_flux_mean)")
       ->delimiter(',');
+  cmd->add_flag("--aggregate", o->aggregate,
+                "A campaign with replicates: one row per point over its seeds (each result's mean, seed_runs, seeds, "
+                "<result>_seed_stderr, <result>_seed_stderr_rel, seed_target_met)");
   cmd->add_option("--format", o->format, "table, csv or json")->check(CLI::IsMember({"table", "csv", "json"}));
   cmd->callback([o]() {
+    if (!o->sql.empty() && o->aggregate)
+      throw InputError({{"--aggregate", "", "folds the per-run table over seeds; it does not apply to --sql"}});
     if (!o->sql.empty() && !o->columns.empty())
       throw InputError({{"--columns", "", "selects columns of the per-run table; with --sql, name them in the SELECT"}});
     db::Reader store = open_results_to_read(o->db);
@@ -367,7 +382,16 @@ void add_query_command(CLI::App& app) {
       return;
     }
     const std::string name = resolve_campaign(store, o->campaign, o->db);
-    const db::Table t = with_regime_names(store.campaign_table(name));
+    db::Table runs = store.campaign_table(name);
+    if (o->aggregate) {
+      const auto text = store.campaign_spec(name);
+      const auto reps = text ? replicates_of(Json::parse(*text)) : std::nullopt;
+      const auto axes = store.campaign_axes(name);
+      if (!reps || std::find(axes.begin(), axes.end(), kSeedAxis) == axes.end())
+        throw InputError({{"--aggregate", name, "campaign " + name + " has no replicates block: one run per point already"}});
+      runs = aggregate_seeds(runs, kSeedAxis, reps->result, reps->rule);
+    }
+    const db::Table t = with_regime_names(std::move(runs));
     print_table(o->columns.empty() ? t : only_columns(t, o->columns), o->format);
   });
 }

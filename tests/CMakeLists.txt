@@ -87,6 +87,10 @@ endif()
 
 # Self-refining phase diagrams (issue 13): the refinement rule on synthetic boundaries and the
 # refine spec block; tests/e2e/refine_test.sh runs a refined campaign, killed and resumed.
-pipeflow_test(refine_unit_tests unit pipeflow_sweep sweep/refine_test.cpp sweep/refine_spec_test.cpp)
+pipeflow_test(refine_unit_tests unit pipeflow_sweep sweep/refine_test.cpp sweep/refine_spec_test.cpp
+  sweep/replicates_test.cpp)
 add_test(NAME e2e_refine COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/refine_test.sh $<TARGET_FILE:pipeflow>)
 set_tests_properties(e2e_refine PROPERTIES LABELS unit TIMEOUT 600)
+# Replicates (issue 13): seeds until the error target, killed and resumed (tests/e2e/replicates_test.sh).
+add_test(NAME e2e_replicates COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/replicates_test.sh $<TARGET_FILE:pipeflow>)
+set_tests_properties(e2e_replicates PROPERTIES LABELS unit TIMEOUT 600)

@@ -1,0 +1,95 @@
+#!/usr/bin/env bash
+# End-to-end replicates test (issue 13): a tiny campaign with a replicates block runs its base grid,
+# then seeds at each point until the seed-to-seed standard error of mass_flux_mean meets its target
+# or max seeds ran; killed with SIGKILL at several moments (in the base grid and in the later seed
+# rounds) and resumed, it ends with exactly the runs, grid values (initial.seed included) and
+# results of an uninterrupted one; running the spec again adds nothing; query --aggregate gives
+# one row per point; plan shows the block; a bad replicates block writes nothing.
+# Usage: replicates_test.sh PIPEFLOW_BINARY
+set -uo pipefail
+bin="$1"
+tmp="$(mktemp -d)"; trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
+pass=0; fail=0
+ok()  { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+q() { "$bin" query --db "$1" --sql "$2" --format csv | tail -n +2; }
+
+# 0.15 meets a 0.08 % target with its two seeds; 0.3 and 0.45 do not, and stop at five.
+cat >"$tmp/spec.json" <<'J'
+{"name": "replicates-e2e", "base": {"pipe": {"length": 0.05, "aspect_ratio": 4},
+  "initial": {"radial_speed": 0.2},
+  "time": {"duration": 0.15, "transient": 0.03, "sample_interval": 0.002}},
+ "grid": {"volume_fraction": [0.15, 0.3, 0.45]},
+ "replicates": {"result": "mass_flux_mean", "stderr_rel": 0.0008, "min": 2, "max": 5}}
+J
+
+"$bin" plan "$tmp/spec.json" --db "$tmp/none.sqlite" >"$tmp/plan.txt" 2>&1
+grep -q "replicates: 2 to 5 seeds per point" "$tmp/plan.txt" && ok || bad "plan: $(cat "$tmp/plan.txt")"
+[ ! -e "$tmp/none.sqlite" ] && ok || bad "plan wrote the database"
+
+# 1. Uninterrupted reference.
+"$bin" run "$tmp/spec.json" --db "$tmp/ref.sqlite" --threads 2 >"$tmp/ref.log" 2>&1 || bad "reference run failed: $(tail -3 "$tmp/ref.log")"
+n=$(q "$tmp/ref.sqlite" "SELECT count(*) FROM runs WHERE state <> 'done'")
+[ "$n" = "0" ] && ok || bad "$n runs not done in the reference"
+seeds=$(q "$tmp/ref.sqlite" "SELECT json_extract(grid_json, '$.\"initial.seed\"') AS s, count(*) FROM campaign_runs GROUP BY s ORDER BY s" | tr '\n' ' ')
+# Every point gets seeds 1 and 2 at once; later seeds only where the target is missed.
+case "$seeds" in "1,3 2,3 3,"*) ok ;; *) bad "runs per seed: '$seeds' (expected 1,3 2,3 3,...)" ;; esac
+"$bin" query --db "$tmp/ref.sqlite" --aggregate --format csv \
+  --columns volume_fraction,seed_runs,seeds,mass_flux_mean_seed_stderr_rel,seed_target_met >"$tmp/agg.csv"
+[ "$(tail -n +2 "$tmp/agg.csv" | wc -l)" = "3" ] && ok || bad "aggregate rows: $(cat "$tmp/agg.csv")"
+# A point stops at the target or at max, never before min, never beyond max.
+awk -F, 'NR > 1 { if ($2 < 2 || $2 > 5 || ($5 == 0 && $2 != 5) || ($5 == 1 && $4 > 0.0008)) bad = 1 } END { exit bad }' "$tmp/agg.csv" &&
+  ok || bad "seeds against target: $(cat "$tmp/agg.csv")"
+grep -q ",1$" "$tmp/agg.csv" && grep -q ",5,5,.*,0$" "$tmp/agg.csv" && ok || bad "expected one point met, one at max: $(cat "$tmp/agg.csv")"
+"$bin" query --db "$tmp/ref.sqlite" --format csv >"$tmp/query.csv"
+head -1 "$tmp/query.csv" | grep -q "initial.seed" && ok || bad "query lacks initial.seed: $(head -1 "$tmp/query.csv")"
+
+# 2. Killed with SIGKILL at several moments, resumed each time.
+"$bin" run "$tmp/spec.json" --db "$tmp/kill.sqlite" --threads 2 --checkpoint-every 0.2 >"$tmp/kill.log" 2>&1 &
+pid=$!; sleep 1.0; kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
+midrun=0; inrounds=0
+count_after_kill() {
+  [ "$(q "$tmp/kill.sqlite" "SELECT count(*) FROM runs WHERE state = 'running'")" -gt 0 ] && midrun=$((midrun + 1))
+  [ "$(q "$tmp/kill.sqlite" "SELECT count(*) FROM campaign_runs AS cr JOIN runs AS r USING (run_id) WHERE r.state <> 'done' AND json_extract(cr.grid_json, '$.\"initial.seed\"') > 2")" -gt 0 ] && inrounds=$((inrounds + 1))
+}
+count_after_kill
+for delay in 1.5 2.5 1.2 3.0 2.0 3.5 2.5; do
+  "$bin" resume --db "$tmp/kill.sqlite" --threads 2 --checkpoint-every 0.2 >>"$tmp/kill.log" 2>&1 &
+  pid=$!; sleep $delay; kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
+  count_after_kill
+done
+"$bin" resume --db "$tmp/kill.sqlite" --threads 2 --checkpoint-every 0.2 >>"$tmp/kill.log" 2>&1 || bad "final resume failed: $(tail -3 "$tmp/kill.log")"
+
+# 3. Compare: the same runs, grid values (initial.seed) and results, byte for byte.
+for sql in "SELECT run_id, grid_json FROM campaign_runs ORDER BY run_id" \
+           "SELECT run_id, state, params_json FROM runs ORDER BY run_id" \
+           "SELECT run_id, name, value FROM results WHERE name NOT IN ('wall_seconds', 'setup_seconds', 'particle_steps_per_second') ORDER BY run_id, name" \
+           "SELECT run_id, name, hex(data) FROM series ORDER BY run_id, name"; do
+  q "$tmp/ref.sqlite" "$sql" >"$tmp/a.csv"; q "$tmp/kill.sqlite" "$sql" >"$tmp/b.csv"
+  if cmp -s "$tmp/a.csv" "$tmp/b.csv" && [ "$(wc -l <"$tmp/a.csv")" -ge 8 ]; then ok; else bad "differs after kill/resume: ${sql:0:50}"; fi
+done
+"$bin" query --db "$tmp/kill.sqlite" --aggregate --format csv \
+  --columns volume_fraction,seed_runs,seeds,mass_flux_mean_seed_stderr_rel,seed_target_met >"$tmp/agg2.csv"
+cmp -s "$tmp/agg.csv" "$tmp/agg2.csv" && ok || bad "aggregate differs after kill/resume"
+[ "$midrun" -gt 0 ] && ok || bad "no kill left a run running"
+[ "$inrounds" -gt 0 ] && ok || bad "no kill landed in the seed rounds beyond min"
+n=$(q "$tmp/kill.sqlite" "SELECT count(*) FROM checkpoints")
+[ "$n" = "0" ] && ok || bad "orphaned checkpoints: $n"
+
+# 4. Running the finished spec again adds and repeats nothing.
+before=$(q "$tmp/kill.sqlite" "SELECT count(*), max(finished_at) FROM runs")
+"$bin" run "$tmp/spec.json" --db "$tmp/kill.sqlite" >"$tmp/again.log" 2>&1 || bad "rerun failed: $(cat "$tmp/again.log")"
+after=$(q "$tmp/kill.sqlite" "SELECT count(*), max(finished_at) FROM runs")
+[ "$before" = "$after" ] && ok || bad "rerun changed the runs: $before -> $after"
+
+# 5. A bad replicates block: exit 2, the field named, nothing written.
+sed 's/"max": 5/"max": 1/' "$tmp/spec.json" >"$tmp/bad.json"
+"$bin" run "$tmp/bad.json" --db "$tmp/bad.sqlite" >"$tmp/bad.log" 2>&1; rc=$?
+[ $rc -eq 2 ] && grep -q "error: replicates.max = 1: must be >= min" "$tmp/bad.log" && [ ! -e "$tmp/bad.sqlite" ] && ok ||
+  bad "bad replicates block: exit $rc: $(cat "$tmp/bad.log")"
+# --aggregate with --sql is refused.
+"$bin" query --db "$tmp/ref.sqlite" --aggregate --sql "SELECT 1" >"$tmp/agg.log" 2>&1; rc=$?
+[ $rc -eq 2 ] && grep -q "error: --aggregate" "$tmp/agg.log" && ok || bad "--aggregate --sql: exit $rc: $(cat "$tmp/agg.log")"
+
+echo "$pass passed, $fail failed"
+[ $fail -eq 0 ]
