@@ -12,5 +12,6 @@ void add_campaign_commands(CLI::App& app);
 void add_cluster_commands(CLI::App& app);
 void add_analyze_command(CLI::App& app);
 void add_plot_commands(CLI::App& app);
+void add_report_command(CLI::App& app);
 
 }  // namespace pipeflow

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   pipeflow::add_cluster_commands(app);
   pipeflow::add_analyze_command(app);
   pipeflow::add_plot_commands(app);
+  pipeflow::add_report_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -94,3 +94,6 @@ set_tests_properties(e2e_refine PROPERTIES LABELS unit TIMEOUT 600)
 # Replicates (issue 13): seeds until the error target, killed and resumed (tests/e2e/replicates_test.sh).
 add_test(NAME e2e_replicates COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/replicates_test.sh $<TARGET_FILE:pipeflow>)
 set_tests_properties(e2e_replicates PROPERTIES LABELS unit TIMEOUT 600)
+# The HTML report (issue 13): parses, every embedded image decodes (tests/e2e/check_report.py).
+add_test(NAME e2e_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/report_test.sh $<TARGET_FILE:pipeflow>)
+set_tests_properties(e2e_report PROPERTIES LABELS unit TIMEOUT 300)
