@@ -88,6 +88,10 @@ class Report {
   void heading(const std::string& text) { body_ << "<h2>" << html(text) << "</h2>\n"; }
   void paragraph(const std::string& text) { body_ << "<p>" << html(text) << "</p>\n"; }
   void pre(const std::string& text) { body_ << "<pre>" << html(text) << "</pre>\n"; }
+  /// Folded text (open by a click; no script).
+  void details(const std::string& summary, const std::string& text) {
+    body_ << "<details><summary>" << html(summary) << "</summary><pre>" << html(text) << "</pre></details>\n";
+  }
   void figure(const std::string& png_path, const std::string& caption) {
     body_ << "<figure><img alt=\"" << html(caption) << "\" src=\"data:image/png;base64," << base64(read_bytes(png_path))
           << "\"><figcaption>" << html(caption) << "</figcaption></figure>\n";
@@ -357,7 +361,7 @@ void write_report(const std::string& db_path, const std::string& campaign, const
     rep.table({"refine_round", "points", "done"}, cells);
   }
   rep.heading("Spec");
-  rep.pre(c.spec.dump(2));
+  rep.details("the campaign's spec as registered (JSON; click to open)", c.spec.dump(2));
 
   add_figures(rep, store, db_path, c, dir);
   add_replicates(rep, c);

@@ -110,8 +110,8 @@ void outline_inside(cairo_t* cr, double ink) {
   cairo_save(cr);
   cairo_clip_preserve(cr);
   cairo_set_source_rgb(cr, ink, ink, ink);
-  cairo_set_line_width(cr, 3.6);
-  const double dash[2] = {4.0, 3.0};
+  cairo_set_line_width(cr, 8.0);  // 4 pt inside the path, beyond a boundary line's halo
+  const double dash[2] = {5.0, 4.0};
   cairo_set_dash(cr, dash, 2, 0);
   cairo_stroke(cr);
   cairo_restore(cr);
@@ -373,25 +373,43 @@ void draw_facet(cairo_t* cr, const PhaseFigure& f, int k, const PhaseLayout& l, 
 }
 
 /// One line below the facets naming the symbols that some cell shows (none: no line).
-void draw_symbol_legend(cairo_t* cr, const PhaseFigure& f, const SymbolsUsed& used, double x, double y) {
-  std::string legend_text;
-  if (used.points) legend_text += "dots = runs (cells: nearest run)    ";
-  if (used.boundary) legend_text += "line = " + f.boundary_label + "    ";
-  if (used.missed) legend_text += "dashed outline = error target missed    ";
-  if (used.jammed) legend_text += "X = jammed    ";
-  if (used.direction) legend_text += "arrow down = density waves travel with the flow, up = against it    ";
-  if (used.missing) legend_text += "hatched = no result";
-  if (!legend_text.empty()) {
-    cairo_set_source_rgb(cr, 0.15, 0.15, 0.15);
-    text(cr, x, y, legend_text, 10.5, HAlign::Left, VAlign::Bottom);
+/// Whether the figure's legend may take a second line: figures of nearest-point cells or with
+/// replicate marks have more symbols (the legend of plain grids stays one line, as it was).
+bool roomy_legend(const PhaseFigure& f) {
+  for (const auto& p : f.facets)
+    if (!p.points.empty() || std::find(p.missed.begin(), p.missed.end(), true) != p.missed.end()) return true;
+  return false;
+}
+
+/// The line(s) below the facets naming the symbols that some cell shows (none: nothing drawn);
+/// the last line's bottom at y, at most `width` wide when `roomy` (else one line).
+void draw_symbol_legend(cairo_t* cr, const PhaseFigure& f, const SymbolsUsed& used, double x, double y, double width,
+                        bool roomy) {
+  std::vector<std::string> items;
+  if (used.points) items.push_back("dots = runs, cells = nearest run");
+  if (used.boundary) items.push_back("line = " + f.boundary_label);
+  if (used.missed) items.push_back("dashed outline = error target missed");
+  if (used.jammed) items.push_back("X = jammed");
+  if (used.direction) items.push_back("arrow down = density waves travel with the flow, up = against it");
+  if (used.missing) items.push_back("hatched = no result");
+  std::vector<std::string> lines(1);
+  for (const auto& item : items) {
+    const std::string joined = lines.back().empty() ? item : lines.back() + "    " + item;
+    if (roomy && !lines.back().empty() && text_width(cr, joined, 10.5) > width) lines.push_back(item);
+    else lines.back() = joined;
   }
+  if (items.empty()) return;
+  cairo_set_source_rgb(cr, 0.15, 0.15, 0.15);
+  for (std::size_t k = 0; k < lines.size(); ++k)
+    text(cr, x, y - 14.0 * static_cast<double>(lines.size() - 1 - k), lines[k], 10.5, HAlign::Left, VAlign::Bottom);
 }
 
 }  // namespace
 
 void render_phase(const std::string& path, const PhaseFigure& f) {
   const PhaseLayout l = phase_layout(f);
-  Canvas canvas(path, l.width, l.head + l.rows * l.fh + l.legend + 10);
+  const bool roomy = roomy_legend(f);
+  Canvas canvas(path, l.width, l.head + l.rows * l.fh + l.legend + 10 + (roomy ? 14 : 0));
   cairo_t* cr = canvas.cr();
   ColourRange range{f.lo, f.hi};
   if (!f.fixed_range) {
@@ -410,7 +428,8 @@ void render_phase(const std::string& path, const PhaseFigure& f) {
   for (int k = 0; k < static_cast<int>(f.facets.size()); ++k) draw_facet(cr, f, k, l, range, used);
   colour_bar(cr, Rect{20 + l.columns * l.fw - 4, l.head + l.top, 16, std::min(l.ah, l.rows * l.fh - l.top - l.bottom)},
              range.lo, range.hi, f.colormap, f.metric_label);
-  draw_symbol_legend(cr, f, used, 10 + l.left - shift + 10, canvas.height() - 12);
+  const double legend_x = 10 + l.left - shift + 10;
+  draw_symbol_legend(cr, f, used, legend_x, canvas.height() - 12, canvas.width() - shift - legend_x - 10, roomy);
   canvas.finish();
 }
 

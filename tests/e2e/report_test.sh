@@ -34,7 +34,7 @@ P
 "$bin" report --db "$tmp/r.sqlite" --out "$tmp/report.html" >"$tmp/report.log" 2>&1 && grep -q "wrote $tmp/report.html" "$tmp/report.log" &&
   ok || bad "report: $(cat "$tmp/report.log")"
 # Three phase diagrams (flux, regime, the seed-to-seed error) and the fundamental diagram.
-python3 "$here/check_report.py" "$tmp/report.html" 4 "report-e2e" "Status" "Spec" "Phase diagrams" "Fundamental diagram" \
+python3 "$here/check_report.py" "$tmp/report.html" 4 "report-e2e" "Status" "Spec" "<details>" "Phase diagrams" "Fundamental diagram" \
   "Runs with the largest relative error" "Runs not converged" "Replicates" "Failed runs" \
   "overlap ratio 0.31 exceeds 0.2" '&quot;stderr_rel&quot;: 0.001' >"$tmp/check.log" 2>&1 && ok || bad "check_report: $(cat "$tmp/check.log")"
 [ "$(grep -c '^image' "$tmp/check.log")" -ge 4 ] && ok || bad "images: $(cat "$tmp/check.log")"
