@@ -2,7 +2,8 @@
 # Set up (missing Debian packages, Release build), then run the quick-start campaign
 # (campaigns/quickstart.json: 8 short runs over volume fraction x texture, dt auto, about 10 s on
 # 2 cores) into results/quickstart.sqlite, print a few key columns of their table, draw the phase diagram
-# (results/quickstart-phase.png) and print where the database and the figure are.
+# (results/quickstart-phase.png), write the campaign's report (results/quickstart-report.html: one
+# self-contained HTML file) and print where the database, the figure and the report are.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 cd "$PIPEFLOW_ROOT"
@@ -21,7 +22,11 @@ fig="$PIPEFLOW_ROOT/results/quickstart-phase.png"
 "$bin" plot phase --db "$db" --campaign quickstart --x volume_fraction --y pipe.texture \
   --metric mass_flux_mean --out "$fig"
 echo
+report="$PIPEFLOW_ROOT/results/quickstart-report.html"
+"$bin" report --db "$db" --campaign quickstart --out "$report"
+echo
 echo "Database: $db"
 echo "Figure:   $fig  (mass flux over volume fraction x texture; more in docs/analysis.md)"
+echo "Report:   $report  (spec, status, figures, errors; open it in a browser, no network needed)"
 echo "  e.g.  sqlite3 $db 'SELECT * FROM campaign_status'"
 echo "        $bin query --db $db --format csv      # every column: grid values and all stored results"
