@@ -123,7 +123,8 @@ plot::PhaseFigure phase_figure(const CampaignData& c, const Selection& s, const 
       mark_of(c, r, v, arrows, p.marks[k], p.direction[k]);
       if (any_missed) p.missed[k] = missed_target(c, r);
     }
-    if (points) p.values.clear();
+    // (A facet without runs keeps its grid of missing cells: the points of nothing cannot be drawn.)
+    if (points && !p.points.empty()) p.values.clear();
     f.facets.push_back(std::move(p));
   }
   double lo = 0, hi = 0;
