@@ -41,6 +41,18 @@ python3 "$here/check_report.py" "$tmp/report.html" 4 "report-e2e" "Status" "Spec
 # Self-contained: one file, nothing left beside it.
 [ "$(ls "$tmp" | grep -vc '^r\.sqlite\|^spec.json\|\.log$')" = "1" ] && ok || bad "files left: $(ls "$tmp")"
 
+# plot phase on the same file: a full grid (seeds folded) draws grid cells; --cells voronoi the
+# nearest-point cells; a bad --cells exits 2.
+"$bin" plot phase --db "$tmp/r.sqlite" --x volume_fraction --y pipe.aspect_ratio --out "$tmp/grid.png" >"$tmp/plot.log" 2>&1 &&
+  grep -q "4 runs)" "$tmp/plot.log" && ok || bad "plot phase (grid): $(cat "$tmp/plot.log")"
+"$bin" plot phase --db "$tmp/r.sqlite" --x volume_fraction --y pipe.aspect_ratio --cells voronoi --boundary regime_name \
+  --out "$tmp/cells.svg" >"$tmp/plot.log" 2>&1 && grep -q "nearest-point cells" "$tmp/plot.log" && grep -q "</svg>" "$tmp/cells.svg" &&
+  ok || bad "plot phase --cells voronoi: $(cat "$tmp/plot.log")"
+"$bin" plot phase --db "$tmp/r.sqlite" --x volume_fraction --y pipe.aspect_ratio --cells hexagons --out "$tmp/bad.png" >"$tmp/bad.log" 2>&1; rc=$?
+[ $rc -eq 2 ] && grep -q "error: --cells = hexagons: expected auto, grid or voronoi" "$tmp/bad.log" && [ ! -e "$tmp/bad.png" ] && ok ||
+  bad "--cells hexagons: $rc $(cat "$tmp/bad.log")"
+rm -f "$tmp/grid.png" "$tmp/cells.svg"
+
 # Bad arguments: exit 2, the option named, nothing written.
 "$bin" report --db "$tmp/r.sqlite" --out "$tmp/report.png" >"$tmp/bad.log" 2>&1; rc=$?
 [ $rc -eq 2 ] && grep -q "error: --out = $tmp/report.png" "$tmp/bad.log" && [ ! -e "$tmp/report.png" ] && ok || bad "--out png: $rc $(cat "$tmp/bad.log")"
