@@ -40,6 +40,37 @@ void write_run_files(const std::string& dir, const Scene& scene, const RunOutcom
       f << '\n';
     }
   }
+  // Radial profiles n_s(rho, t) [1/m^3] in equal-area bins, labelled by the bin's centre in rho^2
+  // [m^2] (as `export` and docs/schema.md).
+  const RadialMaps& rm = run.recorder.radial;
+  for (int sp = 0; sp < rm.species; ++sp) {
+    auto f = open_out(dir + "/radial_s" + std::to_string(sp) + ".csv");
+    f.precision(7);
+    f << "time";
+    for (int b = 0; b < rm.bins; ++b) f << ",rho2=" << (b + 0.5) * rm.bin_width_rho2();
+    f << '\n';
+    for (std::size_t row = 0; row < m.times.size(); ++row) {
+      f << m.times[row];
+      for (int b = 0; b < rm.bins; ++b) f << ',' << rm.at(row, sp, b);
+      f << '\n';
+    }
+  }
+  // Cumulative contact onsets per species since t = 0, by partner (docs/analysis.md).
+  {
+    auto f = open_out(dir + "/onsets.csv");
+    f << "time";
+    for (int sp = 0; sp < m.species; ++sp)
+      for (const char* kind : {"grain", "wall", "texture"}) f << ",onsets_" << kind << "_s" << sp;
+    f << '\n';
+    for (std::size_t row = 0; row < run.recorder.samples.size(); ++row) {
+      f << run.recorder.samples[row].time;
+      for (int sp = 0; sp < m.species; ++sp) {
+        const ContactOnsets& o = run.recorder.onsets_at(row, sp);
+        f << ',' << o.grain << ',' << o.wall << ',' << o.texture;
+      }
+      f << '\n';
+    }
+  }
   {
     auto f = open_out(dir + "/texture.csv");
     f << "x,y,z,radius\n";

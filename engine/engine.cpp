@@ -1,6 +1,7 @@
 #include "engine/engine.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include <istream>
 #include <ostream>
@@ -28,6 +29,20 @@ Engine::Engine(Scene scene, Particles p, std::vector<TextureSphere> texture, dou
 }
 
 std::int64_t Engine::neighbor_builds() const { return neighbors().builds; }
+
+void Engine::set_time_step(double dt, double t) {
+  // v_{n-1/2} = v_n - h_old/2 a_n  ->  v_n - h_new/2 a_n: add (h_old - h_new)/2 a_n.
+  const double shift = 0.5 * (dt_ - dt);
+  if (shift != 0) {
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      p_.v[i] += (shift * p_.inv_mass[i]) * p_.f[i];
+      p_.omega[i] += (shift * p_.inv_inertia[i]) * p_.tau[i];
+    }
+  }
+  dt_ = dt;
+  t0_ = t;
+  step0_ = step_;
+}
 
 RebuildCriterion Engine::rebuild_criterion() const { return neighbors().criterion; }
 
@@ -91,13 +106,15 @@ std::unique_ptr<Engine> make_engine(const Scene& scene, Particles initial,
 // ---------------------------------------------------------------------------- checkpoints
 namespace {
 
-// "FLOWCKP3": format 3 (format 2 - half-step velocities of the fused integrator, a header that
+// "FLOWCKP4": format 4 (format 2 - half-step velocities of the fused integrator, a header that
 // describes the engine that wrote it - plus the contact touch flags and the cumulative contact
-// onsets per species). restore refuses a checkpoint of another shape. Format 2 is refused by
-// name: it holds no onset counts, and a run resumed from it would count from zero mid-run, so
-// the run restarts from t = 0 instead (sweep/run_driver.cpp restarts on an unusable checkpoint).
-constexpr std::uint64_t kCheckpointMagic = 0x33'50'4b'43'57'4f'4c'46ull;
+// onsets per species (format 3), plus the clock of a variable step and the interval's fastest
+// approach speed (format 4)). restore refuses a checkpoint of another shape. Formats 2 and 3 are
+// refused by name: a run resumed from them would miss state, so the run restarts from t = 0
+// instead (sweep/run_driver.cpp restarts on an unusable checkpoint).
+constexpr std::uint64_t kCheckpointMagic = 0x34'50'4b'43'57'4f'4c'46ull;
 constexpr std::uint64_t kCheckpointMagicFormat2 = 0x32'50'4b'43'57'4f'4c'46ull;
+constexpr std::uint64_t kCheckpointMagicFormat3 = 0x33'50'4b'43'57'4f'4c'46ull;
 
 struct CheckpointHeader {
   std::uint64_t particles;
@@ -153,11 +170,21 @@ void get_particles(std::istream& i, Particles& q) {
   get_vec(i, q.inv_inertia); get_vec(i, q.species); get_vec(i, q.id); get_vec(i, q.wall_touch);
 }
 /// Reads the header and scalars in front of the particle arrays.
-CheckpointHeader get_head(std::istream& in, std::int64_t& step, double& overlap, double& impulse, StepCounters& c) {
+/// The variable-step clock and the interval's fastest approach (format 4).
+struct ClockState {
+  double max_approach = 0, t0 = 0;
+  std::int64_t step0 = 0;
+};
+
+CheckpointHeader get_head(std::istream& in, std::int64_t& step, double& overlap, double& impulse, StepCounters& c,
+                          ClockState& clock) {
   std::uint64_t magic = 0;
   get(in, magic);
   if (magic == kCheckpointMagicFormat2)
     throw std::runtime_error("engine checkpoint format 2 (written before contact-onset counting) is not "
+                             "read by this pipeflow version");
+  if (magic == kCheckpointMagicFormat3)
+    throw std::runtime_error("engine checkpoint format 3 (written before the adaptive time step) is not "
                              "read by this pipeflow version");
   if (magic != kCheckpointMagic) throw std::runtime_error("not a checkpoint of this pipeflow version");
   CheckpointHeader head{};
@@ -166,6 +193,9 @@ CheckpointHeader get_head(std::istream& in, std::int64_t& step, double& overlap,
   get(in, overlap);
   get(in, impulse);
   get(in, c);
+  get(in, clock.max_approach);
+  get(in, clock.t0);
+  get(in, clock.step0);
   return head;
 }
 
@@ -179,6 +209,9 @@ void Engine::save(std::ostream& o) const {
   put(o, max_overlap_ratio_);
   put(o, wall_impulse_z_);
   put(o, counters_);
+  put(o, max_approach_speed_);
+  put(o, t0_);
+  put(o, step0_);
   put_particles(o, p_);
   const NeighborList& nl = neighbors();
   put_vec(o, nl.start); put_vec(o, nl.partner); put_vec(o, nl.spring);
@@ -195,7 +228,8 @@ std::unique_ptr<Engine> restore_engine(const Scene& scene, std::istream& in) {
   std::int64_t step = 0;
   double overlap = 0, impulse = 0;
   StepCounters c;
-  get_head(in, step, overlap, impulse, c);
+  ClockState clock;
+  get_head(in, step, overlap, impulse, c, clock);
   Particles q;
   get_particles(in, q);
   in.seekg(start);
@@ -205,10 +239,15 @@ std::unique_ptr<Engine> restore_engine(const Scene& scene, std::istream& in) {
 }
 
 void Engine::restore(std::istream& i) {
-  const CheckpointHeader head = get_head(i, step_, max_overlap_ratio_, wall_impulse_z_, counters_);
+  ClockState clock;
+  const CheckpointHeader head = get_head(i, step_, max_overlap_ratio_, wall_impulse_z_, counters_, clock);
+  // A fixed step must be the scene's; an adaptive one is whatever the run had reached.
+  const bool dt_ok = scene_.time.dt_adaptive ? head.dt > 0 && std::isfinite(head.dt) : head.dt == dt_;
   if (head.particles != p_.size() || head.texture_spheres != texture_.size() ||
-      head.skin != neighbor_skin(scene_) || head.dt != dt_ || head.variant != variant_bits(variant()))
+      head.skin != neighbor_skin(scene_) || !dt_ok || head.variant != variant_bits(variant()))
     throw std::runtime_error("checkpoint was written by a different engine configuration");
+  if (!(clock.max_approach >= 0) || !std::isfinite(clock.t0) || clock.step0 < 0 || clock.step0 > step_)
+    throw std::runtime_error("checkpoint is inconsistent (corrupt or from another scene)");
   if (head.criterion > 1 || (head.criterion == 1 && !texture_.empty()))
     throw std::runtime_error("checkpoint names an unknown or invalid rebuild criterion");
   Particles q;
@@ -245,6 +284,10 @@ void Engine::restore(std::istream& i) {
   nl.criterion = static_cast<RebuildCriterion>(head.criterion);
   onsets_ = std::move(onsets);
   p_ = std::move(q);
+  dt_ = head.dt;
+  max_approach_speed_ = clock.max_approach;
+  t0_ = clock.t0;
+  step0_ = clock.step0;
 }
 
 }  // namespace pipeflow

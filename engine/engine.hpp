@@ -54,13 +54,24 @@ class Engine {
   }
   const std::vector<TextureSphere>& texture() const { return texture_; }
   const Scene& scene() const { return scene_; }
-  double time() const { return static_cast<double>(step_) * dt_; }
+  /// Simulated time [s]: t0 + (steps since the clock was set) dt; t0 = 0 until set_time_step.
+  double time() const { return t0_ + static_cast<double>(step_ - step0_) * dt_; }
   std::int64_t step_count() const { return step_; }
   double dt() const { return dt_; }
   double dissipation() const { return a_n_; }
   const StepCounters& last_counters() const { return counters_; }
   /// Largest overlap / (smaller diameter of the pair) since the last reset_interval().
   double interval_max_overlap_ratio() const { return max_overlap_ratio_; }
+  /// Fastest approach speed (overlap rate d(xi)/dt, > 0 approaching) of any contact of any kind
+  /// since the last reset_interval() [m/s]; 0 when nothing touched.
+  double interval_max_approach_speed() const { return max_approach_speed_; }
+  /// Changes the time step to dt [s] from now on and sets the clock to t [s] (the caller's exact
+  /// sample time, so that sample times do not accumulate rounding). Velocity Verlet with a
+  /// variable step: the stored half-step velocities v_{n-1/2} are shifted to v_n - dt/2 a_n, so
+  /// the next kick takes v to v_n + dt/2 a_n (the synchronised v_n is unchanged).
+  void set_time_step(double dt, double t);
+  /// Step count at the last set_time_step (0 before): where the current step's interval began.
+  std::int64_t clock_step() const { return step0_; }
   /// Impulse of the wall (cylinder + texture) on the grains along z since the last reset [N s],
   /// summed exactly as the integrator applies it (dt/2 per half kick).
   double interval_wall_impulse_z() const { return wall_impulse_z_; }
@@ -68,6 +79,7 @@ class Engine {
   const std::vector<ContactOnsets>& contact_onsets() const { return onsets_; }
   void reset_interval() {
     max_overlap_ratio_ = 0;
+    max_approach_speed_ = 0;
     wall_impulse_z_ = 0;
   }
   std::int64_t neighbor_builds() const;
@@ -91,7 +103,10 @@ class Engine {
   std::int64_t step_ = 0;
   StepCounters counters_;
   double max_overlap_ratio_ = 0;
+  double max_approach_speed_ = 0;
   double wall_impulse_z_ = 0;
+  double t0_ = 0;           ///< clock of set_time_step [s]
+  std::int64_t step0_ = 0;  ///< step count at set_time_step
   std::vector<ContactOnsets> onsets_;  ///< per species
   struct NeighborState;
   virtual class NeighborList& neighbors() = 0;

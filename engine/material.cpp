@@ -1,5 +1,6 @@
 #include "engine/material.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -16,6 +17,26 @@ double hertz_contact_time(double k, double m_eff, double v) {
   constexpr double kTwoI = 2.0 * 1.4716376;  // 2 int_0^1 du / sqrt(1 - u^{5/2})
   const double x_max = std::pow(1.25 * m_eff * v * v / k, 0.4);  // maximum overlap [m]
   return kTwoI * x_max / v;
+}
+
+double hertz_overlap_ratio_per_speed(const Scene& s) {
+  // C of one contact type: (5 m_eff / (4 k))^{2/5} / (2 r_min), from x_max at v = 1 m/s.
+  auto c_of = [&](double r_eff, double m_eff, double r_min) {
+    return std::pow(1.25 * m_eff / hertz_k(s.material, r_eff), 0.4) / (2.0 * r_min);
+  };
+  const double rg = 0.5 * s.texture_diameter();
+  const bool texture = s.pipe.texture.kind != TextureKind::None;
+  double c = 0;
+  for (const auto& a : s.species) {
+    const double ra = 0.5 * a.diameter, ma = sphere_mass(ra, a.density);
+    for (const auto& b : s.species) {
+      const double rb = 0.5 * b.diameter, mb = sphere_mass(rb, b.density);
+      c = std::max(c, c_of(ra * rb / (ra + rb), ma * mb / (ma + mb), std::min(ra, rb)));
+    }
+    c = std::max(c, c_of(ra, ma, ra));  // flat wall: R_eff = r, infinite mass
+    if (texture) c = std::max(c, c_of(ra * rg / (ra + rg), ma, std::min(ra, rg)));
+  }
+  return c;
 }
 
 double brilliantov_restitution_of_b(double b) {

@@ -20,6 +20,12 @@ double hertz_k(const Material& m, double r_eff);
 /// = 1.4716, i.e. t_c = 3.2178 (m_eff / k)^{2/5} v^{-1/5}.
 double hertz_contact_time(double k, double m_eff, double v);
 
+/// Largest elastic Hertz overlap per diameter at approach speed v over the scene's contact types
+/// (grain pairs of every two species, grain-wall, grain-texture sphere when the wall has texture):
+/// x_max / (2 r_min) = C v^{4/5} with x_max = (5 m_eff v^2 / (4 k))^{2/5} and r_min the smaller
+/// radius of the contact (as the engine's overlap ratio is measured). Returns C [(m/s)^-4/5].
+double hertz_overlap_ratio_per_speed(const Scene& s);
+
 /// Restitution of the clamped Brilliantov law as a function of the dimensionless damping
 /// b = A_n (k/m_eff)^{2/5} v^{1/5}: integrates x'' = -x^{3/2} - (3/2) b sqrt(x) x' (force clamped
 /// at 0) from x = 0, x' = 1 with RK4 until the force vanishes after maximum compression.

@@ -60,7 +60,13 @@ double Scene::rayleigh_time() const {
   return t;
 }
 
-double Scene::auto_time_step() const {
+double Scene::velocity_scale() const {
+  return time.impact_speed > 0 ? time.impact_speed : std::sqrt(kGravity * pipe_diameter());
+}
+
+double Scene::auto_time_step() const { return auto_time_step_at(velocity_scale(), time.sample_interval); }
+
+double Scene::auto_time_step_at(double v_s, double interval) const {
   // The smallest species has the shortest grain-grain contact: t_c ~ (m/k)^{2/5} ~ d at fixed
   // material and speed. Equal pair: r_eff = r/2, m_eff = m/2.
   const Species* small = &species.front();
@@ -68,13 +74,17 @@ double Scene::auto_time_step() const {
     if (x.diameter < small->diameter) small = &x;
   const double r = 0.5 * small->diameter;
   const double m = sphere_mass(r, small->density);
-  const double v_s = time.impact_speed > 0 ? time.impact_speed : std::sqrt(kGravity * pipe_diameter());
   const double t_c = hertz_contact_time(hertz_k(material, 0.5 * r), 0.5 * m, v_s);
   const double steps = contact_model == ContactModel::LiggghtsHertz ? kAutoStepsPerContactLiggghts
                                                                     : kAutoStepsPerContactBrilliantov;
   const double raw = std::min(t_c / steps, kAutoMaxDtOverRayleigh * rayleigh_time());
-  if (!(time.sample_interval >= raw)) return raw;  // invalid or tiny interval: validate reports it
-  return time.sample_interval / std::ceil(time.sample_interval / raw);
+  if (!(interval >= raw)) return raw;  // invalid or tiny interval: validate reports it
+  return interval / std::ceil(interval / raw);
+}
+
+double Scene::sample_spacing() const {
+  if (time.dt_adaptive) return time.sample_interval;
+  return static_cast<double>(sample_every_steps()) * time.dt;
 }
 
 std::int64_t Scene::total_steps() const { return std::llround(time.duration / time.dt); }
@@ -195,13 +205,15 @@ Scene scene_from_json(const Json& j, const std::string& prefix) {
     auto& t = s.time;
     if (const Json* dt = r.raw("dt"); dt && dt->is_string()) {
       if (dt->get<std::string>() == "auto") t.dt_auto = true;
-      else r.issue_value("dt", *dt, "must be a time step in s or \"auto\"");
+      else if (dt->get<std::string>() == "adaptive") t.dt_auto = t.dt_adaptive = true;
+      else r.issue_value("dt", *dt, "must be a time step in s, \"auto\" or \"adaptive\"");
     } else {
       t.dt = r.number("dt", t.dt);
     }
     if (const Json* v = r.raw("impact_speed")) {
       if (!t.dt_auto)
-        r.issue("impact_speed", "applies only with \"dt\": \"auto\" (the speed the automatic step resolves)");
+        r.issue("impact_speed",
+                "applies only with \"dt\": \"auto\" or \"adaptive\" (the speed the automatic step resolves)");
       else if (!v->is_number() || !(v->get<double>() > 0 && v->get<double>() <= 1e3))
         r.issue_value("impact_speed", *v, "must be an impact speed in (0, 1000] m/s");
       else
@@ -420,6 +432,11 @@ Json scene_to_json(const Scene& s) {
   j["initial"] = {{"radial_speed", s.initial.radial_speed}, {"seed", s.initial.seed}};
   j["time"] = {{"dt", s.time.dt}, {"duration", s.time.duration}, {"transient", s.time.transient},
                {"sample_interval", s.time.sample_interval}};
+  if (s.time.dt_adaptive) {
+    // Stored as asked: the step of each interval is resolved while the run goes.
+    j["time"]["dt"] = "adaptive";
+    if (s.time.impact_speed > 0) j["time"]["impact_speed"] = s.time.impact_speed;
+  }
   j["stop"] = {{"flux_stderr", s.stop.flux_stderr}, {"jam_time", s.stop.jam_time}, {"jam_flux", s.stop.jam_flux}};
   return j;
 }

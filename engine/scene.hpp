@@ -54,8 +54,13 @@ struct Initial {
 struct TimeSettings {
   double dt = 5e-7;              ///< time step [s] (Table I); resolved from the rule when dt_auto
   bool dt_auto = false;          ///< "dt": "auto" in the scene (see Scene::auto_time_step)
-  /// "dt": "auto" only: the impact speed the step is to resolve [m/s]; 0 = sqrt(g D) (the rule's
-  /// default velocity scale). Consumed when dt is resolved; not part of the stored scene.
+  /// "dt": "adaptive": dt_auto's rule applied again at every sample, at the fastest approach
+  /// speed of the interval just ended (sweep/scene_run.cpp, docs/physics.md "Adaptive step");
+  /// time.dt holds the first interval's step. Implies dt_auto.
+  bool dt_adaptive = false;
+  /// "dt": "auto" / "adaptive" only: the impact speed the step is to resolve [m/s]; 0 = sqrt(g D)
+  /// (the rule's default velocity scale). With "auto" it is consumed when dt is resolved and not
+  /// part of the stored scene; with "adaptive" it is the floor of the design speed and stored.
   double impact_speed = 0;
   double duration = 2.0;         ///< simulated time [s]
   double transient = 0.5;        ///< start of the averaging window [s]
@@ -95,6 +100,13 @@ struct Scene {
   /// contact law, capped at
   /// kAutoMaxDtOverRayleigh T_R, then shortened so that sample_interval is a whole number of steps.
   double auto_time_step() const;
+  /// The same rule at impact speed v [m/s] for an interval of length `interval` [s]: the raw step
+  /// t_c(v) / steps (capped), shortened so that `interval` is a whole number of steps.
+  double auto_time_step_at(double v, double interval) const;
+  /// The rule's velocity scale v_s [m/s]: time.impact_speed when given, else sqrt(g D).
+  double velocity_scale() const;
+  /// Spacing of the stored samples [s]: sample_every_steps() dt, or sample_interval when adaptive.
+  double sample_spacing() const;
   std::int64_t total_steps() const;
   std::int64_t sample_every_steps() const;
 };
@@ -108,6 +120,10 @@ inline constexpr double kMaxDtOverRayleigh = 0.3;
 inline constexpr double kAutoStepsPerContactBrilliantov = 14.0;
 inline constexpr double kAutoStepsPerContactLiggghts = 28.0;
 inline constexpr double kAutoMaxDtOverRayleigh = 0.25;
+/// "dt": "adaptive": the design speed of the next interval's step is this multiple of the fastest
+/// approach speed measured in the interval just ended (never below the velocity scale). t_c ~ v^-1/5,
+/// so the margin costs 2^0.2 = 1.15x the steps and absorbs impacts up to twice as fast as any seen.
+inline constexpr double kAdaptiveSpeedMargin = 2.0;
 
 /// Parses and validates a scene; throws InputError listing every problem (paths like
 /// "pipe.texture.pitch"). `prefix` is prepended to every path (e.g. "base").

@@ -159,6 +159,7 @@ class Simulation final : public Engine {
   struct StepSums {
     StepCounters c;
     double max_ratio;
+    double max_approach;  ///< fastest overlap rate d(xi)/dt of any contact [m/s]
   };
 
   /// Adds every contact force and torque to f and tau (which hold gravity, see reset_force).
@@ -176,7 +177,7 @@ class Simulation final : public Engine {
   void compute_forces() {
     const std::size_t n = p_.size();
     const double L = scene_.pipe.length, halfL = 0.5 * L, R = scene_.pipe_radius();
-    StepSums sums{StepCounters{}, max_overlap_ratio_};
+    StepSums sums{StepCounters{}, max_overlap_ratio_, max_approach_speed_};
     // Raw array pointers: the arrays do not alias (a promise to the compiler).
     const double* __restrict x = p_.x.data()->data();
     const double* __restrict radius = p_.radius.data();
@@ -239,6 +240,7 @@ class Simulation final : public Engine {
     }
     counters_ = sums.c;
     max_overlap_ratio_ = sums.max_ratio;
+    max_approach_speed_ = sums.max_approach;
   }
 
   /// A contact that was on (flag set) is found apart: clear the flag and, with friction, the
@@ -292,6 +294,7 @@ class Simulation final : public Engine {
     p_.f[j] -= force;
     ++s.c.pair_contacts;
     s.max_ratio = std::max(s.max_ratio, ck.xi / (2 * std::min(ri, rj)));
+    s.max_approach = std::max(s.max_approach, ck.xidot);
   }
 
   /// Grain i (radius ri, at x, y) touching the cylinder: rho2 = x^2 + y^2 > lim^2 with
@@ -301,7 +304,7 @@ class Simulation final : public Engine {
     const double rho = std::sqrt(rho2);
     const Vec3 nrm(-x / rho, -y / rho, 0.0);
     const double overlap = rho - lim;
-    const Vec3 force = fixed_body_contact(i, ri, nrm, overlap, wall_params(i), p_.wall_spring[i], g);
+    const Vec3 force = fixed_body_contact(i, ri, nrm, overlap, wall_params(i), p_.wall_spring[i], g, s);
     s.c.wall_force_z += force.z();
     ++s.c.wall_contacts;
     s.max_ratio = std::max(s.max_ratio, overlap / (2 * ri));
@@ -313,7 +316,7 @@ class Simulation final : public Engine {
                                               const Vec3& d, double r2, GrainSums& g, StepSums& s) {
     const double dist = std::sqrt(r2), overlap = ri + rt - dist;
     const Vec3 force =
-        fixed_body_contact(i, ri, d / dist, overlap, texture_params(i), nl_.tspring[k], g);
+        fixed_body_contact(i, ri, d / dist, overlap, texture_params(i), nl_.tspring[k], g, s);
     s.c.wall_force_z += force.z();
     ++s.c.texture_contacts;
     s.max_ratio = std::max(s.max_ratio, overlap / (2 * std::min(ri, rt)));
@@ -324,12 +327,13 @@ class Simulation final : public Engine {
   /// force on i [N].
   [[gnu::always_inline]] Vec3 fixed_body_contact(std::size_t i, double ri, const Vec3& nrm,
                                                  double overlap, const Params& params, Vec3& spring,
-                                                 GrainSums& g) {
+                                                 GrainSums& g, StepSums& s) {
     const Vec3 wi = F::friction ? p_.omega[i] : Vec3::Zero();
     const Vec3 vrel = contact_velocity(p_.v[i], Vec3::Zero(), wi, Vec3::Zero(), ri, 0.0, nrm);
     const double vn = vrel.dot(nrm);
     const ContactKinematics ck{overlap, -vn, nrm, vrel - vn * nrm};
     const ContactForce cf = Law::template evaluate<F::friction>(params, ck, spring, dt_);
+    s.max_approach = std::max(s.max_approach, ck.xidot);
     Vec3 force = cf.fn * nrm;
     if constexpr (F::friction) {
       force += cf.ft;

@@ -25,7 +25,9 @@ void write_map_csv(const std::string& path, const db::SpaceTimeMap& m) {
   std::ofstream f(path);
   f.precision(7);  // the map holds float32 values
   f << "time";
-  for (int b = 0; b < m.cols; ++b) f << ",z=" << m.z0 + b * m.dz;
+  // Axial maps (density_s<k>) are binned in z [m]; radial ones (radial_s<k>) in rho^2 [m^2].
+  const char* axis = m.name.rfind("radial_", 0) == 0 ? ",rho2=" : ",z=";
+  for (int b = 0; b < m.cols; ++b) f << axis << m.z0 + b * m.dz;
   f << "\n";
   const auto cols = static_cast<std::size_t>(m.cols);
   for (int r = 0; r < m.rows; ++r) {

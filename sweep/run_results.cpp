@@ -21,6 +21,8 @@ db::RunResults results_of(const SceneRunner& r, const Scene& scene) {
                  {"total_mass", s.total_mass},
                  {"sim_time", s.sim_time},
                  {"dt", s.dt},
+                 {"dt_max", s.dt_max},
+                 {"max_approach_speed", s.max_approach_speed},
                  {"steps", static_cast<double>(s.steps)},
                  {"achieved_volume_fraction", s.achieved_volume_fraction},
                  {"dissipation_a_n", s.dissipation_a_n}};
@@ -67,7 +69,7 @@ db::RunResults results_of(const SceneRunner& r, const Scene& scene) {
     map.rows = static_cast<int>(m.times.size());
     map.cols = m.bins;
     map.t0 = m.times.empty() ? 0 : m.times.front();
-    map.dt = static_cast<double>(scene.sample_every_steps()) * scene.time.dt;  // actual row spacing
+    map.dt = scene.sample_spacing();  // actual row spacing
     map.z0 = 0.5 * m.bin_width;
     map.dz = m.bin_width;
     for (std::size_t row = 0; row < m.times.size(); ++row)
@@ -83,7 +85,7 @@ db::RunResults results_of(const SceneRunner& r, const Scene& scene) {
     map.rows = static_cast<int>(m.times.size());
     map.cols = rm.bins;
     map.t0 = m.times.empty() ? 0 : m.times.front();
-    map.dt = static_cast<double>(scene.sample_every_steps()) * scene.time.dt;
+    map.dt = scene.sample_spacing();
     map.dz = rm.bin_width_rho2();
     map.z0 = 0.5 * map.dz;
     for (std::size_t row = 0; row < m.times.size(); ++row)

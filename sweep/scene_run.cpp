@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "engine/material.hpp"
 #include "engine/texture.hpp"
 
 namespace pipeflow {
@@ -16,9 +17,11 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
-// "FLOWRUN2": the recorder holds radial profiles and contact-onset counts, the engine checkpoint
-// is format 3. "FLOWRUN1" (before them) is refused by name; the run then restarts from t = 0.
-constexpr std::uint64_t kRunnerMagic = 0x32'4e'55'52'57'4f'4c'46ull;         // "FLOWRUN2"
+// "FLOWRUN3": the runner's fastest approach speed and smallest and largest steps, the engine
+// checkpoint is format 4 (its variable-step clock). "FLOWRUN2" (radial profiles and onset counts,
+// engine format 3) and "FLOWRUN1" (before them) are refused by name; the run then restarts from t = 0.
+constexpr std::uint64_t kRunnerMagic = 0x33'4e'55'52'57'4f'4c'46ull;         // "FLOWRUN3"
+constexpr std::uint64_t kRunnerMagicFormat2 = 0x32'4e'55'52'57'4f'4c'46ull;  // "FLOWRUN2"
 constexpr std::uint64_t kRunnerMagicFormat1 = 0x31'4e'55'52'57'4f'4c'46ull;  // "FLOWRUN1"
 }  // namespace
 
@@ -39,6 +42,7 @@ SceneRunner::SceneRunner(const Scene& scene) : scene_(scene), recorder_(scene) {
   achieved_fraction_ = init.achieved_fraction;
   initial_overlap_ = init.max_overlap_ratio;
   engine_ = make_engine(scene_, std::move(init.particles), std::move(texture));
+  min_dt_ = max_dt_ = scene_.time.dt;
   setup_ = seconds_since(t0);
 }
 
@@ -51,8 +55,12 @@ SceneRunner::SceneRunner(const Scene& scene, const std::vector<std::uint8_t>& bl
   if (in && magic == kRunnerMagicFormat1)
     throw std::runtime_error("run checkpoint format 1 (written before radial profiles and contact-onset "
                              "counting) is not read by this pipeflow version");
+  if (in && magic == kRunnerMagicFormat2)
+    throw std::runtime_error("run checkpoint format 2 (written before the adaptive time step) is not read "
+                             "by this pipeflow version");
   if (!in || magic != kRunnerMagic) throw std::runtime_error("not a pipeflow run checkpoint");
-  for (double* d : {&stepping_, &max_overlap_, &achieved_fraction_, &initial_overlap_})
+  for (double* d : {&stepping_, &max_overlap_, &achieved_fraction_, &initial_overlap_, &max_approach_, &min_dt_,
+                    &max_dt_})
     in.read(reinterpret_cast<char*>(d), sizeof *d);
   recorder_.load(in);
   engine_ = restore_engine(scene_, in);
@@ -63,7 +71,8 @@ SceneRunner::SceneRunner(const Scene& scene, const std::vector<std::uint8_t>& bl
 std::vector<std::uint8_t> SceneRunner::checkpoint() const {
   std::ostringstream out;
   out.write(reinterpret_cast<const char*>(&kRunnerMagic), sizeof kRunnerMagic);
-  for (const double* d : {&stepping_, &max_overlap_, &achieved_fraction_, &initial_overlap_})
+  for (const double* d : {&stepping_, &max_overlap_, &achieved_fraction_, &initial_overlap_, &max_approach_,
+                          &min_dt_, &max_dt_})
     out.write(reinterpret_cast<const char*>(d), sizeof *d);
   recorder_.save(out);
   engine_->save(out);
@@ -71,32 +80,97 @@ std::vector<std::uint8_t> SceneRunner::checkpoint() const {
   return {s.begin(), s.end()};
 }
 
+double overlap_limit_ratio(const Scene& scene, double v) {
+  const double speed = std::max(v, scene.velocity_scale());
+  return kOverlapGuardHertzMultiple * hertz_overlap_ratio_per_speed(scene) * std::pow(speed, 0.8);
+}
+
 double SceneRunner::progress() const {
+  if (scene_.time.dt_adaptive) return engine_->time() / scene_.time.duration;
   return static_cast<double>(engine_->step_count()) / static_cast<double>(scene_.total_steps());
+}
+
+std::int64_t SceneRunner::interval_count() const {
+  return std::max<std::int64_t>(
+      1, static_cast<std::int64_t>(std::ceil(scene_.time.duration / scene_.time.sample_interval - 1e-9)));
+}
+
+std::int64_t SceneRunner::interval_end_step() const {
+  // The interval's step is its length / a whole number of steps (Scene::auto_time_step_at).
+  const auto j = static_cast<std::int64_t>(recorder_.samples.size());
+  const double si = scene_.time.sample_interval;
+  const double length = j + 1 < interval_count() ? si : scene_.time.duration - static_cast<double>(j) * si;
+  return engine_->clock_step() + std::max<std::int64_t>(1, std::llround(length / engine_->dt()));
+}
+
+void SceneRunner::start_next_interval(double approach_speed) {
+  // "dt": "adaptive" (docs/physics.md): the auto rule at the design speed
+  // v = max(v_s, kAdaptiveSpeedMargin * fastest approach of the interval just ended), for the
+  // next interval's length; the clock is set to the interval's start j * sample_interval.
+  const auto j = static_cast<std::int64_t>(recorder_.samples.size());
+  if (j >= interval_count()) return;
+  const double si = scene_.time.sample_interval;
+  const double length = j + 1 < interval_count() ? si : scene_.time.duration - static_cast<double>(j) * si;
+  const double v = std::max(scene_.velocity_scale(), kAdaptiveSpeedMargin * approach_speed);
+  const double dt = scene_.auto_time_step_at(v, length);
+  engine_->set_time_step(dt, static_cast<double>(j) * si);
+  min_dt_ = std::min(min_dt_, dt);
+  max_dt_ = std::max(max_dt_, dt);
+}
+
+std::string overlap_problem(const Scene& scene, double overlap, double v) {
+  char msg[400];
+  if (!(overlap <= kOverlapModelLimit)) {
+    std::snprintf(msg, sizeof msg,
+                  "overlap reached %.3g of a diameter, beyond the contact model's range (%.2g): the grains are "
+                  "too soft for these impact speeds (fastest approach %.3g m/s)",
+                  overlap, kOverlapModelLimit, v);
+    return msg;
+  }
+  const double limit = overlap_limit_ratio(scene, v);
+  if (!(overlap <= limit)) {
+    std::snprintf(msg, sizeof msg,
+                  "overlap reached %.3g of a diameter, more than %.2g x the elastic Hertz overlap at the "
+                  "fastest approach speed %.3g m/s (limit %.3g of a diameter): the time step does not resolve "
+                  "these contacts (try \"dt\": \"adaptive\" or a smaller dt)",
+                  overlap, kOverlapGuardHertzMultiple, v, limit);
+    return msg;
+  }
+  return "";
+}
+
+void SceneRunner::check_overlap(double approach_speed) const {
+  const Sample& last = recorder_.samples.back();
+  std::string why = overlap_problem(scene_, last.max_overlap_ratio, approach_speed);
+  if (why.empty() && !std::isfinite(last.mass_flux)) why = "the mass flux is not finite";
+  if (why.empty()) return;
+  char where[128];
+  std::snprintf(where, sizeof where, " (at t = %.6g s with dt = %.3g s)", engine_->time(), engine_->dt());
+  throw std::runtime_error("simulation left its valid range: " + why + where);
 }
 
 bool SceneRunner::advance(std::int64_t max_steps) {
   if (finished()) return false;
-  const std::int64_t total = scene_.total_steps(), every = scene_.sample_every_steps();
   const std::int64_t now = engine_->step_count();
-  std::int64_t target = std::min(total, (now / every + 1) * every);
+  std::int64_t end = 0;  // the step at which the current sample interval ends
+  if (scene_.time.dt_adaptive) {
+    end = interval_end_step();
+  } else {
+    const std::int64_t total = scene_.total_steps(), every = scene_.sample_every_steps();
+    end = std::min(total, (now / every + 1) * every);
+  }
+  std::int64_t target = end;
   if (max_steps < target - now) target = now + std::max<std::int64_t>(1, max_steps);
   const auto t0 = Clock::now();
   engine_->advance(target - now);
   stepping_ += seconds_since(t0);
-  if (engine_->step_count() % every == 0 || engine_->step_count() == total) {
+  if (engine_->step_count() == end) {
+    const double approach = engine_->interval_max_approach_speed();  // record() resets it
     recorder_.record(*engine_);
-    const double overlap = recorder_.samples.back().max_overlap_ratio;
-    max_overlap_ = std::max(max_overlap_, overlap);
-    if (!(overlap <= kMaxOverlapRatio) || !std::isfinite(recorder_.samples.back().mass_flux)) {
-      char msg[256];
-      std::snprintf(msg, sizeof msg,
-                    "simulation left its valid range: overlap reached %.3g of a diameter (limit %.2g) at "
-                    "t = %.6g s with dt = %.3g s: the time step is too large for this stiffness, or the "
-                    "grains are too soft for these impact speeds",
-                    overlap, kMaxOverlapRatio, engine_->time(), scene_.time.dt);
-      throw std::runtime_error(msg);
-    }
+    max_overlap_ = std::max(max_overlap_, recorder_.samples.back().max_overlap_ratio);
+    max_approach_ = std::max(max_approach_, approach);
+    check_overlap(approach);
+    if (scene_.time.dt_adaptive) start_next_interval(approach);
     check_stop();
   }
   return !finished();
@@ -105,7 +179,10 @@ bool SceneRunner::advance(std::int64_t max_steps) {
 void SceneRunner::check_stop() {
   if (recorder_.samples.empty()) return;
   const Sample& last = recorder_.samples.back();
-  if (engine_->step_count() >= scene_.total_steps()) {
+  const bool at_end = scene_.time.dt_adaptive
+                          ? static_cast<std::int64_t>(recorder_.samples.size()) >= interval_count()
+                          : engine_->step_count() >= scene_.total_steps();
+  if (at_end) {
     stop_reason_ = "duration";
     return;
   }
@@ -143,7 +220,9 @@ RunSummary SceneRunner::summary() const {
   s.texture_spheres = static_cast<std::int64_t>(engine_->texture().size());
   s.steps = engine_->step_count();
   s.sim_time = engine_->time();
-  s.dt = scene_.time.dt;
+  s.dt = min_dt_;
+  s.dt_max = max_dt_;
+  s.max_approach_speed = max_approach_;
   s.wall_seconds = stepping_;
   s.setup_seconds = setup_;
   s.particle_steps_per_second =
@@ -199,6 +278,8 @@ Json summary_to_json(const RunSummary& s) {
               {"steps", s.steps},
               {"sim_time", s.sim_time},
               {"dt", s.dt},
+              {"dt_max", s.dt_max},
+              {"max_approach_speed", s.max_approach_speed},
               {"wall_seconds", s.wall_seconds},
               {"setup_seconds", s.setup_seconds},
               {"particle_steps_per_second", s.particle_steps_per_second},

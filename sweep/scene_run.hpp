@@ -19,7 +19,10 @@ struct RunSummary {
   std::int64_t texture_spheres = 0;
   std::int64_t steps = 0;
   double sim_time = 0;            ///< [s]
-  double dt = 0;                  ///< time step used [s] (resolved when the scene says "auto")
+  double dt = 0;                  ///< time step used [s] (resolved when the scene says "auto"; the
+                                  ///< smallest step of the run when it says "adaptive")
+  double dt_max = 0;              ///< the largest step of the run [s] (= dt unless "adaptive")
+  double max_approach_speed = 0;  ///< fastest approach speed of any contact over the run [m/s]
   double wall_seconds = 0;        ///< stepping only [s], summed over resumes
   double setup_seconds = 0;       ///< initial placement and engine construction [s]
   double particle_steps_per_second = 0;
@@ -35,8 +38,22 @@ struct RunSummary {
   std::string stop_reason;        ///< "duration", "converged" or "jammed"
 };
 
-/// A run whose overlap exceeds this fraction of a diameter has diverged and is stopped.
-inline constexpr double kMaxOverlapRatio = 0.1;
+/// The overlap guard: a run is stopped when the largest overlap of a sample interval exceeds this
+/// multiple of the elastic Hertz overlap at the interval's fastest approach speed (never taken
+/// below the scene's velocity scale), for the contact type with the largest such overlap
+/// (hertz_overlap_ratio_per_speed). Damping only shortens a compression, so a resolved two-body
+/// impact stays below 1x; the margin covers a grain pressed by a few others at once.
+inline constexpr double kOverlapGuardHertzMultiple = 3.0;
+
+/// The guard's limit on overlap / diameter for a scene at approach speed v [m/s].
+double overlap_limit_ratio(const Scene& scene, double v);
+/// The contact model's own range: Hertz theory assumes a contact radius a = sqrt(R_eff xi) small
+/// against the radius; at xi = 0.3 d (equal pair) a = 0.55 r. Beyond it a run is stopped whatever
+/// the approach speed: the grains are too soft for these impacts.
+inline constexpr double kOverlapModelLimit = 0.3;
+/// Why an interval's largest overlap (per diameter) at approach speed v [m/s] puts the run out of
+/// its valid range (one sentence, for the error message), or "" when it does not.
+std::string overlap_problem(const Scene& scene, double overlap_ratio, double v);
 
 /// One run, advanced sample by sample, so that callers can checkpoint, report and stop it.
 class SceneRunner {
@@ -64,11 +81,17 @@ class SceneRunner {
 
  private:
   void check_stop();
+  /// Adaptive step: the step at which the current sample interval ends, the number of sample
+  /// intervals of the run, and the step of the next interval from the last one's approach speed.
+  std::int64_t interval_end_step() const;
+  std::int64_t interval_count() const;
+  void start_next_interval(double approach_speed);
+  void check_overlap(double approach_speed) const;
   Scene scene_;
   std::unique_ptr<Engine> engine_;
   Recorder recorder_;
   Particles initial_;
-  double stepping_ = 0, setup_ = 0, max_overlap_ = 0;
+  double stepping_ = 0, setup_ = 0, max_overlap_ = 0, max_approach_ = 0, min_dt_ = 0, max_dt_ = 0;
   double achieved_fraction_ = 0, initial_overlap_ = 0;
   std::string stop_reason_;
 };

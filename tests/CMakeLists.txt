@@ -12,7 +12,7 @@ endfunction()
 pipeflow_test(engine_unit_tests unit pipeflow_engine
   engine/scene_test.cpp engine/texture_test.cpp engine/init_test.cpp engine/neighbors_test.cpp
   engine/material_test.cpp engine/checkpoint_test.cpp engine/rebuild_criterion_test.cpp
-  engine/contact_onsets_test.cpp engine/observers_test.cpp)
+  engine/contact_onsets_test.cpp engine/observers_test.cpp engine/variable_step_test.cpp)
 pipeflow_test(engine_validation_tests validation pipeflow_engine
   engine/impact_validation_test.cpp engine/chung_ooi_test.cpp engine/pipe_validation_test.cpp)
 pipeflow_test(db_unit_tests unit pipeflow_db db/sqlite_test.cpp db/store_test.cpp db/merge_test.cpp)
@@ -22,6 +22,7 @@ add_test(NAME e2e_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/cli_test.sh $
          ${PROJECT_SOURCE_DIR})
 set_tests_properties(e2e_cli PROPERTIES LABELS unit)
 pipeflow_test(sweep_unit_tests unit pipeflow_sweep sweep/spec_test.cpp sweep/scene_run_test.cpp sweep/wire_test.cpp
+  sweep/adaptive_step_test.cpp
   sweep/run_results_test.cpp)
 
 # Analysis (issue 4): each routine on synthetic input with a known answer; figures are pictures.

@@ -169,15 +169,14 @@ TEST(ChungOoi, Test3RestitutionOutEqualsIn) {
 // from the normal, no spin, mu = 0.092, e = 0.98, model liggghts-hertz (LIGGGHTS hertz +
 // tangential history, as in the LIGGGHTS-PFM and Yade scripts).
 //
-// Reference: the §2 "Test 4 reference (independent integration)" computed with
-// oblique_impact.py, BUT with one correction. That script damps the tangential spring with
-// gamma_t = 2 sqrt(5/6)|beta| sqrt(k_t m_t), m_t = 2m/7 (the contact point's reduced mass).
-// LIGGGHTS (src/normal_model_hertz.h: gammat = -2 sqrtFiveOverSix betaeff sqrt(St meff)) and the
-// engine (engine/contact/liggghts_hertz.hpp, gt_coef) use m* = m for the wall. With that one
-// change (same script, N = 10000/20000 steps per contact, Richardson-extrapolated, converged to
-// 4e-6) the values below are obtained. They equal the §2 table for theta >= 30 deg (sliding
-// dominates; the damping acts only while sticking). Below 30 deg the §2 table differs by up to
-// 2.0e-3 in e_t, 1.7 rad/s in omega' and 0.09 deg in the angle, because of the damping mass.
+// Reference: the §2 "Test 4 reference (independent integration)" of oblique_impact.py, as
+// corrected in contact-physics.md on 17 Dec 2026: the tangential spring is damped with
+// gamma_t = 2 sqrt(5/6)|beta| sqrt(k_t m*), m* = m for the wall, as LIGGGHTS
+// (src/normal_model_hertz.h: gammat = -2 sqrtFiveOverSix betaeff sqrt(St meff)) and the engine
+// (engine/contact/liggghts_hertz.hpp, gt_coef) do. These rows were first computed here with that
+// one change to the script (N = 10000/20000 steps per contact, Richardson-extrapolated, converged
+// to 4e-6); the corrected §2 table prints the same values (before the correction it used
+// m_t = 2m/7 and differed below 30 deg by up to 2.0e-3 in e_t, 1.7 rad/s and 0.09 deg).
 TEST(ChungOoi, Test4ObliqueImpactOnRigidPlane) {
   struct Row {
     double theta, e_t, omega, angle;  // e_t = v_t'/v_t, omega' [rad/s], rebound angle at the contact point [deg]
@@ -214,9 +213,11 @@ TEST(ChungOoi, Test4ObliqueImpactOnRigidPlane) {
       EXPECT_NEAR(res.angular_velocity_after * r / (-2.5 * mu * (1 + e_n) * vn), 1.0, 3e-4);
     }
   }
-  // §2 table as printed (theta >= 30 deg, where it is unaffected by the damping mass), to its
+  // §2 table as printed (corrected 17 Dec 2026; before, only theta >= 30 deg agreed), to its
   // rounding (e_t 5 decimals, omega' 1 decimal, angle 2 decimals) plus the jitter above.
-  for (const Row& row : std::vector<Row>{{30, 0.68448, -615.3, -3.52}, {40, 0.78288, -544.3, 11.62},
+  for (const Row& row : std::vector<Row>{{5, 0.95091, -16.7, 4.23}, {10, 0.70236, -201.6, -0.43},
+                                         {20, 0.62269, -503.3, -6.79},
+                                         {30, 0.68448, -615.3, -3.52}, {40, 0.78288, -544.3, 11.62},
                                          {60, 0.89482, -355.3, 48.16}, {85, 0.98406, -61.9, 84.81}}) {
     SCOPED_TRACE(testing::Message() << "contact-physics.md table, theta=" << row.theta);
     const double vn = v * std::cos(row.theta * M_PI / 180.0);
@@ -354,11 +355,10 @@ TEST(ChungOoi, Test5LiggghtsHistorySpring) {
 // w0 = 0.175 ... 21 rad/s, R = 0.1 m, mu = 0.4, e = 0.5, liggghts-hertz.
 // beta = -v'_c/v_c with v_c = R w0, against x = 3.5 mu (1+e) v_n/(R w0).
 //
-// Reference: chung_ooi_oblique.py test6 with the same one-line correction as in Test 4
-// (gamma_t with m* = m, as in LIGGGHTS and the engine, instead of m_t = 2m/7). With e = 0.5
-// the tangential damping is strong and the correction matters everywhere: the appendix table
-// (computed with m_t) has e.g. beta = -0.10800 at w0 = 0.175 and -0.77565 at w0 = 21 for the Al
-// alloy, where LIGGGHTS' own law gives -0.03134 and -0.76578. Corrected table (N = 20000/40000,
+// Reference: chung_ooi_oblique.py test6 with gamma_t from m* = m, as in LIGGGHTS and the engine
+// (the correction of contact-physics.md of 17 Dec 2026, whose regenerated appendix prints these
+// values, e.g. beta = -0.03134 at w0 = 0.175 and -0.76578 at w0 = 21 for the Al alloy; the table
+// before it, computed with m_t = 2m/7, had -0.10800 and -0.77565). Corrected table (N = 20000/40000,
 // Richardson; the script states max|dv'_c| = 6.8e-5 / 9.8e-5 m/s between them).
 namespace {
 struct T6Row {

@@ -206,20 +206,23 @@ TEST(ContactOnsets, CountsAgreeWithTheReferencePath) {
   EXPECT_GT(fast->neighbor_builds(), 2);
 }
 
-TEST(ContactOnsets, FormatTwoCheckpointIsRefusedByName) {
+TEST(ContactOnsets, OlderCheckpointFormatsAreRefusedByName) {
   const Scene s = parse(kPlain);
   auto e = make_engine(s, two_grains(0.1, 0, 0), {});
   std::stringstream ckpt;
   e->save(ckpt);
-  // The magic 0x33'50'4b'43'57'4f'4c'46 is written little-endian: the bytes "FLOWCKP3".
-  std::string bytes = ckpt.str();
-  ASSERT_EQ(bytes.substr(0, 8), "FLOWCKP3");
-  bytes[7] = '2';  // what a format-2 checkpoint starts with
-  std::stringstream old(bytes);
-  try {
-    restore_engine(s, old);
-    FAIL() << "a format-2 checkpoint was accepted";
-  } catch (const std::runtime_error& err) {
-    EXPECT_NE(std::string(err.what()).find("format 2"), std::string::npos) << err.what();
+  // The magic 0x34'50'4b'43'57'4f'4c'46 is written little-endian: the bytes "FLOWCKP4".
+  const std::string bytes = ckpt.str();
+  ASSERT_EQ(bytes.substr(0, 8), "FLOWCKP4");
+  for (const char format : {'2', '3'}) {  // before onset counting; before the adaptive step
+    std::string older = bytes;
+    older[7] = format;
+    std::stringstream old(older);
+    try {
+      restore_engine(s, old);
+      FAIL() << "a format-" << format << " checkpoint was accepted";
+    } catch (const std::runtime_error& err) {
+      EXPECT_NE(std::string(err.what()).find(std::string("format ") + format), std::string::npos) << err.what();
+    }
   }
 }

@@ -1,6 +1,8 @@
 // Derived constants of the contact laws against contact-physics.md's table of k.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "engine/contact/brilliantov.hpp"
 #include "engine/contact/liggghts_hertz.hpp"
 #include "engine/impact.hpp"
@@ -87,4 +89,18 @@ TEST(Material, DissipationRootReproducesTheRestitution) {
     EXPECT_EQ(brilliantov_b_for_restitution(e), b) << "the cached answer is the computed one";
   }
   EXPECT_EQ(brilliantov_b_for_restitution(1.0), 0.0);
+}
+
+TEST(HertzOverlapRatio, IsTheLargestElasticOverlapPerDiameter) {
+  // contact-physics.md §1a (elastic Hertz, Table I, d = 2.4 mm, v = 1 m/s): x_max = 3.4356e-5 m
+  // for a grain pair and 3.9465e-5 m against the flat wall; x_max ~ v^(4/5). Per diameter: the
+  // wall's 0.016444 governs a plain monodisperse pipe. Against a texture sphere of the grain's
+  // size (R_eff = r/2 as for a pair, but m_eff = m): 2^(2/5) x the pair's, 0.018889 per diameter.
+  const Scene plain = scene_from_json(Json::parse("{}"));
+  EXPECT_NEAR(hertz_overlap_ratio_per_speed(plain), 3.9465e-5 / 0.0024, 1e-4 * 3.9465e-5 / 0.0024);
+  const Scene helix = scene_from_json(Json::parse(R"({"pipe":{"texture":{"kind":"helix"}}})"));
+  const double texture = 3.4356e-5 * std::pow(2.0, 0.4) / 0.0024;
+  EXPECT_NEAR(hertz_overlap_ratio_per_speed(helix), texture, 1e-4 * texture);
+  // Per (m/s)^(4/5): at 5 m/s the table's wall overlap 1.4302e-4 m.
+  EXPECT_NEAR(hertz_overlap_ratio_per_speed(plain) * std::pow(5.0, 0.8), 1.4302e-4 / 0.0024, 2e-4 * 1.4302e-4 / 0.0024);
 }

@@ -1,6 +1,8 @@
 // Scene parsing, defaults and validation: every error names its JSON path and value.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "engine/material.hpp"
 #include "engine/scene.hpp"
 #include "engine/types.hpp"
@@ -161,8 +163,33 @@ TEST(Scene, AutoTimeStepResolvesTheGivenImpactSpeed) {
                         "(0, 1000] m/s"));
 }
 
+TEST(Scene, AdaptiveTimeStepStartsFromTheAutoRuleAndIsStoredAsAsked) {
+  // "adaptive": the first interval's step is the auto rule's; the stored scene says "adaptive"
+  // (each interval's step is resolved while the run goes) and keeps impact_speed, the floor of
+  // the design speed, so that the stored scene parses back to the same run.
+  const Scene a = scene_from_json(Json::parse(R"({"time":{"dt":"adaptive","impact_speed":3}})"));
+  const Scene b = scene_from_json(Json::parse(R"({"time":{"dt":"auto","impact_speed":3}})"));
+  EXPECT_TRUE(a.time.dt_adaptive);
+  EXPECT_TRUE(a.time.dt_auto);
+  EXPECT_FALSE(b.time.dt_adaptive);
+  EXPECT_EQ(a.time.dt, b.time.dt);
+  const Json stored = scene_to_json(a);
+  EXPECT_EQ(stored["time"]["dt"], "adaptive");
+  EXPECT_EQ(stored["time"]["impact_speed"], 3.0);
+  const Scene again = scene_from_json(stored);
+  EXPECT_TRUE(again.time.dt_adaptive);
+  EXPECT_EQ(again.time.dt, a.time.dt);
+  EXPECT_EQ(again.velocity_scale(), 3.0);
+  // The rule at a speed: monotone (t_c ~ v^-1/5), a whole number of steps per interval.
+  const double fast = a.auto_time_step_at(30.0, 1e-3), slow = a.auto_time_step_at(3.0, 1e-3);
+  EXPECT_LT(fast, slow);
+  EXPECT_DOUBLE_EQ(1e-3 / fast, std::round(1e-3 / fast));
+  EXPECT_DOUBLE_EQ(a.sample_spacing(), 1e-3);
+}
+
 TEST(Scene, AutoTimeStepIsTheOnlyTextAccepted) {
   EXPECT_TRUE(has_issue(issues_of(R"({"time":{"dt":"fast"}})"), "time.dt", "\"auto\""));
+  EXPECT_TRUE(has_issue(issues_of(R"({"time":{"dt":"fast"}})"), "time.dt", "\"adaptive\""));
 }
 
 TEST(Scene, TextureMustBePeriodicInThePipe) {

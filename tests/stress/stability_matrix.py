@@ -71,8 +71,8 @@ def main():
     ap.add_argument("--pipeflow", default=os.path.join(os.path.dirname(__file__), "..", "..", "build", "pipeflow"))
     ap.add_argument("--quick", action="store_true", help="shorter jam run")
     args = ap.parse_args()
-    print("| case | outcome | largest overlap / d | momentum balance residual / (M g dt) | mean flux (kg/s) | wall s |")
-    print("|---|---|---|---|---|---|")
+    print("| case | outcome | largest overlap / d | fastest approach (m/s) | momentum balance residual / (M g dt) | mean flux (kg/s) | wall s |")
+    print("|---|---|---|---|---|---|---|")
     bad = 0
     for name, sets in cases(args.quick):
         with tempfile.TemporaryDirectory() as tmp:
@@ -93,15 +93,17 @@ def main():
                 msg = " ".join(l.removeprefix("error: ") for l in r.stderr.strip().splitlines()[-1:])
                 ok_diag = r.returncode in (1, 2) and len(msg) > 20 and not os.path.exists(tmp + "/out/summary.json")
                 bad += 0 if ok_diag else 1
-                print(f"| {name} | stopped (exit {r.returncode}): {msg[:160]} | – | – | – | {wall:.1f} |")
+                print(f"| {name} | stopped (exit {r.returncode}): {msg[:200]} | – | – | – | – | {wall:.1f} |")
                 continue
             j = json.loads(r.stdout)
             res = momentum_residual(tmp + "/out/timeseries.csv", j["total_mass"])
             finite = all(math.isfinite(j[k]) for k in ("mass_flux_mean", "max_overlap_ratio"))
-            ok = finite and j["max_overlap_ratio"] < 0.1 and res < 1e-6
+            # The engine's guard already held every interval's overlap within 3x the elastic Hertz
+            # overlap at its fastest approach (docs/physics.md); here: within the model's 0.3 d.
+            ok = finite and j["max_overlap_ratio"] < 0.3 and res < 1e-6
             bad += 0 if ok else 1
             print(f"| {name} | {'valid' if ok else 'INVALID'} ({j['stop_reason']}, {j['steps']} steps) | "
-                  f"{j['max_overlap_ratio']:.3g} | {res:.1e} | {j['mass_flux_mean']:.4g} | {wall:.1f} |")
+                  f"{j['max_overlap_ratio']:.3g} | {j['max_approach_speed']:.3g} | {res:.1e} | {j['mass_flux_mean']:.4g} | {wall:.1f} |")
     print(f"\n{bad} invalid outcomes")
     return 1 if bad else 0
 

@@ -124,17 +124,20 @@ TEST(RunResults, ResumedRunKeepsRadialProfilesAndOnsets) {
   EXPECT_GT(a.engine().contact_onsets()[0].grain, 0);
 }
 
-TEST(RunResults, FormatOneRunCheckpointIsRefusedByName) {
+TEST(RunResults, OlderRunCheckpointFormatsAreRefusedByName) {
   const Scene s = binary_scene();
   SceneRunner b(s);
   b.advance();
-  std::vector<std::uint8_t> blob = b.checkpoint();
-  ASSERT_EQ(std::string(blob.begin(), blob.begin() + 8), "FLOWRUN2");
-  blob[7] = '1';  // what a checkpoint of the previous format starts with
-  try {
-    SceneRunner c(s, blob);
-    FAIL() << "a format-1 run checkpoint was accepted";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("format 1"), std::string::npos) << e.what();
+  const std::vector<std::uint8_t> blob = b.checkpoint();
+  ASSERT_EQ(std::string(blob.begin(), blob.begin() + 8), "FLOWRUN3");
+  for (const char format : {'1', '2'}) {  // before radial profiles and onsets; before the adaptive step
+    std::vector<std::uint8_t> older = blob;
+    older[7] = static_cast<std::uint8_t>(format);
+    try {
+      SceneRunner c(s, older);
+      FAIL() << "a format-" << format << " run checkpoint was accepted";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("format ") + format), std::string::npos) << e.what();
+    }
   }
 }
