@@ -24,10 +24,15 @@ case "$mode" in
 esac
 
 t0=$(date +%s)
+# -O1 -g1 (line tables: ASan's reports still name file and line): the instrumented build compiled
+# about 3x faster than at RelWithDebInfo's -O2 -g (one test file: 59 s against 189 s, 18 Dec, same
+# load), and the build is most of the quick pass's time.
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPIPEFLOW_SANITIZE="$sanitizers" \
-      -DPIPEFLOW_BUILD_BENCH=OFF >/dev/null
+      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DPIPEFLOW_BUILD_BENCH=OFF >/dev/null
 if [ "$sanitizers" = thread ]; then
   cmake --build "$build" -j "$jobs" --target pipeflow
+elif [ "${SANITIZE_QUICK:-0}" != 0 ]; then
+  cmake --build "$build" -j "$jobs" --target pipeflow_quick_tests  # what ctest -L "unit|validation" runs
 else
   cmake --build "$build" -j "$jobs"
 fi

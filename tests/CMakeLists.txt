@@ -7,6 +7,9 @@ function(pipeflow_test name label library)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE ${library} GTest::gtest GTest::gtest_main pipeflow_warnings)
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  if(label STREQUAL "unit" OR label STREQUAL "validation")
+    set_property(GLOBAL APPEND PROPERTY PIPEFLOW_QUICK_TEST_BINARIES ${name})
+  endif()
 endfunction()
 
 pipeflow_test(engine_unit_tests unit pipeflow_engine
@@ -98,3 +101,9 @@ set_tests_properties(e2e_replicates PROPERTIES LABELS unit TIMEOUT 600)
 # The HTML report (issue 13): parses, every embedded image decodes (tests/e2e/check_report.py).
 add_test(NAME e2e_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/report_test.sh $<TARGET_FILE:pipeflow>)
 set_tests_properties(e2e_report PROPERTIES LABELS unit TIMEOUT 300)
+
+# What `ctest -L "unit|validation"` needs, and no more: the binary and the unit/validation gtest
+# binaries (not the stress ones, io_failure_test or the benchmarks). The quick sanitizer pass of CI
+# builds only this (scripts/sanitize.sh address with SANITIZE_QUICK=1).
+get_property(pipeflow_quick_binaries GLOBAL PROPERTY PIPEFLOW_QUICK_TEST_BINARIES)
+add_custom_target(pipeflow_quick_tests DEPENDS pipeflow ${pipeflow_quick_binaries})
