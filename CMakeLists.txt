@@ -80,7 +80,8 @@ endif()
 
 # ---- PIPEFLOW_SANITIZE --------------------------------------------------------------------------
 # -DPIPEFLOW_SANITIZE=address,undefined (or thread, or any list -fsanitize= accepts) builds every
-# target of the project with -fsanitize=<list> -fno-omit-frame-pointer -g; UBSan findings abort
+# target of the project with -fsanitize=<list> -fno-omit-frame-pointer -g1 (line tables, enough
+# for the reports' file:line; the build type may ask for more); UBSan findings abort
 # the program (-fno-sanitize-recover=undefined) so that tests fail on them. Default: empty (off).
 # Use a separate build folder: scripts/sanitize.sh address|thread (build-asan, build-tsan).
 # This block runs after every target exists, so it walks the directory tree and adds the flags to
@@ -92,7 +93,7 @@ if(PIPEFLOW_SANITIZE)
     message(FATAL_ERROR "PIPEFLOW_SANITIZE: thread cannot be combined with address")
   endif()
   # (GCC 12 with sanitizers warns "may be used uninitialized" inside <regex> and <functional>.)
-  set(_pf_sanitize_flags -fsanitize=${PIPEFLOW_SANITIZE} -fno-omit-frame-pointer -g
+  set(_pf_sanitize_flags -fsanitize=${PIPEFLOW_SANITIZE} -fno-omit-frame-pointer -g1
       $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   if(PIPEFLOW_SANITIZE MATCHES "undefined")
     list(APPEND _pf_sanitize_flags -fno-sanitize-recover=undefined)
