@@ -199,12 +199,15 @@ void add_vfd_plot_command(CLI::App* plot) {
 }  // namespace
 
 void add_plot_commands(CLI::App& app) {
-  auto* plot = app.add_subcommand("plot", "Figures (PNG, SVG or PDF) from a results database: phase, fundamental, spacetime, vfd");
+  auto* plot = app.add_subcommand(
+      "plot", "Figures (PNG, SVG or PDF) from a results database: phase, fundamental, spacetime, vfd, across, radial");
   plot->require_subcommand(1);
   add_phase_plot_command(plot);
   add_fundamental_plot_command(plot);
   add_spacetime_plot_command(plot);
   add_vfd_plot_command(plot);
+  add_across_plot_command(plot);  // cmd_plot_search.cpp
+  add_radial_plot_command(plot);
 }
 
 }  // namespace pipeflow

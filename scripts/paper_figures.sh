@@ -61,5 +61,39 @@ if have fig5-6-binary-grid; then
   "$PF" plot vfd --db "$DB" --campaign fig5-6-binary-grid --x volume_fraction --y pipe.aspect_ratio \
     --facet pipe.texture --out "$OUT/fig6-vfd.png"
 fi
+# The segregation search (issue 12): one campaign per size ratio, drawn across them.
+seg=() labels=()
+for c in seg-ratio-1.33:4:3 seg-ratio-1.5:3:2 seg-ratio-2:2 seg-ratio-3:3; do
+  name="${c%%:*}"
+  have "$name" && { seg+=("$name"); labels+=("${c#*:}"); }
+done
+if ((${#seg[@]})); then
+  camps="$(IFS=,; echo "${seg[*]}")" labs="$(IFS=,; echo "${labels[*]}")"
+  "$PF" plot across --db "$DB" --campaigns "$camps" --labels "$labs" --x pipe.texture --growth \
+    --title "Segregation search: each index over its random-mixture floor, by size ratio (rows) and texture" \
+    --bar-label "index / floor (1 = mixed)" \
+    --metric vfd_last_third_over_floor --metric lacey_last_third_over_floor --metric radial_last_third_over_floor \
+    --out "$OUT/seg-map.png"
+  "$PF" plot across --db "$DB" --campaigns "$camps" --labels "$labs" --x pipe.texture --growth \
+    --title "Segregation search: radial index S_r (> 0: small grains nearer the wall), by size ratio and texture" \
+    --metric radial_segregation --out "$OUT/seg-radial-index.png"
+  "$PF" plot across --db "$DB" --campaigns "$camps" --labels "$labs" --x pipe.texture \
+    --title "Segregation search: texture collisions per grain per second, large (s0) and small (s1) grains" \
+    --bar-label "contact onsets with texture spheres per grain [1/s]" \
+    --metric collision_rate_texture_s0 --metric collision_rate_texture_s1 --out "$OUT/seg-collisions.png"
+  # Radial profiles of the middle ratio (2), seed 1: plain pipe and the three periodic textures.
+  if have seg-ratio-2; then
+    ids=() names=()
+    for tex in '{"kind":"none"}:plain' '{"grain_diameter":0.0024,"kind":"helix","pitch":0.01}:helix 10 mm' \
+               '{"grain_diameter":0.0024,"kind":"helix","pitch":0.05}:helix 50 mm' \
+               '{"grain_diameter":0.0024,"kind":"rings","pitch":0.025}:rings 25 mm'; do
+      id="$(run_of seg-ratio-2 "${tex%:*}" 1)"
+      [[ -n "$id" && "$(sqlite3 "file:$DB?mode=ro" "SELECT state FROM runs WHERE run_id = '$id'")" == done ]] \
+        && { ids+=(--run "$id"); names+=("${tex##*:}"); }
+    done
+    ((${#ids[@]})) && "$PF" plot radial --db "$DB" "${ids[@]}" --labels "$(IFS=,; echo "${names[*]}")" \
+      --out "$OUT/seg-radial-profiles.png"
+  fi
+fi
 /usr/bin/python3 "$ROOT/scripts/paper_numbers.py" "$DB" | tee "$OUT/numbers.md"
 echo "figures in $OUT"

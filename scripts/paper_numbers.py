@@ -74,7 +74,9 @@ def tex_name(t):
         return f"helix {1000 * t['pitch']:.0f} mm"
     if t["kind"] == "rings":
         return f"rings {1000 * t['pitch']:.0f} mm"
-    return f"random {t.get('count', '')}"
+    if "count" in t:
+        return f"random {t['count']}"
+    return f"random, coverage {t.get('coverage', '?')}"
 
 
 def fmt(x, spec=".4f"):
@@ -125,6 +127,117 @@ def wave_check(grid, label):
                   f"| {regime} | {ok} |")
     print(f"\nSigns agree in {agree} of {total} grid points; in the held regimes (steady, waves) "
           f"{held_agree} of {held_total}.\n")
+
+
+SEARCH = [("seg-ratio-1.33", "4:3", 1.8), ("seg-ratio-1.5", "3:2", 1.6), ("seg-ratio-2", "2", 1.2),
+          ("seg-ratio-3", "3", 0.8)]
+
+
+def tex_dg(t, small):
+    """Texture label with the texture grains' size: large (2.4 mm) or small (the mixture's small grain)."""
+    name = tex_name(t)
+    if isinstance(t, dict) and "grain_diameter" in t:
+        name += ", d_g " + ("large" if abs(t["grain_diameter"] - 0.0024) < 1e-9 else "small")
+    return name
+
+
+def seed_mean(runs, key):
+    vals = [r["res"].get(key) for r in runs]
+    vals = [v for v in vals if v is not None and math.isfinite(v)]
+    return sum(vals) / len(vals) if vals else float("nan")
+
+
+def slope_of(runs, base):
+    """Mean slope over the seeds and its standard error sqrt(sum se^2) / n [1/s]."""
+    pairs = [(r["res"].get(base + "_slope"), r["res"].get(base + "_slope_stderr")) for r in runs]
+    pairs = [(a, b) for a, b in pairs if a is not None and b is not None and math.isfinite(a) and math.isfinite(b)]
+    if not pairs:
+        return float("nan"), float("nan")
+    return sum(a for a, _ in pairs) / len(pairs), math.sqrt(sum(b * b for _, b in pairs)) / len(pairs)
+
+
+def search_tables(con, names):
+    """The segregation search (campaigns/paper/seg-*): per size ratio and texture, mean over seeds."""
+    rows = []  # (ratio label, texture label, plain?, stats)
+    for camp, label, small in SEARCH:
+        if camp not in names:
+            continue
+        groups = defaultdict(list)
+        for r in load(con, camp).values():
+            groups[json.dumps(r["axes"].get("pipe.texture"), sort_keys=True)].append(r)
+        print(f"### Segregation search, size ratio {label} (2.4 mm + {small} mm), `{camp}`: mean over the seeds\n")
+        print("| texture | runs done | flux [kg/s] | VFD / floor | Lacey / floor | S_r | S_r / floor | dS_r/dt [1/s] "
+              "| texture collisions per grain per s, large / small | small / large | texture_frequency [1/s] | wall, large / small | fastest approach [m/s] |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+        for key in sorted(groups, key=lambda k: (json.loads(k).get("kind") != "none", k)):
+            runs = groups[key]
+            tex = json.loads(key)
+            done = [r for r in runs if r["state"] == "done"]
+            st = {k: seed_mean(done, k) for k in (
+                "mass_flux_mean", "vfd_last_third_over_floor", "lacey_last_third_over_floor", "radial_segregation",
+                "radial_last_third_over_floor", "collision_rate_texture_s0", "collision_rate_texture_s1",
+                "texture_frequency", "collision_rate_wall_s0", "collision_rate_wall_s1", "max_approach_speed")}
+            st["slope"], st["slope_se"] = slope_of(done, "radial")
+            st["vfd_slope"], st["vfd_slope_se"] = slope_of(done, "vfd")
+            plain = tex.get("kind") == "none"
+            ratio = st["collision_rate_texture_s1"] / st["collision_rate_texture_s0"] if not plain and st["collision_rate_texture_s0"] else float("nan")
+            st["coll_ratio"] = ratio
+            rows.append((label, tex_dg(tex, small), plain, st, len(done)))
+            grows = "" if not math.isfinite(st["slope"]) else (" ↑" if st["slope"] > 2 * st["slope_se"] else " ↓" if st["slope"] < -2 * st["slope_se"] else "")
+            print(f"| {tex_dg(tex, small)} | {len(done)} / {len(runs)} | {fmt(st['mass_flux_mean'])} "
+                  f"| {fmt(st['vfd_last_third_over_floor'], '.2f')} | {fmt(st['lacey_last_third_over_floor'], '.2f')} "
+                  f"| {fmt(st['radial_segregation'], '+.3f')} | {fmt(st['radial_last_third_over_floor'], '.1f')} "
+                  f"| {fmt(st['slope'], '+.4f')} ± {fmt(st['slope_se'], '.4f')}{grows} "
+                  f"| {fmt(st['collision_rate_texture_s0'], '.3g')} / {fmt(st['collision_rate_texture_s1'], '.3g')} "
+                  f"| {fmt(ratio, '.2f')} | {fmt(st['texture_frequency'], '.3g')} "
+                  f"| {fmt(st['collision_rate_wall_s0'], '.3g')} / {fmt(st['collision_rate_wall_s1'], '.3g')} "
+                  f"| {fmt(st['max_approach_speed'], '.3g')} |")
+        print()
+    if not rows:
+        return
+    print("### Segregation search: summary\n")
+    sig = [r for r in rows if math.isfinite(r[3]["slope"]) and abs(r[3]["slope"]) > 2 * r[3]["slope_se"]]
+    up = [r for r in sig if r[3]["slope"] > 0]
+    print(f"- points (ratio × texture, seeds averaged): {len(rows)}; radial index growing beyond 2 standard errors "
+          f"at {len(up)}, falling at {len(sig) - len(up)}: "
+          + ", ".join(f"{r[0]} {r[1]} ({r[3]['slope']:+.4f} ± {r[3]['slope_se']:.4f} /s)" for r in sig))
+    vsig = [r for r in rows if math.isfinite(r[3]["vfd_slope"]) and r[3]["vfd_slope"] > 2 * r[3]["vfd_slope_se"]]
+    print(f"- axial VFD growing beyond 2 standard errors at {len(vsig)} points: "
+          + (", ".join(f"{r[0]} {r[1]}" for r in vsig) or "none"))
+    for label in dict.fromkeys(r[0] for r in rows):
+        sub = [r for r in rows if r[0] == label]
+        plain = [r[3]["radial_segregation"] for r in sub if r[2]]
+        tex = [r[3]["radial_segregation"] for r in sub if not r[2] and math.isfinite(r[3]["radial_segregation"])]
+        vf = [r[3]["vfd_last_third_over_floor"] for r in sub if math.isfinite(r[3]["vfd_last_third_over_floor"])]
+        cr = [r[3]["coll_ratio"] for r in sub if math.isfinite(r[3]["coll_ratio"])]
+        print(f"- ratio {label}: S_r plain pipe {', '.join(f'{x:+.3f}' for x in plain) or '—'}; textured "
+              f"{min(tex):+.3f} … {max(tex):+.3f}; VFD / floor {min(vf):.2f} … {max(vf):.2f}; small/large texture "
+              f"collision rate per grain {min(cr):.2f} … {max(cr):.2f}" if tex and vf and cr else f"- ratio {label}: incomplete")
+    # Mechanism: does the radial index follow the species' difference in texture collision rate?
+    pts = [(r[3]["coll_ratio"], r[3]["radial_segregation"]) for r in rows
+           if not r[2] and math.isfinite(r[3]["coll_ratio"]) and math.isfinite(r[3]["radial_segregation"])]
+    if len(pts) >= 3:
+        x = np.array([p[0] for p in pts]); y = np.array([p[1] for p in pts])
+        rho = float(np.corrcoef(x, y)[0, 1])
+        print(f"- mechanism check over the {len(pts)} textured points: Pearson correlation of S_r with the small/large "
+              f"texture collision rate ratio r = {rho:+.2f}")
+    if "seg-ratio-1.33-L1" in names:
+        short = {json.dumps(r["axes"].get("pipe.texture"), sort_keys=True): r for r in load(con, "seg-ratio-1.33").values()
+                 if r["axes"].get("initial.seed") == 1}
+        print("- length check, ratio 4:3, seed 1: L = 1 m against L = 0.1 m:")
+        for r in load(con, "seg-ratio-1.33-L1").values():
+            k = json.dumps(r["axes"].get("pipe.texture"), sort_keys=True)
+            s = short.get(k)
+            if s is None or r["state"] != "done" or s["state"] != "done":
+                continue
+            a, b = r["res"], s["res"]
+            print(f"  {tex_dg(r['axes'].get('pipe.texture'), 1.8)}: S_r {a['radial_segregation']:+.3f} against "
+                  f"{b['radial_segregation']:+.3f} (floor {a['radial_random']:.4f} / {b['radial_random']:.4f}), "
+                  f"dS_r/dt {a['radial_slope']:+.4f} ± {a['radial_slope_stderr']:.4f} against "
+                  f"{b['radial_slope']:+.4f} ± {b['radial_slope_stderr']:.4f} /s, VFD / floor "
+                  f"{a['vfd_last_third_over_floor']:.2f} / {b['vfd_last_third_over_floor']:.2f}, flux "
+                  f"{a['mass_flux_mean']:.4g} / {b['mass_flux_mean']:.4g} kg/s, stop {r['state']}")
+    print()
 
 
 def main():
@@ -245,6 +358,7 @@ def main():
             print(f"| {tex_name(r['axes'].get('pipe.texture'))} | done | {fmt(res['mass_flux_mean'])} | {fmt(res.get('vfd'), '.3f')} "
                   f"| {fmt(res.get('vfd_random'), '.3f')} | {fmt(res.get('lacey_index'), '.2f')} | {sc} |")
         print()
+    search_tables(con, names)
     print("### Cost: wall time on this machine against LIGGGHTS at dt = 5e-7 s\n")
     print(f"LIGGGHTS estimate: Σ grains × (simulated time / 5e-7 s) / ({LIGGGHTS_RATE:.2g} particle-steps/s per core "
           "× 2 cores); the rate is the issue's figure for LIGGGHTS 3.8 on this machine (we measured 2.0–3.8e7, "

@@ -390,7 +390,9 @@ void draw_symbol_legend(cairo_t* cr, const PhaseFigure& f, const SymbolsUsed& us
   if (used.boundary) items.push_back("line = " + f.boundary_label);
   if (used.missed) items.push_back("dashed outline = error target missed");
   if (used.jammed) items.push_back("X = jammed");
-  if (used.direction) items.push_back("arrow down = density waves travel with the flow, up = against it");
+  if (used.direction)
+    items.push_back(f.direction_legend.empty() ? "arrow down = density waves travel with the flow, up = against it"
+                                               : f.direction_legend);
   if (used.missing) items.push_back("hatched = no result");
   std::vector<std::string> lines(1);
   for (const auto& item : items) {

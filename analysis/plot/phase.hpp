@@ -51,6 +51,8 @@ struct PhaseFigure {
   Colormap colormap = Colormap::Viridis;
   double boundary_step = 0;     ///< > 0: PhasePoint::level decides the boundary (see PhasePoint)
   std::string boundary_label;   ///< what the boundary line separates, for the legend ("" : no line)
+  /// What the arrows mean, for the legend ("": density waves with / against the flow).
+  std::string direction_legend;
 };
 
 void render_phase(const std::string& path, const PhaseFigure& f);

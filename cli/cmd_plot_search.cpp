@@ -1,0 +1,278 @@
+// `pipeflow plot across` and `pipeflow plot radial`: the figures of a search that spans several
+// campaigns (docs/analysis.md, "Figures of the segregation search"). `across` draws a result
+// (mean over the seeds) with one row per campaign and one column per value of a grid axis, one
+// panel per result; `radial` draws the time-averaged radial profile of each species of some runs.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+#include "analysis/plot/phase.hpp"
+#include "cli/commands.hpp"
+#include "cli/common.hpp"
+#include "cli/plot_data.hpp"
+#include "cli/plot_figures.hpp"
+#include "engine/scene_error.hpp"
+
+namespace pipeflow {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+/// Column label of a grid value. A texture is abbreviated (plain, h<pitch mm> for a helix,
+/// r<pitch mm> for rings, rnd for random) and, when its grain diameter is set, says whether that is
+/// the campaign's largest ("L") or smallest ("S") grain diameter, else the diameter in mm; so that
+/// the columns of campaigns with different grain sizes line up.
+std::string level_label(const db::Value& v, double d_small, double d_large) {
+  const auto* text = std::get_if<std::string>(&v);
+  const Json j = text ? Json::parse(*text, nullptr, false) : Json();
+  if (!j.is_object() || !j.contains("kind") || !j["kind"].is_string()) return value_label(v);
+  const std::string kind = j["kind"].get<std::string>();
+  char buf[64];
+  const double pitch = j.contains("pitch") && j["pitch"].is_number() ? 1e3 * j["pitch"].get<double>() : kNaN;
+  if (kind == "none") return "plain";
+  if (kind == "helix") std::snprintf(buf, sizeof buf, "h%g", pitch);
+  else if (kind == "rings") std::snprintf(buf, sizeof buf, "r%g", pitch);
+  else std::snprintf(buf, sizeof buf, "rnd");
+  std::string label = buf;
+  if (j.contains("grain_diameter") && j["grain_diameter"].is_number()) {
+    const double dg = j["grain_diameter"].get<double>();
+    if (std::fabs(dg - d_large) < 1e-12) label += " L";
+    else if (std::fabs(dg - d_small) < 1e-12) label += " S";
+    else {
+      std::snprintf(buf, sizeof buf, " %gmm", 1e3 * dg);
+      label += buf;
+    }
+  }
+  return label;
+}
+
+/// Smallest and largest grain diameter of a campaign's base scene [m] (Table I's 2.4 mm if none).
+std::pair<double, double> grain_sizes(const CampaignData& c) {
+  double lo = 0.0024, hi = 0.0024;
+  if (c.spec.contains("base") && c.spec["base"].contains("species") && c.spec["base"]["species"].is_array()) {
+    bool first = true;
+    for (const auto& sp : c.spec["base"]["species"]) {
+      const double d = sp.contains("diameter") && sp["diameter"].is_number() ? sp["diameter"].get<double>() : 0.0024;
+      lo = first ? d : std::min(lo, d);
+      hi = first ? d : std::max(hi, d);
+      first = false;
+    }
+  }
+  return {lo, hi};
+}
+
+struct AcrossOptions {
+  std::string db, campaigns, labels, x, out, title, bar_label;
+  std::vector<std::string> metrics;
+  std::string range;
+  bool growth = false, no_values = false;
+};
+
+/// Mean of `metric` over the done runs of each level of `x` (every other axis, e.g. the seed,
+/// averaged); with `growth`, the sign of the mean slope of the index where it is beyond two
+/// standard errors (the slope and its error are the metric's base name + _slope, _slope_stderr).
+struct LevelMeans {
+  std::vector<std::string> levels;
+  std::map<std::string, std::pair<double, int>> mean;  ///< level -> (mean, direction)
+};
+
+LevelMeans level_means(const CampaignData& c, const std::string& x, const std::string& metric, bool growth) {
+  const int xc = c.column(x);
+  if (xc < 0) throw InputError({{"--x", x, "not a grid axis of campaign " + c.name}});
+  if (c.column(metric) < 0) throw InputError({{"--metric", metric, "not a result of campaign " + c.name}});
+  const std::string suffix = "_last_third_over_floor";
+  const std::string base = metric.size() > suffix.size() && metric.ends_with(suffix)
+                               ? metric.substr(0, metric.size() - suffix.size())
+                               : "";
+  struct Acc {
+    double sum = 0, slope = 0, var = 0;
+    int n = 0, ns = 0;
+  };
+  std::map<std::string, Acc> acc;
+  LevelMeans out;
+  const auto [d_small, d_large] = grain_sizes(c);
+  for (std::size_t row = 0; row < c.table.rows.size(); ++row) {
+    const std::string level = level_label(c.table.rows[row][static_cast<std::size_t>(xc)], d_small, d_large);
+    if (std::find(out.levels.begin(), out.levels.end(), level) == out.levels.end()) out.levels.push_back(level);
+    if (!is_done(c, row)) continue;
+    const double v = cell_number(c, row, metric);
+    if (!std::isfinite(v)) continue;
+    Acc& a = acc[level];
+    a.sum += v;
+    ++a.n;
+    if (growth && !base.empty()) {
+      const double s = cell_number(c, row, base + "_slope"), e = cell_number(c, row, base + "_slope_stderr");
+      if (std::isfinite(s) && std::isfinite(e)) {
+        a.slope += s;
+        a.var += e * e;
+        ++a.ns;
+      }
+    }
+  }
+  for (const auto& [level, a] : acc) {
+    int dir = 0;
+    if (a.ns > 0) {
+      // Mean slope over the seeds and its standard error sqrt(sum se^2) / n.
+      const double slope = a.slope / a.ns, se = std::sqrt(a.var) / a.ns;
+      if (slope > 2 * se) dir = -1;  // an up arrow: the index grows
+      else if (slope < -2 * se) dir = +1;
+    }
+    out.mean[level] = {a.n > 0 ? a.sum / a.n : kNaN, dir};
+  }
+  return out;
+}
+
+void plot_across(const AcrossOptions& o) {
+  check_out(o.out);
+  const auto names = split_list(o.campaigns);
+  if (names.empty()) throw InputError({{"--campaigns", o.campaigns, "give one or more campaign names, comma-separated"}});
+  auto labels = split_list(o.labels);
+  if (!labels.empty() && labels.size() != names.size())
+    throw InputError({{"--labels", o.labels, "needs one label per campaign (" + std::to_string(names.size()) + ")"}});
+  if (labels.empty()) labels = names;
+  db::Reader store = open_results_to_read(o.db);
+  std::vector<CampaignData> data;
+  for (const auto& n : names) data.push_back(load_campaign_data(store, n, o.db));
+  plot::PhaseFigure f;
+  f.title = o.title.empty() ? "across campaigns: " + o.campaigns : o.title;
+  f.subtitle = "mean over the seeds of each point";
+  if (o.growth) f.subtitle += "; arrow up = the index grows (mean slope > 2 standard errors), down = it falls";
+  f.xlabel = axis_title(o.x);
+  if (o.x == "pipe.texture")
+    f.subtitle += "; h = helix, r = rings (pitch in mm), rnd = random; texture grains L = large, S = small grain size";
+  f.ylabel = "campaign";
+  f.metric_label = !o.bar_label.empty() ? o.bar_label : o.metrics.size() == 1 ? metric_title(o.metrics[0]) : "value";
+  f.direction_legend = "arrow up = the index grows over the run (slope > 2 standard errors), down = it falls";
+  if (!o.range.empty()) {
+    if (std::sscanf(o.range.c_str(), "%lf:%lf", &f.lo, &f.hi) != 2 || !(f.lo < f.hi))
+      throw InputError({{"--range", o.range, "expected LO:HI with LO < HI"}});
+    f.fixed_range = true;
+  }
+  f.annotate = !o.no_values;
+  for (const auto& metric : o.metrics) {
+    plot::PhaseFacet facet;
+    facet.title = metric;
+    std::vector<LevelMeans> rows;
+    for (const auto& c : data) rows.push_back(level_means(c, o.x, metric, o.growth));
+    for (const auto& r : rows)
+      for (const auto& l : r.levels)
+        if (std::find(facet.xlevels.begin(), facet.xlevels.end(), l) == facet.xlevels.end()) facet.xlevels.push_back(l);
+    facet.ylevels = labels;
+    for (const auto& r : rows) {
+      for (const auto& l : facet.xlevels) {
+        const auto it = r.mean.find(l);
+        facet.values.push_back(it == r.mean.end() ? kNaN : it->second.first);
+        facet.direction.push_back(it == r.mean.end() ? 0 : it->second.second);
+        facet.marks.push_back(it == r.mean.end() ? plot::CellMark::Missing : plot::CellMark::None);
+      }
+    }
+    f.facets.push_back(std::move(facet));
+  }
+  plot::render_phase(o.out, f);
+  std::printf("wrote %s (%zu panels, %zu campaigns)\n", o.out.c_str(), f.facets.size(), names.size());
+}
+
+struct RadialOptions {
+  std::string db, out, labels;
+  std::vector<std::string> runs;
+  double from = 2.0 / 3.0;
+};
+
+void plot_radial(const RadialOptions& o) {
+  check_out(o.out);
+  if (!(o.from >= 0 && o.from < 1)) throw InputError({{"--from", std::to_string(o.from), "must lie in [0, 1)"}});
+  auto labels = split_list(o.labels);
+  if (!labels.empty() && labels.size() != o.runs.size())
+    throw InputError({{"--labels", o.labels, "needs one label per --run (" + std::to_string(o.runs.size()) + ")"}});
+  db::Reader store = open_results_to_read(o.db);
+  plot::PhaseFigure f;
+  f.title = "radial profiles per species, time-averaged over the last " +
+            std::to_string(static_cast<int>(std::lround(100 * (1 - o.from)))) + " % of each run";
+  f.subtitle = "n_s(r) / mean n_s: above 1 = the species is enriched there; bins of equal cross-section area";
+  f.xlabel = "radius r / R (bin centre; equal-area bins)";
+  f.ylabel = "species";
+  f.metric_label = "n_s(r) / mean over the section";
+  for (std::size_t k = 0; k < o.runs.size(); ++k) {
+    const StoredRun run = load_done_run(store, o.runs[k], o.db);
+    plot::PhaseFacet facet;
+    facet.title = labels.empty() ? "run " + o.runs[k] : labels[k];
+    for (std::size_t s = 0; s < run.scene.species.size(); ++s) {
+      const auto it = std::find_if(run.maps.begin(), run.maps.end(),
+                                   [&](const db::SpaceTimeMap& m) { return m.name == "radial_s" + std::to_string(s); });
+      if (it == run.maps.end()) throw InputError({{"--run", o.runs[k], "run has no radial profiles (stored before them)"}});
+      const db::SpaceTimeMap& m = *it;
+      if (facet.xlevels.empty()) {
+        for (int b = 0; b < m.cols; ++b) {
+          char buf[24];
+          std::snprintf(buf, sizeof buf, "%.2f", std::sqrt((b + 0.5) / m.cols));  // rho / R of the bin's centre in rho^2
+          facet.xlevels.push_back(buf);
+        }
+      }
+      char name[48];
+      std::snprintf(name, sizeof name, "d = %g mm", 1e3 * run.scene.species[s].diameter);
+      facet.ylevels.push_back(name);
+      // Rows from `from` of the run to its end, then each bin over the section's mean.
+      const int r0 = static_cast<int>(std::floor(o.from * m.rows));
+      std::vector<double> mean(static_cast<std::size_t>(m.cols), 0.0);
+      for (int r = r0; r < m.rows; ++r)
+        for (int b = 0; b < m.cols; ++b)
+          mean[static_cast<std::size_t>(b)] += m.data[static_cast<std::size_t>(r) * static_cast<std::size_t>(m.cols) + static_cast<std::size_t>(b)];
+      double section = 0;
+      for (double v : mean) section += v / m.cols;
+      for (double v : mean) facet.values.push_back(section > 0 ? v / section : kNaN);
+    }
+    f.facets.push_back(std::move(facet));
+  }
+  plot::render_phase(o.out, f);
+  std::printf("wrote %s (%zu runs)\n", o.out.c_str(), o.runs.size());
+}
+
+}  // namespace
+
+void add_across_plot_command(CLI::App* plot) {
+  auto o = std::make_shared<AcrossOptions>();
+  auto* cmd = plot->add_subcommand("across",
+                                   "Results across campaigns: one row per campaign, one column per value of a grid "
+                                   "axis, one panel per result (mean over the other axes, e.g. seeds)");
+  cmd->add_option("--db", o->db, "Results database")->required();
+  cmd->add_option("--campaigns", o->campaigns, "Campaigns, comma-separated: the rows, bottom to top")->required();
+  cmd->add_option("--labels", o->labels, "Row labels, comma-separated (default: the campaign names)");
+  cmd->add_option("--title", o->title, "Figure title (default: the campaign names)");
+  cmd->add_option("--bar-label", o->bar_label, "Label of the colour bar (default: the metric, or \"value\" for several)");
+  cmd->add_option("--x", o->x, "Grid axis along x, e.g. pipe.texture")->required();
+  cmd->add_option("--metric", o->metrics, "Result to draw, one panel each (repeatable)")->required();
+  cmd->add_flag("--growth", o->growth,
+                "Mark where an index's slope over the run (<index>_slope, _slope_stderr) exceeds two standard errors");
+  cmd->add_option("--range", o->range, "Colour range LO:HI (default: the data's)");
+  cmd->add_flag("--no-values", o->no_values, "Do not print the value in each cell");
+  cmd->add_option("--out", o->out, "Output file (.png, .svg or .pdf)")->required();
+  cmd->callback([o]() { plot_across(*o); });
+}
+
+void add_radial_plot_command(CLI::App* plot) {
+  auto o = std::make_shared<RadialOptions>();
+  auto* cmd = plot->add_subcommand("radial", "Radial profile n_s(r) of each species, time-averaged, of one or more runs");
+  cmd->add_option("--db", o->db, "Results database")->required();
+  cmd->add_option("--run", o->runs, "Run id, one panel each (repeatable)")->required();
+  cmd->add_option("--labels", o->labels, "Panel titles, comma-separated (default: the run ids)");
+  cmd->add_option("--from", o->from, "Average from this fraction of the run to its end (default 2/3: the last third)");
+  cmd->add_option("--out", o->out, "Output file (.png, .svg or .pdf)")->required();
+  cmd->callback([o]() { plot_radial(*o); });
+}
+
+}  // namespace pipeflow
