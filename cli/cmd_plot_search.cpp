@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <memory>
@@ -77,7 +78,7 @@ std::pair<double, double> grain_sizes(const CampaignData& c) {
 }
 
 struct AcrossOptions {
-  std::string db, campaigns, labels, x, out, title, bar_label;
+  std::string db, campaigns, labels, x, out, title, bar_label, csv;
   std::vector<std::string> metrics;
   std::string range;
   bool growth = false, no_values = false;
@@ -89,6 +90,7 @@ struct AcrossOptions {
 struct LevelMeans {
   std::vector<std::string> levels;
   std::map<std::string, std::pair<double, int>> mean;  ///< level -> (mean, direction)
+  std::map<std::string, int> count;                    ///< level -> done runs with the result
 };
 
 LevelMeans level_means(const CampaignData& c, const std::string& x, const std::string& metric, bool growth) {
@@ -133,6 +135,7 @@ LevelMeans level_means(const CampaignData& c, const std::string& x, const std::s
       else if (slope < -2 * se) dir = +1;
     }
     out.mean[level] = {a.n > 0 ? a.sum / a.n : kNaN, dir};
+    out.count[level] = a.n;
   }
   return out;
 }
@@ -164,6 +167,9 @@ void plot_across(const AcrossOptions& o) {
     f.fixed_range = true;
   }
   f.annotate = !o.no_values;
+  std::ostringstream table;
+  table.precision(17);
+  table << "campaign,label,level,metric,mean,runs,growth\n";
   for (const auto& metric : o.metrics) {
     plot::PhaseFacet facet;
     facet.title = metric;
@@ -173,8 +179,12 @@ void plot_across(const AcrossOptions& o) {
       for (const auto& l : r.levels)
         if (std::find(facet.xlevels.begin(), facet.xlevels.end(), l) == facet.xlevels.end()) facet.xlevels.push_back(l);
     facet.ylevels = labels;
-    for (const auto& r : rows) {
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const LevelMeans& r = rows[k];
       for (const auto& l : facet.xlevels) {
+        if (const auto it = r.mean.find(l); it != r.mean.end())
+          table << names[k] << ',' << labels[k] << ",\"" << l << "\"," << metric << ',' << it->second.first << ','
+                << r.count.at(l) << ',' << -it->second.second << '\n';
         const auto it = r.mean.find(l);
         facet.values.push_back(it == r.mean.end() ? kNaN : it->second.first);
         facet.direction.push_back(it == r.mean.end() ? 0 : it->second.second);
@@ -184,6 +194,10 @@ void plot_across(const AcrossOptions& o) {
     f.facets.push_back(std::move(facet));
   }
   plot::render_phase(o.out, f);
+  if (!o.csv.empty()) {
+    std::ofstream csv(o.csv);
+    if (!(csv << table.str())) throw InputError({{"--csv", o.csv, "cannot write this file"}});
+  }
   std::printf("wrote %s (%zu panels, %zu campaigns)\n", o.out.c_str(), f.facets.size(), names.size());
 }
 
@@ -260,6 +274,8 @@ void add_across_plot_command(CLI::App* plot) {
                 "Mark where an index's slope over the run (<index>_slope, _slope_stderr) exceeds two standard errors");
   cmd->add_option("--range", o->range, "Colour range LO:HI (default: the data's)");
   cmd->add_flag("--no-values", o->no_values, "Do not print the value in each cell");
+  cmd->add_option("--csv", o->csv,
+                  "Also write the cells as a table: campaign,label,level,metric,mean,runs,growth (+1 grows, -1 falls)");
   cmd->add_option("--out", o->out, "Output file (.png, .svg or .pdf)")->required();
   cmd->callback([o]() { plot_across(*o); });
 }

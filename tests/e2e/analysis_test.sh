@@ -54,7 +54,24 @@ head -1 "$tmp/fd.csv" | grep -q "dq_dphi,c_kinematic,predicted_direction,wave_sp
 "$bin" plot vfd --db "$db" --run "$run" --out "$tmp/vfd.png" >/dev/null 2>"$tmp/err" && check_png "$tmp/vfd.png" && ok || bad "plot vfd run: $(cat "$tmp/err")"
 "$bin" plot vfd --db "$db" --x volume_fraction --y pipe.aspect_ratio --facet pipe.texture --out "$tmp/vfdc.png" >/dev/null 2>"$tmp/err" \
   && check_png "$tmp/vfdc.png" && ok || bad "plot vfd campaign: $(cat "$tmp/err")"
-for sub in analyze "plot" "plot phase" "plot fundamental" "plot spacetime" "plot vfd"; do
+# plot across (a result across campaigns, mean over the other axes) and plot radial. The same
+# campaign twice as two rows; its table (--csv) against the mean computed here from the results.
+"$bin" plot across --db "$db" --campaigns e2e-analysis,e2e-analysis --labels a,b --x pipe.texture --growth \
+  --metric mass_flux_mean --metric radial_last_third_over_floor --csv "$tmp/across.csv" --out "$tmp/across.png" \
+  >/dev/null 2>"$tmp/err" && check_png "$tmp/across.png" && ok || bad "plot across: $(cat "$tmp/err")"
+python3 - "$db" "$tmp/across.csv" <<'PY' && ok || bad "plot across table: $(cat "$tmp/across.csv")"
+import csv, sqlite3, sys
+con = sqlite3.connect(f"file:{sys.argv[1]}?mode=ro", uri=True)
+want = [v for (v,) in con.execute(
+    "SELECT r.value FROM results r JOIN campaign_grid g ON g.run_id = r.run_id JOIN runs u ON u.run_id = r.run_id "
+    "WHERE g.path = 'pipe.texture' AND g.value = '{\"kind\":\"none\"}' AND r.name = 'mass_flux_mean' AND u.state = 'done'")]
+rows = [r for r in csv.DictReader(open(sys.argv[2])) if r["level"] == "plain" and r["metric"] == "mass_flux_mean"]
+ok = len(want) == 4 and len(rows) == 2 and all(int(r["runs"]) == 4 and abs(float(r["mean"]) - sum(want) / 4) <= 1e-12 * abs(sum(want)) for r in rows)
+sys.exit(0 if ok else 1)
+PY
+"$bin" plot radial --db "$db" --run "$run" --out "$tmp/radial.png" >/dev/null 2>"$tmp/err" && check_png "$tmp/radial.png" \
+  && ok || bad "plot radial: $(cat "$tmp/err")"
+for sub in analyze "plot" "plot phase" "plot fundamental" "plot spacetime" "plot vfd" "plot across" "plot radial"; do
   $bin $sub --help 2>&1 | grep -qi usage && ok || bad "--help of $sub"
 done
 
@@ -76,6 +93,9 @@ expect2 "$tmp/none.sqlite" plot spacetime --db "$tmp/none.sqlite" --run "$run" -
 expect2 "bad6.bmp" "${P[@]}" --out "$tmp/bad6.bmp"
 expect2 "volume_fraction=0.7" "${P[@]}" --where volume_fraction=0.7 --out "$tmp/bad7.png"
 expect2 "1:0" "${P[@]}" --range 1:0 --out "$tmp/bad8.png"
+expect2 "--labels" plot across --db "$db" --campaigns e2e-analysis --labels a,b --x pipe.texture --metric vfd --out "$tmp/bad9.png"
+expect2 "no_such_metric" plot across --db "$db" --campaigns e2e-analysis --x pipe.texture --metric no_such_metric --out "$tmp/bad10.png"
+expect2 "--from" plot radial --db "$db" --run "$run" --from 1.5 --out "$tmp/bad11.png"
 ls "$tmp"/bad*.* >/dev/null 2>&1 && bad "a bad command wrote a file: $(ls "$tmp"/bad*)" || ok
 
 echo "$pass passed, $fail failed"
