@@ -61,6 +61,14 @@ free = [r for r in rows if first_wall is None or float(r["time"]) < first_wall]
 worst = max((abs(float(r["mass_flux"]) / (M * g * float(r["time"]) / L) - 1) for r in free), default=float("nan"))
 print(f"   free fall until the first wall contact (t = {first_wall} s, {len(free)} samples): "
       f"max |q / (M g t / L) - 1| = {worst:.2e} (free-fall test: 1e-10)")
+# Momentum balance at every sample: q = (M g t - J_wall(t)) / L with J_wall the wall's impulse on
+# the grains along z summed over the samples (exact to round-off if nothing is lost: stability.md).
+J, worst_mb = 0.0, 0.0
+for r in rows:
+    J += float(r["wall_impulse_z"])
+    t = float(r["time"])
+    worst_mb = max(worst_mb, abs(float(r["mass_flux"]) - (M * g * t - J) / L) / (M * g * t / L))
+print(f"   momentum balance q = (M g t - J_wall) / L over all {len(rows)} samples: max residual / (M g t / L) = {worst_mb:.1e}")
 for t in (0.5, 1, 2, 3, 4, 5):
     r = min(rows, key=lambda r: abs(float(r["time"]) - t))
     if abs(float(r["time"]) - t) < 1e-6:
