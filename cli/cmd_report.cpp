@@ -322,7 +322,7 @@ void add_replicates(Report& rep, const CampaignData& c) {
                 reps->rule.stderr_rel, reps->rule.min, reps->rule.max);
   rep.paragraph(buf);
   std::vector<std::string> head = c.axes;
-  for (const std::string h : {std::string("seed runs"), std::string("seeds with result"), reps->result + " (mean)", rel})
+  for (const std::string& h : {std::string("seed runs"), std::string("seeds with result"), reps->result + " (mean)", rel})
     head.push_back(h);
   if (!cells.empty()) rep.table(head, cells);
 }

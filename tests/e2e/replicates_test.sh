@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # End-to-end replicates test (issue 13): a tiny campaign with a replicates block runs its base grid,
 # then seeds at each point until the seed-to-seed standard error of mass_flux_mean meets its target
-# or max seeds ran; killed with SIGKILL at 8 or more moments (in the base grid and in the later seed
-# rounds) and resumed, it ends with exactly the runs, grid values (initial.seed included) and
+# or max seeds ran; killed with SIGKILL again and again (until kills have landed mid-run and in the
+# later seed rounds) and resumed, it ends with exactly the runs, grid values (initial.seed included) and
 # results of an uninterrupted one; running the spec again adds nothing; query --aggregate gives
 # one row per point; plan shows the block; a bad replicates block writes nothing.
 # Usage: replicates_test.sh PIPEFLOW_BINARY
@@ -53,19 +53,21 @@ count_after_kill() {
   [ "$(q "$tmp/kill.sqlite" "SELECT count(*) FROM campaign_runs AS cr JOIN runs AS r USING (run_id) WHERE r.state <> 'done' AND json_extract(cr.grid_json, '$.\"initial.seed\"') > 2")" -gt 0 ] && inrounds=$((inrounds + 1))
 }
 count_after_kill
-# At least 8 kills; more (up to 30) until one has landed mid-run and one in the seed rounds beyond
+# At least 8 kills; more (up to 100) until one has landed mid-run and one in the seed rounds beyond
 # min, so that a slower binary (a sanitizer build) is killed in the same phases; stop when a
 # session finishes before its kill.
+delays=(1.5 2.5 1.2 3.0 2.0 3.5 2.5 1.8 2.2 1.6 2.8 1.4 2.6 1.9 3.2 1.3 2.4 1.7 2.9 2.1)
 kills=1
-for delay in 1.5 2.5 1.2 3.0 2.0 3.5 2.5 1.8 2.2 1.6 2.8 1.4 2.6 1.9 3.2 1.3 2.4 1.7 2.9 2.1 1.5 2.5 1.2 3.0 2.0 3.5 2.5 1.8 2.2; do
+for ((k = 0; k < 100; k++)); do
   [ $kills -ge 8 ] && [ $midrun -gt 0 ] && [ $inrounds -gt 0 ] && break
   "$bin" resume --db "$tmp/kill.sqlite" --threads 2 --checkpoint-every 0.2 >>"$tmp/kill.log" 2>&1 &
-  pid=$!; sleep $delay
+  pid=$!; sleep "${delays[$((k % ${#delays[@]}))]}"
   if ! kill -0 $pid 2>/dev/null; then wait $pid 2>/dev/null; break; fi  # finished before the kill
   kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
   kills=$((kills + 1))
   count_after_kill
 done
+echo "$kills kills: $midrun left a run running, $inrounds landed in the seed rounds beyond min"
 "$bin" resume --db "$tmp/kill.sqlite" --threads 2 --checkpoint-every 0.2 >>"$tmp/kill.log" 2>&1 || bad "final resume failed: $(tail -3 "$tmp/kill.log")"
 
 # 3. Compare: the same runs, grid values (initial.seed) and results, byte for byte.
