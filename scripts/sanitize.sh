@@ -51,15 +51,18 @@ if [ "$sanitizers" = address,undefined ]; then
   # (measured: e2e_campaign 365 s), and e2e_refine times its kills for the Release binary (under
   # ASan they all landed before the refinement rounds, 17 Dec): they run afterwards, one at a time,
   # without a timeout (not in the quick pass).
-  ctest --test-dir "$build" -L "unit|validation" -E "^e2e_(campaign|cluster|refine|mpi)$" --output-on-failure -j "$jobs" "$@" || rc=$?
+  # e2e_replicates and e2e_report are campaigns end to end too: instrumented they took 281 s and
+  # 145 s of the quick pass's 476 s (18 Dec, loaded machine); they run afterwards like the others.
+  ctest --test-dir "$build" -L "unit|validation" -E "^e2e_(campaign|cluster|refine|replicates|report|mpi)$" \
+    --output-on-failure -j "$jobs" "$@" || rc=$?
   # e2e_mpi (when MPI is built) without leak detection: Open MPI leaks at exit, mostly from its
   # plugins, unloaded by then, so no suppression can name them (measured 17 Dec: ~120 kB in ~3,400
   # allocations per rank). ASan's and UBSan's other checks stay on.
   ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0" ctest --test-dir "$build" -R "^e2e_mpi$" --output-on-failure || rc=$?
   t2=$(date +%s)
-  echo "sanitize address: ctest -L \"unit|validation\" (without e2e_campaign, e2e_cluster, e2e_refine; e2e_mpi without leak checks) took $((t2 - t1)) s"
+  echo "sanitize address: ctest -L \"unit|validation\" (without e2e_campaign, e2e_cluster, e2e_refine, e2e_replicates, e2e_report; e2e_mpi without leak checks) took $((t2 - t1)) s"
   if [ "${SANITIZE_QUICK:-0}" = 0 ]; then
-    for t in campaign cluster refine; do
+    for t in campaign cluster refine replicates report; do
       s=$(date +%s)
       if [ -f "$root/tests/e2e/${t}_test.sh" ]; then
         bash "$root/tests/e2e/${t}_test.sh" "$build/pipeflow" || rc=1

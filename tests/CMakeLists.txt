@@ -79,7 +79,9 @@ gtest_discover_tests(io_failure_test TEST_PREFIX faults_io. DISCOVERY_TIMEOUT 60
 # ---- end fault injection -------------------------------------------------------------------------
 
 # Benchmark programs (not registered with ctest): tests/bench/dt (time step against error).
-add_subdirectory(bench/dt)
+if(PIPEFLOW_BUILD_BENCH)
+  add_subdirectory(bench/dt)
+endif()
 
 # ---- MPI mode (issue 7; docs/cluster.md "MPI"), only when built with MPI: mpirun --oversubscribe
 # -n 3 equals a local run byte for byte; a worker rank killed with SIGKILL, then resume --mpi,
