@@ -232,7 +232,8 @@ def search_tables(con, names):
                 continue
             a, b = r["res"], s["res"]
             print(f"  {tex_dg(r['axes'].get('pipe.texture'), 1.8)}: S_r {a['radial_segregation']:+.3f} against "
-                  f"{b['radial_segregation']:+.3f} (floor {a['radial_random']:.4f} / {b['radial_random']:.4f}), "
+                  f"{b['radial_segregation']:+.3f} (floor {a['radial_random']:.4f} / {b['radial_random']:.4f}; S_r / floor in "
+                  f"the last third {a['radial_last_third_over_floor']:.1f} / {b['radial_last_third_over_floor']:.1f}), "
                   f"dS_r/dt {a['radial_slope']:+.4f} ± {a['radial_slope_stderr']:.4f} against "
                   f"{b['radial_slope']:+.4f} ± {b['radial_slope_stderr']:.4f} /s, VFD / floor "
                   f"{a['vfd_last_third_over_floor']:.2f} / {b['vfd_last_third_over_floor']:.2f}, flux "
