@@ -535,7 +535,7 @@ std::vector<long> selection(long w, long edge, long stride, long offset, std::st
 // (a prime, so that the stride walks through the offsets within the repeating checkpoint
 // transactions). The single operations are cheap: every N by default.
 constexpr long kEdge = 12;
-constexpr long kStride = 23;
+constexpr long kStride = 41;  // 23 until 18 Dec: 41 cuts the two campaign sweeps by a quarter of CI time
 
 /// Tallies the outcomes of a sweep and prints its summary.
 struct Tally {
