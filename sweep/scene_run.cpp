@@ -112,7 +112,8 @@ void SceneRunner::start_next_interval(double approach_speed) {
   const double si = scene_.time.sample_interval;
   const double length = j + 1 < interval_count() ? si : scene_.time.duration - static_cast<double>(j) * si;
   const double v = std::max(scene_.velocity_scale(), kAdaptiveSpeedMargin * approach_speed);
-  const double dt = scene_.auto_time_step_at(v, length);
+  // A last interval shorter than one step of the rule is one step of its own length.
+  const double dt = std::min(scene_.auto_time_step_at(v, length), length);
   engine_->set_time_step(dt, static_cast<double>(j) * si);
   min_dt_ = std::min(min_dt_, dt);
   max_dt_ = std::max(max_dt_, dt);

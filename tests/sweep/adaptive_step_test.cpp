@@ -85,6 +85,19 @@ TEST(AdaptiveStep, AFixedStepRunIsUnchangedByTheMeasurement) {
   EXPECT_GT(r.summary().max_approach_speed, 1.0);
 }
 
+TEST(AdaptiveStep, ALastIntervalShorterThanAStepEndsOnTheDuration) {
+  // 2 ms and 1e-7 s: the last interval is shorter than any step of the rule (~6e-6 s).
+  const Scene s = scene_from_json(Json::parse(
+      R"({"pipe":{"length":0.03},"time":{"dt":"adaptive","duration":0.0020001,"transient":0.0005,
+          "sample_interval":0.0005}})"));
+  SceneRunner r(s);
+  run_to_end(r);
+  EXPECT_EQ(r.summary().stop_reason, "duration");
+  ASSERT_EQ(r.recorder().samples.size(), 5u);
+  EXPECT_NEAR(r.engine().time(), 0.0020001, 1e-15);
+  EXPECT_NEAR(r.summary().dt, 1e-7, 1e-15);
+}
+
 TEST(OverlapGuard, IsRelativeToTheHertzOverlapAtTheApproachSpeed) {
   const Scene s = scene_from_json(Json::parse("{}"));
   // Below the velocity scale the limit is the scale's; above it grows as v^(4/5).
