@@ -26,14 +26,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::vector<std::string> split_list(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  for (std::string item; std::getline(in, item, ',');)
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
 /// Column label of a grid value. A texture is abbreviated (plain, h<pitch mm> for a helix,
 /// r<pitch mm> for rings, rnd for random) and, when its grain diameter is set, says whether that is
 /// the campaign's largest ("L") or smallest ("S") grain diameter, else the diameter in mm; so that
@@ -78,8 +70,8 @@ std::pair<double, double> grain_sizes(const CampaignData& c) {
 }
 
 struct AcrossOptions {
-  std::string db, campaigns, labels, x, out, title, bar_label, csv;
-  std::vector<std::string> metrics;
+  std::string db, x, out, title, bar_label, csv;
+  std::vector<std::string> campaigns, labels, metrics;
   std::string range;
   bool growth = false, no_values = false;
 };
@@ -142,17 +134,19 @@ LevelMeans level_means(const CampaignData& c, const std::string& x, const std::s
 
 void plot_across(const AcrossOptions& o) {
   check_out(o.out);
-  const auto names = split_list(o.campaigns);
-  if (names.empty()) throw InputError({{"--campaigns", o.campaigns, "give one or more campaign names, comma-separated"}});
-  auto labels = split_list(o.labels);
+  const auto& names = o.campaigns;
+  auto labels = o.labels;
   if (!labels.empty() && labels.size() != names.size())
-    throw InputError({{"--labels", o.labels, "needs one label per campaign (" + std::to_string(names.size()) + ")"}});
+    throw InputError({{"--labels", std::to_string(labels.size()) + " labels",
+                       "needs one label per campaign (" + std::to_string(names.size()) + ")"}});
   if (labels.empty()) labels = names;
   db::Reader store = open_results_to_read(o.db);
   std::vector<CampaignData> data;
   for (const auto& n : names) data.push_back(load_campaign_data(store, n, o.db));
   plot::PhaseFigure f;
-  f.title = o.title.empty() ? "across campaigns: " + o.campaigns : o.title;
+  std::string joined;
+  for (const auto& n : names) joined += (joined.empty() ? "" : ",") + n;
+  f.title = o.title.empty() ? "across campaigns: " + joined : o.title;
   f.subtitle = "mean over the seeds of each point";
   if (o.growth) f.subtitle += "; arrow up = the index grows (mean slope > 2 standard errors), down = it falls";
   f.xlabel = axis_title(o.x);
@@ -202,17 +196,18 @@ void plot_across(const AcrossOptions& o) {
 }
 
 struct RadialOptions {
-  std::string db, out, labels;
-  std::vector<std::string> runs;
+  std::string db, out;
+  std::vector<std::string> runs, labels;
   double from = 2.0 / 3.0;
 };
 
 void plot_radial(const RadialOptions& o) {
   check_out(o.out);
   if (!(o.from >= 0 && o.from < 1)) throw InputError({{"--from", std::to_string(o.from), "must lie in [0, 1)"}});
-  auto labels = split_list(o.labels);
+  const auto& labels = o.labels;
   if (!labels.empty() && labels.size() != o.runs.size())
-    throw InputError({{"--labels", o.labels, "needs one label per --run (" + std::to_string(o.runs.size()) + ")"}});
+    throw InputError({{"--labels", std::to_string(labels.size()) + " labels",
+                       "needs one label per --run (" + std::to_string(o.runs.size()) + ")"}});
   db::Reader store = open_results_to_read(o.db);
   plot::PhaseFigure f;
   f.title = "radial profiles per species, time-averaged over the last " +
@@ -264,8 +259,10 @@ void add_across_plot_command(CLI::App* plot) {
                                    "Results across campaigns: one row per campaign, one column per value of a grid "
                                    "axis, one panel per result (mean over the other axes, e.g. seeds)");
   cmd->add_option("--db", o->db, "Results database")->required();
-  cmd->add_option("--campaigns", o->campaigns, "Campaigns, comma-separated: the rows, bottom to top")->required();
-  cmd->add_option("--labels", o->labels, "Row labels, comma-separated (default: the campaign names)");
+  cmd->add_option("--campaigns", o->campaigns, "Campaigns, comma-separated: the rows, bottom to top")
+      ->required()
+      ->delimiter(',');
+  cmd->add_option("--labels", o->labels, "Row labels, comma-separated (default: the campaign names)")->delimiter(',');
   cmd->add_option("--title", o->title, "Figure title (default: the campaign names)");
   cmd->add_option("--bar-label", o->bar_label, "Label of the colour bar (default: the metric, or \"value\" for several)");
   cmd->add_option("--x", o->x, "Grid axis along x, e.g. pipe.texture")->required();
@@ -285,7 +282,7 @@ void add_radial_plot_command(CLI::App* plot) {
   auto* cmd = plot->add_subcommand("radial", "Radial profile n_s(r) of each species, time-averaged, of one or more runs");
   cmd->add_option("--db", o->db, "Results database")->required();
   cmd->add_option("--run", o->runs, "Run id, one panel each (repeatable)")->required();
-  cmd->add_option("--labels", o->labels, "Panel titles, comma-separated (default: the run ids)");
+  cmd->add_option("--labels", o->labels, "Panel titles, comma-separated (default: the run ids)")->delimiter(',');
   cmd->add_option("--from", o->from, "Average from this fraction of the run to its end (default 2/3: the last third)");
   cmd->add_option("--out", o->out, "Output file (.png, .svg or .pdf)")->required();
   cmd->callback([o]() { plot_radial(*o); });

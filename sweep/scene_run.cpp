@@ -95,11 +95,14 @@ std::int64_t SceneRunner::interval_count() const {
       1, static_cast<std::int64_t>(std::ceil(scene_.time.duration / scene_.time.sample_interval - 1e-9)));
 }
 
+double SceneRunner::interval_length(std::int64_t j) const {
+  const double si = scene_.time.sample_interval;
+  return j + 1 < interval_count() ? si : scene_.time.duration - static_cast<double>(j) * si;
+}
+
 std::int64_t SceneRunner::interval_end_step() const {
   // The interval's step is its length / a whole number of steps (Scene::auto_time_step_at).
-  const auto j = static_cast<std::int64_t>(recorder_.samples.size());
-  const double si = scene_.time.sample_interval;
-  const double length = j + 1 < interval_count() ? si : scene_.time.duration - static_cast<double>(j) * si;
+  const double length = interval_length(static_cast<std::int64_t>(recorder_.samples.size()));
   return engine_->clock_step() + std::max<std::int64_t>(1, std::llround(length / engine_->dt()));
 }
 
@@ -109,12 +112,11 @@ void SceneRunner::start_next_interval(double approach_speed) {
   // next interval's length; the clock is set to the interval's start j * sample_interval.
   const auto j = static_cast<std::int64_t>(recorder_.samples.size());
   if (j >= interval_count()) return;
-  const double si = scene_.time.sample_interval;
-  const double length = j + 1 < interval_count() ? si : scene_.time.duration - static_cast<double>(j) * si;
+  const double length = interval_length(j);
   const double v = std::max(scene_.velocity_scale(), kAdaptiveSpeedMargin * approach_speed);
   // A last interval shorter than one step of the rule is one step of its own length.
   const double dt = std::min(scene_.auto_time_step_at(v, length), length);
-  engine_->set_time_step(dt, static_cast<double>(j) * si);
+  engine_->set_time_step(dt, static_cast<double>(j) * scene_.time.sample_interval);
   min_dt_ = std::min(min_dt_, dt);
   max_dt_ = std::max(max_dt_, dt);
 }

@@ -85,6 +85,7 @@ class SceneRunner {
   /// intervals of the run, and the step of the next interval from the last one's approach speed.
   std::int64_t interval_end_step() const;
   std::int64_t interval_count() const;
+  double interval_length(std::int64_t j) const;  ///< sample_interval, or what is left of the duration
   void start_next_interval(double approach_speed);
   void check_overlap(double approach_speed) const;
   Scene scene_;
