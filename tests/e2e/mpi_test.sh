@@ -35,18 +35,27 @@ same_as_local() {  # same_as_local DB LABEL: results, series and maps equal the 
 
 # kill_rank1_once_checkpointed LOG DB: waits until rank 1's current run (the last one rank 0 handed
 # it, from LOG) has a checkpoint in DB and is still running, then SIGKILLs rank 1; sets victim
-# (pid) and victim_run.
+# (pid) and victim_run. Rank 1 is frozen (SIGSTOP) before the check and given 0.3 s for rank 0 to
+# store what it had already sent: a run that finishes between an unfrozen check and the kill (seen
+# in CI, 18 Dec) would leave no checkpointed run behind. If the check fails it is thawed (SIGCONT).
+current_run_of_rank1() { sed -n 's/^pipeflow: run \([0-9a-f]*\) \(starts\|resumes from .*\) on rank 1$/\1/p' "$1" | tail -1; }
 kill_rank1_once_checkpointed() {
   local log="$1" db="$2" pid="" run="" _
   victim=""; victim_run=""
-  for _ in $(seq 1 1200); do
+  for _ in $(seq 1 600); do
     sleep 0.05
     pid="$(sed -n 's/^pipeflow\[rank 1\]: worker pid \([0-9]*\),.*/\1/p' "$log" | head -1)"
-    run="$(sed -n 's/^pipeflow: run \([0-9a-f]*\) \(starts\|resumes from .*\) on rank 1$/\1/p' "$log" | tail -1)"
+    run="$(current_run_of_rank1 "$log")"
     [ -n "$pid" ] && [ -n "$run" ] && [ -f "$db" ] || continue
     [ "$(q "$db" "SELECT count(*) FROM runs JOIN checkpoints USING (run_id) WHERE run_id = '$run' AND state = 'running'" 2>/dev/null)" -gt 0 ] 2>/dev/null || continue
-    kill -9 "$pid" && victim="$pid" && victim_run="$run"
-    return
+    kill -STOP "$pid" 2>/dev/null || continue
+    sleep 0.3
+    if [ "$(current_run_of_rank1 "$log")" = "$run" ] &&
+       [ "$(q "$db" "SELECT count(*) FROM runs JOIN checkpoints USING (run_id) WHERE run_id = '$run' AND state = 'running'" 2>/dev/null)" -gt 0 ] 2>/dev/null; then
+      kill -9 "$pid" && victim="$pid" && victim_run="$run"
+      return
+    fi
+    kill -CONT "$pid" 2>/dev/null
   done
 }
 
