@@ -364,8 +364,11 @@ def main():
     print(f"LIGGGHTS estimate: Σ grains × (simulated time / 5e-7 s) / ({LIGGGHTS_RATE:.2g} particle-steps/s per core "
           "× 2 cores); the rate is the issue's figure for LIGGGHTS 3.8 on this machine (we measured 2.0–3.8e7, "
           "performance.md).\n")
-    print("| campaign | runs done | grains × steps (ours) | wall [min], first start to last finish | LIGGGHTS estimate [h] | ratio |")
-    print("|---|---|---|---|---|---|")
+    print("Ours: the runs' stepping time summed and divided by the 2 threads (a campaign's wall time with both cores "
+          "busy; it does not count an interruption, but it does count other work sharing the cores), and the span "
+          "from the first start to the last finish (which counts both).\n")
+    print("| campaign | runs done | grains × steps (ours) | Σ stepping / 2 [min] | first start to last finish [min] | LIGGGHTS estimate [h] | ratio (Σ stepping / 2) |")
+    print("|---|---|---|---|---|---|---|")
     for name in sorted(names):
         runs = load(con, name)
         done = [r for r in runs.values() if r["state"] == "done"]
@@ -376,8 +379,12 @@ def main():
         t0, t1 = con.execute(
             "SELECT min(julianday(r.started_at)), max(julianday(r.finished_at)) FROM runs r "
             "JOIN campaign_runs c ON c.run_id = r.run_id WHERE c.campaign = ?", (name,)).fetchone()
-        wall = (t1 - t0) * 86400 if t0 and t1 else float("nan")
-        print(f"| {name} | {len(done)} / {len(runs)} | {work:.3g} | {wall / 60:.1f} | {lig / 3600:.2f} | {lig / wall:.0f}× |")
+        span = (t1 - t0) * 86400 if t0 and t1 else float("nan")
+        busy = con.execute(
+            "SELECT sum(r.wall_seconds) FROM runs r JOIN campaign_runs c ON c.run_id = r.run_id "
+            "WHERE c.campaign = ? AND r.state = 'done'", (name,)).fetchone()[0] / 2
+        print(f"| {name} | {len(done)} / {len(runs)} | {work:.3g} | {busy / 60:.1f} | {span / 60:.1f} | {lig / 3600:.2f} "
+              f"| {lig / busy:.0f}× |")
     print()
     return 0
 
