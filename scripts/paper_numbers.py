@@ -166,7 +166,7 @@ def search_tables(con, names):
         for r in load(con, camp).values():
             groups[json.dumps(r["axes"].get("pipe.texture"), sort_keys=True)].append(r)
         print(f"### Segregation search, size ratio {label} (2.4 mm + {small} mm), `{camp}`: mean over the seeds\n")
-        print("| texture | runs done | flux [kg/s] | VFD / floor | Lacey / floor | S_r | S_r / floor | dS_r/dt [1/s] "
+        print("| texture | runs done | flux [kg/s] | VFD / floor | Lacey / floor | S_r (per seed) | S_r / floor | dS_r/dt [1/s] "
               "| texture collisions per grain per s, large / small | small / large | texture_frequency [1/s] | wall, large / small | fastest approach [m/s] |")
         print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for key in sorted(groups, key=lambda k: (json.loads(k).get("kind") != "none", k)):
@@ -183,10 +183,12 @@ def search_tables(con, names):
             ratio = st["collision_rate_texture_s1"] / st["collision_rate_texture_s0"] if not plain and st["collision_rate_texture_s0"] else float("nan")
             st["coll_ratio"] = ratio
             rows.append((label, tex_dg(tex, small), plain, st, len(done)))
+            per_seed = ", ".join(fmt(r["res"].get("radial_segregation"), "+.3f")
+                                 for r in sorted(done, key=lambda r: r["axes"].get("initial.seed", 0)))
             grows = "" if not math.isfinite(st["slope"]) else (" ↑" if st["slope"] > 2 * st["slope_se"] else " ↓" if st["slope"] < -2 * st["slope_se"] else "")
             print(f"| {tex_dg(tex, small)} | {len(done)} / {len(runs)} | {fmt(st['mass_flux_mean'])} "
                   f"| {fmt(st['vfd_last_third_over_floor'], '.2f')} | {fmt(st['lacey_last_third_over_floor'], '.2f')} "
-                  f"| {fmt(st['radial_segregation'], '+.3f')} | {fmt(st['radial_last_third_over_floor'], '.1f')} "
+                  f"| {fmt(st['radial_segregation'], '+.3f')} ({per_seed}) | {fmt(st['radial_last_third_over_floor'], '.1f')} "
                   f"| {fmt(st['slope'], '+.4f')} ± {fmt(st['slope_se'], '.4f')}{grows} "
                   f"| {fmt(st['collision_rate_texture_s0'], '.3g')} / {fmt(st['collision_rate_texture_s1'], '.3g')} "
                   f"| {fmt(ratio, '.2f')} | {fmt(st['texture_frequency'], '.3g')} "
@@ -213,6 +215,15 @@ def search_tables(con, names):
         print(f"- ratio {label}: S_r plain pipe {', '.join(f'{x:+.3f}' for x in plain) or '—'}; textured "
               f"{min(tex):+.3f} … {max(tex):+.3f}; VFD / floor {min(vf):.2f} … {max(vf):.2f}; small/large texture "
               f"collision rate per grain {min(cr):.2f} … {max(cr):.2f}" if tex and vf and cr else f"- ratio {label}: incomplete")
+    # The paper's ordering (50 mm above 10 mm, textured above plain), per ratio and texture-grain size.
+    def sr(label, name):
+        m = [r[3]["radial_segregation"] for r in rows if r[0] == label and r[1] == name]
+        return m[0] if m else float("nan")
+    for label in dict.fromkeys(r[0] for r in rows):
+        plain = sr(label, "none")
+        parts = [f"d_g {g}: {fmt(sr(label, f'helix 50 mm, d_g {g}'), '+.3f')} against {fmt(sr(label, f'helix 10 mm, d_g {g}'), '+.3f')}"
+                 for g in ("small", "large")]
+        print(f"- ratio {label}, S_r of the 50 mm helix against the 10 mm helix: {'; '.join(parts)} (plain pipe {fmt(plain, '+.3f')})")
     # Mechanism: does the radial index follow the species' difference in texture collision rate?
     pts = [(r[3]["coll_ratio"], r[3]["radial_segregation"]) for r in rows
            if not r[2] and math.isfinite(r[3]["coll_ratio"]) and math.isfinite(r[3]["radial_segregation"])]
@@ -271,6 +282,14 @@ def main():
         print("|---|" + "---|" * len(phis))
         for ar in ars:
             print(f"| {ar} | " + " | ".join(fmt(f2[(ar, p)]["res"].get("flux_trend_relative"), "+.2f")
+                                          if (ar, p) in f2 and f2[(ar, p)]["state"] == "done" else "—"
+                                          for p in phis) + " |")
+        print("\nBulk speed [m/s] (the stored `bulk_speed`: mean grain velocity over the window; free fall: "
+              "g × 0.75 s = 7.355 m/s at the window's middle):\n")
+        print("| D/d | " + " | ".join(f"φ = {p}" for p in phis) + " |")
+        print("|---|" + "---|" * len(phis))
+        for ar in ars:
+            print(f"| {ar} | " + " | ".join(fmt(f2[(ar, p)]["res"].get("bulk_speed"), ".3f")
                                           if (ar, p) in f2 and f2[(ar, p)]["state"] == "done" else "—"
                                           for p in phis) + " |")
         wave_check(f2, "plain pipe")
@@ -369,6 +388,7 @@ def main():
           "from the first start to the last finish (which counts both).\n")
     print("| campaign | runs done | grains × steps (ours) | Σ stepping / 2 [min] | first start to last finish [min] | LIGGGHTS estimate [h] | ratio (Σ stepping / 2) |")
     print("|---|---|---|---|---|---|---|")
+    totals = defaultdict(lambda: [0, 0, 0.0, 0.0, 0.0])  # group: runs done, runs, work, busy, LIGGGHTS
     for name in sorted(names):
         runs = load(con, name)
         done = [r for r in runs.values() if r["state"] == "done"]
@@ -385,6 +405,11 @@ def main():
             "WHERE c.campaign = ? AND r.state = 'done'", (name,)).fetchone()[0] / 2
         print(f"| {name} | {len(done)} / {len(runs)} | {work:.3g} | {busy / 60:.1f} | {span / 60:.1f} | {lig / 3600:.2f} "
               f"| {lig / busy:.0f}× |")
+        t = totals["the segregation search (seg-*)" if name.startswith("seg-") else "the figure campaigns (fig*)"]
+        for i, v in enumerate((len(done), len(runs), work, busy, lig)):
+            t[i] += v
+    for group, (nd, n, work, busy, lig) in sorted(totals.items()):
+        print(f"| **{group}** | {nd} / {n} | {work:.3g} | {busy / 60:.1f} | | {lig / 3600:.2f} | {lig / busy:.0f}× |")
     print()
     return 0
 
