@@ -78,16 +78,22 @@ if(PIPEFLOW_BUILD_BENCH)
   add_subdirectory(tests/bench/micro)
 endif()
 
-# ---- PIPEFLOW_SANITIZE --------------------------------------------------------------------------
+# ---- PIPEFLOW_SANITIZE, PIPEFLOW_EXECUTABLE_FLAGS --------------------------------------------------
 # -DPIPEFLOW_SANITIZE=address,undefined (or thread, or any list -fsanitize= accepts) builds every
 # target of the project with -fsanitize=<list> -fno-omit-frame-pointer -g1 (line tables, enough
 # for the reports' file:line; the build type may ask for more); UBSan findings abort
 # the program (-fno-sanitize-recover=undefined) so that tests fail on them. Default: empty (off).
 # Use a separate build folder: scripts/sanitize.sh address|thread (build-asan, build-tsan).
-# This block runs after every target exists, so it walks the directory tree and adds the flags to
+# -DPIPEFLOW_EXECUTABLE_FLAGS="-O0" adds flags to the executables only (the CLI and the test
+# programs), after the build type's: the quick sanitizer pass of CI compiles them at -O0 while the
+# libraries, where the time of a test is spent, stay at the build type's -O1 (docs/faults.md, "CI").
+# These blocks run after every target exists, so they walk the directory tree and add the flags to
 # each compiled target (static libraries get compile flags, executables also link flags).
 set(PIPEFLOW_SANITIZE "" CACHE STRING
     "Sanitizers for every target, e.g. address,undefined or thread (empty: none)")
+set(PIPEFLOW_EXECUTABLE_FLAGS "" CACHE STRING
+    "Extra compile flags for the executables only (CLI and test programs), e.g. -O0; empty: none")
+set(_pf_sanitize_flags "")
 if(PIPEFLOW_SANITIZE)
   if(PIPEFLOW_SANITIZE MATCHES "thread" AND PIPEFLOW_SANITIZE MATCHES "address")
     message(FATAL_ERROR "PIPEFLOW_SANITIZE: thread cannot be combined with address")
@@ -98,26 +104,37 @@ if(PIPEFLOW_SANITIZE)
   if(PIPEFLOW_SANITIZE MATCHES "undefined")
     list(APPEND _pf_sanitize_flags -fno-sanitize-recover=undefined)
   endif()
-  function(_pf_sanitize_directory dir)
-    get_property(targets DIRECTORY "${dir}" PROPERTY BUILDSYSTEM_TARGETS)
-    foreach(target IN LISTS targets)
-      get_target_property(type ${target} TYPE)
-      if(type MATCHES "^(STATIC_LIBRARY|OBJECT_LIBRARY|SHARED_LIBRARY|MODULE_LIBRARY|EXECUTABLE)$")
-        target_compile_options(${target} PRIVATE ${_pf_sanitize_flags})
-      endif()
-      if(type MATCHES "^(SHARED_LIBRARY|MODULE_LIBRARY|EXECUTABLE)$")
-        target_link_options(${target} PRIVATE ${_pf_sanitize_flags})
-      endif()
-    endforeach()
-    get_property(subdirectories DIRECTORY "${dir}" PROPERTY SUBDIRECTORIES)
-    foreach(subdirectory IN LISTS subdirectories)
-      _pf_sanitize_directory("${subdirectory}")
-    endforeach()
-  endfunction()
-  _pf_sanitize_directory("${PROJECT_SOURCE_DIR}")
+endif()
+separate_arguments(_pf_executable_flags UNIX_COMMAND "${PIPEFLOW_EXECUTABLE_FLAGS}")
+function(_pf_flag_directory dir)
+  get_property(targets DIRECTORY "${dir}" PROPERTY BUILDSYSTEM_TARGETS)
+  foreach(target IN LISTS targets)
+    get_target_property(type ${target} TYPE)
+    if(_pf_sanitize_flags AND type MATCHES "^(STATIC_LIBRARY|OBJECT_LIBRARY|SHARED_LIBRARY|MODULE_LIBRARY|EXECUTABLE)$")
+      target_compile_options(${target} PRIVATE ${_pf_sanitize_flags})
+    endif()
+    if(_pf_sanitize_flags AND type MATCHES "^(SHARED_LIBRARY|MODULE_LIBRARY|EXECUTABLE)$")
+      target_link_options(${target} PRIVATE ${_pf_sanitize_flags})
+    endif()
+    if(_pf_executable_flags AND type STREQUAL "EXECUTABLE")
+      target_compile_options(${target} PRIVATE ${_pf_executable_flags})
+    endif()
+  endforeach()
+  get_property(subdirectories DIRECTORY "${dir}" PROPERTY SUBDIRECTORIES)
+  foreach(subdirectory IN LISTS subdirectories)
+    _pf_flag_directory("${subdirectory}")
+  endforeach()
+endfunction()
+if(_pf_sanitize_flags OR _pf_executable_flags)
+  _pf_flag_directory("${PROJECT_SOURCE_DIR}")
+endif()
+if(PIPEFLOW_SANITIZE)
   message(STATUS "pipeflow: every target built with -fsanitize=${PIPEFLOW_SANITIZE}")
 endif()
-# ---- end PIPEFLOW_SANITIZE ----------------------------------------------------------------------
+if(_pf_executable_flags)
+  message(STATUS "pipeflow: executables built with ${PIPEFLOW_EXECUTABLE_FLAGS} as well")
+endif()
+# ---- end PIPEFLOW_SANITIZE, PIPEFLOW_EXECUTABLE_FLAGS ---------------------------------------------
 
 # ---- PIPEFLOW_FUZZ (issue 6, bad input): libFuzzer target tests/fuzz/spec_fuzzer --------------
 # OFF by default; needs clang++ (-DCMAKE_CXX_COMPILER=clang++). scripts/fuzz.sh configures a

@@ -164,8 +164,8 @@ void run_session(const std::function<MpiTarget()>& prepare, const SessionOptions
     return;
   }
   const MpiTarget t = prepare();
-  // A campaign with a refine block goes on round by round (sweep/refine_runs.hpp); one without
-  // runs as before. (In MPI mode each session runs the rounds registered when it starts.)
+  // A campaign with a refine or replicates block goes on round by round (sweep/refine_runs.hpp);
+  // one without runs as before. (In MPI mode rank 0 does the same: sweep/mpi_campaign.cpp.)
   const SchedulerReport r = run_campaign_refining(t.db_path, t.campaign, opt);
   if (int code = finish_report(r, t.db_path)) throw CLI::RuntimeError(code);
 }

@@ -27,8 +27,6 @@ namespace pipeflow {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
 // The options every plot kind shares, declared once.
 void add_db_option(CLI::App* cmd, std::string& db) {
   cmd->add_option("--db", db, "Results database")->required();
@@ -87,7 +85,6 @@ std::string scene_text(const Scene& s) {
                 s.pipe.aspect_ratio, s.pipe.length, tex.c_str(), species.c_str());
   return buf;
 }
-
 
 void add_phase_plot_command(CLI::App* plot) {
   auto o = std::make_shared<PhaseOptions>();

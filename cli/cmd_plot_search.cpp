@@ -24,8 +24,6 @@ namespace pipeflow {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
 /// Column label of a grid value. A texture is abbreviated (plain, h<pitch mm> for a helix,
 /// r<pitch mm> for rings, rnd for random) and, when its grain diameter is set, says whether that is
 /// the campaign's largest ("L") or smallest ("S") grain diameter, else the diameter in mm; so that

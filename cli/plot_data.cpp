@@ -99,12 +99,12 @@ std::string value_label(const db::Value& v) {
 double value_number(const db::Value& v) {
   if (auto* i = std::get_if<std::int64_t>(&v)) return static_cast<double>(*i);
   if (auto* d = std::get_if<double>(&v)) return *d;
-  return std::numeric_limits<double>::quiet_NaN();
+  return kNaN;
 }
 
 double cell_number(const CampaignData& c, std::size_t row, const std::string& column) {
   const int k = c.column(column);
-  if (k < 0) return std::numeric_limits<double>::quiet_NaN();
+  if (k < 0) return kNaN;
   return value_number(c.table.rows[row][static_cast<std::size_t>(k)]);
 }
 
@@ -277,7 +277,6 @@ bool is_done(const CampaignData& c, std::size_t row) {
 
 FundamentalTable fundamental_table(const CampaignData& c, const Selection& s, const std::string& x,
                                    const std::string& group, const std::string& facet_axis, const std::string& metric) {
-  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   const std::string err = metric.size() > 5 && metric.substr(metric.size() - 5) == "_mean"
                               ? metric.substr(0, metric.size() - 5) + "_stderr" : "";
   FundamentalTable out;

@@ -1,6 +1,7 @@
 // Reading a campaign's results for figures: the wide table, grid levels and their labels, the
 // selection of runs (--where), units of known names, and the text of the fixed parameters.
 #pragma once
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -11,6 +12,9 @@
 #include "engine/json_reader.hpp"
 
 namespace pipeflow {
+
+/// A missing value in a figure's table (a run not done, a result not stored).
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct CampaignData {
   std::string name;

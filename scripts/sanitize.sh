@@ -2,10 +2,11 @@
 # Sanitizer builds (docs/faults.md). Each mode configures its own build folder, builds, runs and
 # prints how long the build and the run took.
 #   scripts/sanitize.sh address [CTEST ARGS]   ASan + UBSan (-DPIPEFLOW_SANITIZE=address,undefined)
-#                                              in build-asan; ctest -L "unit|validation" (e2e_mpi
-#                                              without leak checks), then the campaign, cluster and
-#                                              refine e2e scripts without a timeout
-#                                              (SANITIZE_QUICK=1: ctest only; what .ci/run runs)
+#                                              in build-asan; ctest -L "unit|validation", e2e_mpi
+#                                              without leak checks, then the campaign, cluster,
+#                                              refine, replicates and report e2e scripts without a
+#                                              timeout (SANITIZE_QUICK=1: the ctest selection only,
+#                                              without e2e_mpi; what .ci/run runs)
 #   scripts/sanitize.sh thread                 TSan (-DPIPEFLOW_SANITIZE=thread) in build-tsan; the
 #                                              scheduler end to end: tests/e2e/campaign_test.sh and a
 #                                              2-thread campaign with frequent checkpoints, Ctrl-C,
@@ -26,9 +27,13 @@ esac
 t0=$(date +%s)
 # -O1 -g1 (line tables: ASan's reports still name file and line): the instrumented build compiled
 # about 3x faster than at RelWithDebInfo's -O2 -g (one test file: 59 s against 189 s, 18 Dec, same
-# load), and the build is most of the quick pass's time.
+# load), and the build is most of the quick pass's time. The executables (CLI, test programs) at
+# -O0: a test's time is spent in the libraries, which stay at -O1, and the CLI and test files are
+# two thirds of the instrumented compile (a test file 8 s against 11 s, cmd_campaign.cpp 29 s
+# against 50 s, 18 Dec).
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPIPEFLOW_SANITIZE="$sanitizers" \
-      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DPIPEFLOW_BUILD_BENCH=OFF >/dev/null
+      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DPIPEFLOW_EXECUTABLE_FLAGS=-O0 \
+      -DPIPEFLOW_BUILD_BENCH=OFF >/dev/null
 if [ "$sanitizers" = thread ]; then
   cmake --build "$build" -j "$jobs" --target pipeflow
 elif [ "${SANITIZE_QUICK:-0}" != 0 ]; then
@@ -57,10 +62,13 @@ if [ "$sanitizers" = address,undefined ]; then
     --output-on-failure -j "$jobs" "$@" || rc=$?
   # e2e_mpi (when MPI is built) without leak detection: Open MPI leaks at exit, mostly from its
   # plugins, unloaded by then, so no suppression can name them (measured 17 Dec: ~120 kB in ~3,400
-  # allocations per rank). ASan's and UBSan's other checks stay on.
-  ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0" ctest --test-dir "$build" -R "^e2e_mpi$" --output-on-failure || rc=$?
+  # allocations per rank). ASan's and UBSan's other checks stay on. Not in the quick pass: it took
+  # 127 s there, alone on one core after the rest (CI, 18 Dec); the Release suite runs it.
+  if [ "${SANITIZE_QUICK:-0}" = 0 ]; then
+    ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0" ctest --test-dir "$build" -R "^e2e_mpi$" --output-on-failure || rc=$?
+  fi
   t2=$(date +%s)
-  echo "sanitize address: ctest -L \"unit|validation\" (without e2e_campaign, e2e_cluster, e2e_refine, e2e_replicates, e2e_report; e2e_mpi without leak checks) took $((t2 - t1)) s"
+  echo "sanitize address: ctest -L \"unit|validation\" (without e2e_campaign, e2e_cluster, e2e_refine, e2e_replicates, e2e_report, e2e_mpi) took $((t2 - t1)) s"
   if [ "${SANITIZE_QUICK:-0}" = 0 ]; then
     for t in campaign cluster refine replicates report; do
       s=$(date +%s)

@@ -44,6 +44,7 @@
 
 #include "db/store.hpp"
 #include "engine/scene_error.hpp"
+#include "sweep/refine_runs.hpp"
 #include "sweep/run_driver.hpp"
 #include "sweep/scene_run.hpp"
 #include "sweep/wire.hpp"
@@ -171,12 +172,20 @@ bool poll(int source, Message& m) {
 /// are handed out again from their last checkpoints. This needs the MPI launcher to keep the job
 /// alive when a rank dies (Open MPI: mpirun --enable-recovery); otherwise the launcher ends the
 /// job and `resume` continues it (docs/cluster.md).
+///
+/// Once the queue is empty and no run is out, `next_round` (when given) is asked for more: the
+/// next round of a campaign's refinement or replicates, decided from the results written so far
+/// (sweep/refine_runs.hpp), as the local loop does between its sessions of the pool.
 class Coordinator {
  public:
+  /// The next runs once everything queued is final (empty: none); `failed` counts runs left out.
+  using NextRound = std::function<std::deque<QueuedRun>(const SchedulerReport& so_far, long* failed)>;
+
   Coordinator(int workers, db::Store* store, std::deque<QueuedRun> queue, const std::string& db_path,
-              const SchedulerOptions& opt)
+              const SchedulerOptions& opt, NextRound next_round = {})
       : workers_(workers), store_(store), queue_(std::move(queue)), db_path_(db_path), opt_(opt),
-        total_(static_cast<long>(queue_.size())), active_(workers), ranks_(static_cast<std::size_t>(workers) + 1) {}
+        next_round_(std::move(next_round)), total_(static_cast<long>(queue_.size())), active_(workers),
+        ranks_(static_cast<std::size_t>(workers) + 1) {}
 
   /// Until every worker is gone; then BYE to those that said BYE. True in *a_rank_died if one died.
   SchedulerReport serve(bool* a_rank_died = nullptr) {
@@ -273,8 +282,29 @@ class Coordinator {
         continue;
       }
       if (!halted() && !out_on_.empty()) return;  // a run out may come back; let them wait
+      if (!halted() && queue_.empty() && next_round()) continue;
       for (int w : waiting_) out_.send(w, kNone);
       waiting_.clear();
+    }
+  }
+
+  /// Queues the next round of refinement or replicates; false when there is none (or a write
+  /// failed: the next session decides it again from the same results).
+  bool next_round() {
+    if (!next_round_ || !store_ || report_.unsaved > 0) return false;
+    try {
+      long failed = 0;
+      std::deque<QueuedRun> more = next_round_(report_, &failed);
+      report_.failed += failed;
+      if (more.empty()) return false;
+      std::fprintf(stderr, "pipeflow: %zu more runs: the next round (refinement or replicates)\n", more.size());
+      total_ += static_cast<long>(more.size());
+      queue_ = std::move(more);
+      return true;
+    } catch (const db::StoreError& e) {
+      store_failed("(next round)", "registering it", e);
+      ++report_.unsaved;
+      return false;
     }
   }
 
@@ -413,7 +443,8 @@ class Coordinator {
   std::deque<QueuedRun> queue_;
   const std::string db_path_;
   const SchedulerOptions& opt_;
-  const long total_;
+  NextRound next_round_;
+  long total_;
   int active_;
   std::vector<Rank> ranks_;
   std::map<std::string, std::pair<int, QueuedRun>> out_on_;  // runs handed out: run id -> (rank, run)
@@ -605,8 +636,22 @@ MpiOutcome run_campaign_mpi(const std::function<MpiTarget()>& prepare, const Sch
   }
   std::fprintf(stderr, "pipeflow: %zu runs to do on %d MPI worker rank%s (rank 0 keeps the database %s)\n", queue.size(),
                workers, workers == 1 ? "" : "s", target.db_path.c_str());
+  // The next round of refinement or replicates, once everything before it is final: as
+  // run_campaign_refining does locally, within the session's --max-runs.
+  auto next_round = [&](const SchedulerReport& so_far, long* failed) {
+    std::deque<QueuedRun> more;
+    SchedulerOptions o = opt;
+    if (opt.max_runs >= 0) {
+      o.max_runs = opt.max_runs - (so_far.done + so_far.failed);
+      if (o.max_runs <= 0) return more;
+    }
+    if (!register_next_rounds(target.db_path, target.campaign, o.max_attempts)) return more;
+    std::vector<QueuedRun> todo = prepare_queue(*store, target.campaign, o, failed);
+    more.assign(std::make_move_iterator(todo.begin()), std::make_move_iterator(todo.end()));
+    return more;
+  };
   bool died = false;
-  outcome.report = Coordinator(workers, &*store, std::move(queue), target.db_path, opt).serve(&died);
+  outcome.report = Coordinator(workers, &*store, std::move(queue), target.db_path, opt, next_round).serve(&died);
   outcome.report.failed += unparsable;
   if (died) {
     std::fprintf(stderr, "pipeflow: a worker rank died; the other ranks leave without MPI_Finalize (which would wait for it)\n");

@@ -228,8 +228,8 @@ void add(SchedulerReport& total, const SchedulerReport& r) {
   total.unsaved += r.unsaved;
 }
 
-/// Registers the next decided round (of refinement or replicates) of every such campaign among
-/// `names`; whether any run was added.
+}  // namespace
+
 bool register_next_rounds(const std::string& db_path, const std::string& campaign, int max_attempts) {
   db::Store store = db::Store::open(db_path);
   const std::vector<std::string> names = campaign.empty() ? store.campaigns() : std::vector<std::string>{campaign};
@@ -245,8 +245,6 @@ bool register_next_rounds(const std::string& db_path, const std::string& campaig
   }
   return added;
 }
-
-}  // namespace
 
 SchedulerReport run_campaign_refining(const std::string& db_path, const std::string& campaign,
                                       const SchedulerOptions& options) {

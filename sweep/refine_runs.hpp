@@ -53,6 +53,12 @@ RefineOutcome store_outcome(const db::Reader& store, const RefineSpec& spec, int
 /// each with its initial.seed. Returns the number of runs registered.
 std::size_t register_campaign_refined(db::Store& store, const Campaign& c, int max_attempts = SchedulerOptions{}.max_attempts);
 
+/// Registers the next decided round (of refinement or replicates) of the campaign named (every
+/// campaign with such a block when empty), in its own connection and transaction; whether any
+/// run was added. The local loop below and rank 0 of an MPI session call it once nothing is left
+/// to run.
+bool register_next_rounds(const std::string& db_path, const std::string& campaign, int max_attempts);
+
 /// run_campaign, then, for the campaign named (every campaign when empty) that has a refine or a
 /// replicates block,
 /// the next round once its inputs are final: registered and run, until no round adds a run, the

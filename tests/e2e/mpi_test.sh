@@ -4,7 +4,8 @@
 # killed with SIGKILL part-way (mpirun then ends the job), followed by `resume --mpi`, continues the
 # runs from their newest checkpoints and equals the local run too; under mpirun --enable-recovery
 # the same kill is survived in-session (rank 0 hands the dead rank's run to the other worker); a
-# bad spec or a single rank under --mpi exits 2 and writes nothing; --help documents --mpi.
+# refined campaign runs its rounds in one MPI session and equals the local one; a bad spec or a
+# single rank under --mpi exits 2 and writes nothing; --help documents --mpi.
 # Usage: mpi_test.sh PIPEFLOW_BINARY [MPIEXEC]
 set -uo pipefail
 export LC_ALL=C  # sort and SQLite order run ids alike
@@ -71,6 +72,29 @@ rc=$?
 [ "$(q "$tmp/mpi.sqlite" "SELECT count(*) FROM checkpoints")" = 0 ] && ok || bad "mpi run: checkpoints left after finish"
 same_as_local "$tmp/mpi.sqlite" "mpi run"
 echo "mpi run: $((SECONDS - t0)) s so far"
+
+# 1b. A refined campaign (tests/e2e/refine_test.sh's spec: 4 base runs, 2 rounds, max_runs 8)
+# under MPI: rank 0 registers each round once the one before is final and hands it out in the same
+# session; the runs, their grid values (refine_round included) and the results equal the local ones.
+cat >"$tmp/refine.json" <<'J'
+{"name": "refine-mpi", "base": {"pipe": {"length": 0.05}, "initial": {"radial_speed": 0.2},
+  "time": {"duration": 0.06, "transient": 0.02, "sample_interval": 0.002}},
+ "grid": {"volume_fraction": [0.15, 0.45], "pipe.aspect_ratio": [4, 6]},
+ "refine": {"axes": ["volume_fraction", "pipe.aspect_ratio"], "by": "mass_flux_mean", "rounds": 2, "max_runs": 8}}
+J
+"$bin" run "$tmp/refine.json" --db "$tmp/refine-local.sqlite" --threads 1 >"$tmp/refine-local.log" 2>&1 ||
+  bad "local refined run: $(tail -5 "$tmp/refine-local.log")"
+"${mpi[@]}" "$bin" run "$tmp/refine.json" --mpi --db "$tmp/refine-mpi.sqlite" --threads 1 >"$tmp/refine-mpi.log" 2>&1
+rc=$?
+[ $rc = 0 ] && [ "$(grep -c "more runs: the next round" "$tmp/refine-mpi.log")" = 2 ] && ok ||
+  bad "refined campaign under mpi (exit $rc; expected two further rounds): $(tail -20 "$tmp/refine-mpi.log")"
+for sql in "SELECT run_id, grid_json FROM campaign_runs ORDER BY 1" "SELECT run_id, state FROM runs ORDER BY 1" \
+           "SELECT run_id, name, value FROM results ORDER BY 1, 2"; do
+  "$bin" query --db "$tmp/refine-local.sqlite" --sql "$sql" --format csv >"$tmp/a.csv"
+  "$bin" query --db "$tmp/refine-mpi.sqlite" --sql "$sql" --format csv >"$tmp/b.csv"
+  cmp -s "$tmp/a.csv" "$tmp/b.csv" && [ "$(wc -l <"$tmp/a.csv")" -gt 12 ] && ok || bad "refined under mpi differs from local: ${sql:0:40}"
+done
+echo "refined campaign under mpi: $(q "$tmp/refine-mpi.sqlite" "SELECT count(*) FROM runs WHERE state = 'done'") runs done ($((SECONDS - t0)) s so far)"
 
 # 2. A worker rank killed with SIGKILL while both workers' runs have checkpoints; mpirun then ends
 # the job (the other ranks get SIGTERM). The killed rank's run stays `running` with its checkpoints;
