@@ -1,5 +1,6 @@
 // Merging another results file (a shard) into this one through ATTACH, in one transaction.
 // Runs are matched by run_id; results are copied only for runs done there and not done here.
+#include "db/schema.hpp"
 #include "db/sqlite.hpp"
 #include "db/store.hpp"
 
@@ -9,9 +10,10 @@ Store::MergeReport Store::merge_from(const std::string& source) {
   Database& db = this->db();
   const std::string where = db.path() + ": merge of " + source;
   {
-    // The source must be a pipeflow results file of the same schema version (read-only check).
+    // The source must be a pipeflow results file with the same tables: the same schema version,
+    // or one that differs only by views (read-only check).
     const Reader src = Reader::open(source);
-    if (src.schema_version() != schema_version())
+    if (!same_tables(src.schema_version(), schema_version()))
       throw StoreError(where + ": schema version " + std::to_string(src.schema_version()) + " differs from " +
                        std::to_string(schema_version()) + "; open both with this pipeflow first");
   }

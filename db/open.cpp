@@ -90,9 +90,16 @@ Reader Reader::open(const std::string& path) {
   auto db = std::make_unique<Database>(open_path, flags);
   const int version = checked_version(*db, path);
   if (version == 0) throw StoreError(path + ": not a pipeflow results file (empty, no schema)");
-  if (version < latest_schema_version())
-    throw StoreError(path + ": schema version " + std::to_string(version) + " is older than " +
-                     std::to_string(latest_schema_version()) + "; open it once read-write to migrate it");
+  // A file a few versions behind is read as it is when what it lacks is only views: this
+  // connection gets them as TEMP views (nothing in the file changes). Otherwise it is refused.
+  for (const auto& m : migrations()) {
+    if (m.version <= version) continue;
+    if (m.reader_sql.empty())
+      throw StoreError(path + ": schema version " + std::to_string(version) + " is older than " +
+                       std::to_string(latest_schema_version()) + "; open it once read-write to migrate it");
+  }
+  for (const auto& m : migrations())
+    if (m.version > version) db->exec(m.reader_sql);
   return Reader(std::move(db));
 }
 

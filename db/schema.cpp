@@ -1,5 +1,7 @@
 #include "db/schema.hpp"
 
+#include <algorithm>
+
 namespace pipeflow::db {
 namespace {
 
@@ -112,17 +114,47 @@ CREATE VIEW checkpoint_info AS
   FROM checkpoints;
 )sql";
 
+// Version 2: point_results, each numeric result of a campaign's done runs folded over the seeds
+// of a point (its grid values without initial.seed): mean, seed-to-seed standard error
+// s / sqrt(n) with s the sample standard deviation (two passes: no cancellation), n. The regime
+// is a category (its mean is not a regime) and is left out; `query --aggregate` gives its mode.
+// (sqrt needs SQLite's math functions, built into Debian's libsqlite3.)
+constexpr const char* kPointResultsBody = R"sql(VIEW point_results AS
+  WITH v AS (
+    SELECT cr.campaign AS campaign, json_remove(cr.grid_json, '$."initial.seed"') AS point,
+           res.name AS name, res.value AS value
+    FROM campaign_runs AS cr
+    JOIN runs AS r ON r.run_id = cr.run_id AND r.state = 'done'
+    JOIN results AS res ON res.run_id = cr.run_id
+    WHERE res.name <> 'regime' AND res.value IS NOT NULL),
+  m AS (SELECT campaign, point, name, avg(value) AS mean, count(*) AS n FROM v GROUP BY campaign, point, name)
+  SELECT m.campaign, m.point, m.name, m.mean,
+         CASE WHEN m.n > 1 THEN sqrt(sum((v.value - m.mean) * (v.value - m.mean)) / (m.n - 1) / m.n) END AS stderr,
+         m.n
+  FROM m JOIN v ON v.campaign = m.campaign AND v.point = m.point AND v.name = m.name
+  GROUP BY m.campaign, m.point, m.name;
+)sql";
+
 }  // namespace
 
 const std::vector<Migration>& migrations() {
   static const std::vector<Migration> list = {
       {1, "initial schema",
        std::string(kSchemaV1) + "PRAGMA application_id = " + std::to_string(kApplicationId) + ";\n"},
+      {2, "point_results: results over the seeds of a point", std::string("CREATE ") + kPointResultsBody,
+       std::string("CREATE TEMP ") + kPointResultsBody},
   };
   return list;
 }
 
 int latest_schema_version() { return migrations().empty() ? 0 : migrations().back().version; }
+
+bool same_tables(int a, int b) {
+  if (std::max(a, b) > latest_schema_version() || std::min(a, b) < 1) return false;
+  for (const auto& m : migrations())
+    if (m.version > std::min(a, b) && m.version <= std::max(a, b) && m.reader_sql.empty()) return false;
+  return true;
+}
 
 int user_version(const Database& db) {
   Statement version(db, "PRAGMA user_version");

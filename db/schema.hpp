@@ -15,6 +15,10 @@ struct Migration {
   int version;               ///< the version the file has after this migration
   std::string description;
   std::string sql;           ///< one or more statements
+  /// For a migration that only adds views: the same views as TEMP views, which a read-only
+  /// Reader creates on its own connection for a file not yet migrated (it changes nothing in the
+  /// file). Empty: a Reader refuses a file older than this migration.
+  std::string reader_sql = {};
 };
 
 /// PRAGMA application_id of a pipeflow results file: "PFLW".
@@ -24,6 +28,9 @@ inline constexpr std::int64_t kApplicationId = 0x50464C57;
 const std::vector<Migration>& migrations();
 /// The newest schema version this build knows.
 int latest_schema_version();
+/// True when versions a and b have the same tables: every migration between them only adds
+/// views (Migration::reader_sql), so rows copy from one to the other as they are.
+bool same_tables(int a, int b);
 
 int user_version(const Database& db);
 

@@ -6,6 +6,8 @@ include(GoogleTest)
 function(pipeflow_test name label library)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE ${library} GTest::gtest GTest::gtest_main pipeflow_warnings)
+  # GoogleTest's header parsed once per test binary instead of once per test file (CI time).
+  target_precompile_headers(${name} PRIVATE <gtest/gtest.h>)
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
   if(label STREQUAL "unit" OR label STREQUAL "validation")
     set_property(GLOBAL APPEND PROPERTY PIPEFLOW_QUICK_TEST_BINARIES ${name})

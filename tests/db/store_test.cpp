@@ -84,13 +84,13 @@ TEST(Schema, FreshFileIsAtTheLatestVersionAndReopeningAppliesNothing) {
   TempDb file;
   {
     Store store = Store::open(file.path(), {.create = true});
-    EXPECT_EQ(store.schema_version(), 1);
+    EXPECT_EQ(store.schema_version(), 2);
     EXPECT_EQ(store.schema_version(), latest_schema_version());
     store.register_campaign("c", "{}", {}, {{"r", "{}", {}}});
   }
   {
     Database raw(file.path(), SQLITE_OPEN_READWRITE);
-    EXPECT_EQ(user_version(raw), 1);
+    EXPECT_EQ(user_version(raw), 2);
     EXPECT_EQ(apply_migrations(raw, migrations()), 0);  // nothing left to do
     Statement app(raw, "PRAGMA application_id");
     ASSERT_TRUE(app.step());
@@ -98,12 +98,12 @@ TEST(Schema, FreshFileIsAtTheLatestVersionAndReopeningAppliesNothing) {
   }
   {
     Store again = Store::open(file.path());
-    EXPECT_EQ(again.schema_version(), 1);
+    EXPECT_EQ(again.schema_version(), latest_schema_version());
     EXPECT_EQ(again.campaigns(), std::vector<std::string>{"c"});
   }
   // Read-only with no other connection open (the WAL may have been checkpointed away).
   Reader reader = Reader::open(file.path());
-  EXPECT_EQ(reader.schema_version(), 1);
+  EXPECT_EQ(reader.schema_version(), latest_schema_version());
   EXPECT_EQ(reader.runs().size(), 1u);
 }
 
@@ -127,19 +127,75 @@ TEST(Schema, AFailedMigrationLeavesTheFileAsItWas) {
   { Store store = Store::open(file.path(), {.create = true}); }
   Database raw(file.path(), SQLITE_OPEN_READWRITE);
   auto list = migrations();
-  list.push_back({2, "broken", "CREATE TABLE extra (x); CREATE TABLE extra (x);"});
+  const int next = latest_schema_version() + 1;
+  list.push_back({next, "broken", "CREATE TABLE extra (x); CREATE TABLE extra (x);"});
   const std::string message = error_of([&] { apply_migrations(raw, list); });
-  EXPECT_TRUE(contains(message, "schema version 2")) << message;
+  EXPECT_TRUE(contains(message, "schema version " + std::to_string(next))) << message;
   EXPECT_TRUE(contains(message, "already exists")) << message;
-  EXPECT_EQ(user_version(raw), 1);
+  EXPECT_EQ(user_version(raw), next - 1);
   Statement extra(raw, "SELECT count(*) FROM sqlite_schema WHERE name = 'extra'");
   ASSERT_TRUE(extra.step());
   EXPECT_EQ(extra.column_int64(0), 0);
 
-  list.back() = {2, "works", "CREATE TABLE extra (x);"};
+  list.back() = {next, "works", "CREATE TABLE extra (x);"};
   EXPECT_EQ(apply_migrations(raw, list), 1);
-  EXPECT_EQ(user_version(raw), 2);
+  EXPECT_EQ(user_version(raw), next);
   EXPECT_EQ(apply_migrations(raw, list), 0);
+}
+
+/// A file as version 1 left it: no point_results view, user_version 1.
+void make_version_1(const std::string& path) {
+  Database raw(path, SQLITE_OPEN_READWRITE);
+  raw.exec("DROP VIEW point_results; PRAGMA user_version = 1;");
+}
+
+TEST(Schema, AVersion1FileIsReadWithTheViewsItLacksAndMigratedOnAWrite) {
+  TempDb file;
+  {
+    Store store = Store::open(file.path(), {.create = true});
+    store.register_campaign("c", "{}", {"initial.seed"}, {{"r", "{}", {{"initial.seed", "1"}}}});
+    ASSERT_TRUE(store.claim("r"));
+    RunResults r;
+    r.scalars = {{"mass_flux_mean", 2.0}};
+    store.finish("r", r);
+  }
+  make_version_1(file.path());
+  {
+    // A Reader changes nothing in the file: point_results is a TEMP view of its connection.
+    const Reader reader = Reader::open(file.path());
+    EXPECT_EQ(reader.schema_version(), 1);
+    const Table t = reader.query("SELECT point, name, mean, stderr, n FROM point_results");
+    ASSERT_EQ(t.rows.size(), 1U);
+    EXPECT_EQ(t.rows[0][0], Value(std::string("{}")));
+    EXPECT_EQ(t.rows[0][2], Value(2.0));
+    EXPECT_EQ(t.rows[0][3], Value(nullptr));  // one seed: no standard error
+    EXPECT_EQ(t.rows[0][4], Value(std::int64_t{1}));
+  }
+  Database raw(file.path(), SQLITE_OPEN_READONLY);
+  EXPECT_EQ(user_version(raw), 1);
+  Statement views(raw, "SELECT count(*) FROM sqlite_schema WHERE name = 'point_results'");
+  ASSERT_TRUE(views.step());
+  EXPECT_EQ(views.column_int64(0), 0);
+  // A write opens it read-write and migrates it; a version-1 shard merges into a version-2 file.
+  TempDb shard("shard");
+  {
+    Store s = Store::open(shard.path(), {.create = true});
+    s.register_campaign("c", "{}", {"initial.seed"}, {{"r2", "{}", {{"initial.seed", "2"}}}});
+    ASSERT_TRUE(s.claim("r2"));
+    RunResults r;
+    r.scalars = {{"mass_flux_mean", 4.0}};
+    s.finish("r2", r);
+  }
+  make_version_1(shard.path());
+  Store store = Store::open(file.path());
+  EXPECT_EQ(store.schema_version(), 2);
+  store.merge_from(shard.path());
+  const Table t = store.query("SELECT mean, stderr, n FROM point_results WHERE name = 'mass_flux_mean'");
+  ASSERT_EQ(t.rows.size(), 1U);
+  EXPECT_EQ(t.rows[0][0], Value(3.0));
+  // Two seeds 2 and 4: s = sqrt(2), standard error s / sqrt(2) = 1.
+  EXPECT_NEAR(std::get<double>(t.rows[0][1]), 1.0, 1e-15);
+  EXPECT_EQ(t.rows[0][2], Value(std::int64_t{2}));
 }
 
 TEST(Schema, RefusesWhatIsNotAResultsFile) {
@@ -601,7 +657,7 @@ TEST_F(StoreTest, QueryRefusesAnythingButReading) {
                         "SELECT sum(n) FROM x")
                 .rows[0][0],
             Value(std::int64_t{15}));
-  EXPECT_EQ(store.query("PRAGMA user_version").rows[0][0], Value(std::int64_t{1}));
+  EXPECT_EQ(store.query("PRAGMA user_version").rows[0][0], Value(std::int64_t{2}));
   EXPECT_EQ(store.query("PRAGMA table_info(runs)").rows.size(), 12u);
   EXPECT_FALSE(store.query("EXPLAIN QUERY PLAN SELECT * FROM runs").rows.empty());
   // The connection still writes normally afterwards (no authorizer left behind).

@@ -43,6 +43,15 @@ awk -F, 'NR > 1 { if ($2 < 2 || $2 > 5 || ($5 == 0 && $2 != 5) || ($5 == 1 && $4
 grep -q ",1$" "$tmp/agg.csv" && grep -q ",5,5,.*,0$" "$tmp/agg.csv" && ok || bad "expected one point met, one at max: $(cat "$tmp/agg.csv")"
 "$bin" query --db "$tmp/ref.sqlite" --format csv >"$tmp/query.csv"
 head -1 "$tmp/query.csv" | grep -q "initial.seed" && ok || bad "query lacks initial.seed: $(head -1 "$tmp/query.csv")"
+# The view point_results (docs/schema.md) folds the seeds as --aggregate does: per point the same
+# n and the same relative standard error of mass_flux_mean (printed to 6 significant digits).
+"$bin" query --db "$tmp/ref.sqlite" --aggregate --format csv \
+  --columns volume_fraction,seeds,mass_flux_mean,mass_flux_mean_seed_stderr_rel |
+  tail -n +2 | awk -F, '{ printf "%.6g,%d,%.6g,%.6g\n", $1, $2, $3, $4 }' | sort >"$tmp/agg-cmp.csv"
+q "$tmp/ref.sqlite" "SELECT json_extract(point, '$.volume_fraction'), n, mean, stderr / abs(mean) FROM point_results
+                     WHERE name = 'mass_flux_mean'" | awk -F, '{ printf "%.6g,%d,%.6g,%.6g\n", $1, $2, $3, $4 }' | sort >"$tmp/view-cmp.csv"
+cmp -s "$tmp/agg-cmp.csv" "$tmp/view-cmp.csv" && [ "$(wc -l <"$tmp/view-cmp.csv")" = 3 ] && ok ||
+  bad "point_results differs from --aggregate: $(paste -d' ' "$tmp/agg-cmp.csv" "$tmp/view-cmp.csv")"
 
 # Under a sanitizer (scripts/sanitize.sh exports ASAN_OPTIONS / TSAN_OPTIONS) the runs are 5-10x
 # slower and landing kills in the seed rounds took 60 of them (8 min, measured with ASan): the
