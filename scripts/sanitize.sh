@@ -5,7 +5,7 @@
 #                                              in build-asan; ctest -L "unit|validation", e2e_mpi
 #                                              without leak checks, then the campaign, cluster,
 #                                              refine, replicates and report e2e scripts without a
-#                                              timeout (SANITIZE_QUICK=1: the ctest selection only,
+#                                              timeout (SANITIZE_QUICK=1: ctest -L unit only,
 #                                              without e2e_mpi; what .ci/run runs)
 #   scripts/sanitize.sh thread                 TSan (-DPIPEFLOW_SANITIZE=thread) in build-tsan; the
 #                                              scheduler end to end: tests/e2e/campaign_test.sh and a
@@ -37,7 +37,7 @@ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPIPEFLOW_SANITI
 if [ "$sanitizers" = thread ]; then
   cmake --build "$build" -j "$jobs" --target pipeflow
 elif [ "${SANITIZE_QUICK:-0}" != 0 ]; then
-  cmake --build "$build" -j "$jobs" --target pipeflow_quick_tests  # what ctest -L "unit|validation" runs
+  cmake --build "$build" -j "$jobs" --target pipeflow_quick_tests  # what ctest -L unit runs
 else
   cmake --build "$build" -j "$jobs"
 fi
@@ -58,7 +58,12 @@ if [ "$sanitizers" = address,undefined ]; then
   # without a timeout (not in the quick pass).
   # e2e_replicates and e2e_report are campaigns end to end too: instrumented they took 281 s and
   # 145 s of the quick pass's 476 s (18 Dec, loaded machine); they run afterwards like the others.
-  ctest --test-dir "$build" -L "unit|validation" -E "^e2e_(campaign|cluster|refine|replicates|report|mpi)$" \
+  # The quick pass (CI) runs the unit label only: the validation binary (Chung & Ooi, the pipe
+  # validations: 89 s of its 369 s of tests, and a tenth of its build, 18 Dec) runs the engine
+  # paths the unit tests run, at longer lengths; the full run has it.
+  labels="unit|validation"
+  [ "${SANITIZE_QUICK:-0}" != 0 ] && labels="unit"
+  ctest --test-dir "$build" -L "$labels" -E "^e2e_(campaign|cluster|refine|replicates|report|mpi)$" \
     --output-on-failure -j "$jobs" "$@" || rc=$?
   # e2e_mpi (when MPI is built) without leak detection: Open MPI leaks at exit, mostly from its
   # plugins, unloaded by then, so no suppression can name them (measured 17 Dec: ~120 kB in ~3,400
@@ -68,7 +73,7 @@ if [ "$sanitizers" = address,undefined ]; then
     ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0" ctest --test-dir "$build" -R "^e2e_mpi$" --output-on-failure || rc=$?
   fi
   t2=$(date +%s)
-  echo "sanitize address: ctest -L \"unit|validation\" (without e2e_campaign, e2e_cluster, e2e_refine, e2e_replicates, e2e_report, e2e_mpi) took $((t2 - t1)) s"
+  echo "sanitize address: ctest -L \"$labels\" (without e2e_campaign, e2e_cluster, e2e_refine, e2e_replicates, e2e_report, e2e_mpi) took $((t2 - t1)) s"
   if [ "${SANITIZE_QUICK:-0}" = 0 ]; then
     for t in campaign cluster refine replicates report; do
       s=$(date +%s)

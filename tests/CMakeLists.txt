@@ -9,7 +9,7 @@ function(pipeflow_test name label library)
   # GoogleTest's header parsed once per test binary instead of once per test file (CI time).
   target_precompile_headers(${name} PRIVATE <gtest/gtest.h>)
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
-  if(label STREQUAL "unit" OR label STREQUAL "validation")
+  if(label STREQUAL "unit")
     set_property(GLOBAL APPEND PROPERTY PIPEFLOW_QUICK_TEST_BINARIES ${name})
   endif()
 endfunction()
@@ -106,8 +106,8 @@ set_tests_properties(e2e_replicates PROPERTIES LABELS unit TIMEOUT 600)
 add_test(NAME e2e_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/report_test.sh $<TARGET_FILE:pipeflow>)
 set_tests_properties(e2e_report PROPERTIES LABELS unit TIMEOUT 300)
 
-# What `ctest -L "unit|validation"` needs, and no more: the binary and the unit/validation gtest
-# binaries (not the stress ones, io_failure_test or the benchmarks). The quick sanitizer pass of CI
+# What `ctest -L unit` needs, and no more: the binary and the unit gtest binaries (not the
+# validation or stress ones, io_failure_test or the benchmarks). The quick sanitizer pass of CI
 # builds only this (scripts/sanitize.sh address with SANITIZE_QUICK=1).
 get_property(pipeflow_quick_binaries GLOBAL PROPERTY PIPEFLOW_QUICK_TEST_BINARIES)
 add_custom_target(pipeflow_quick_tests DEPENDS pipeflow ${pipeflow_quick_binaries})
