@@ -94,6 +94,16 @@ def table(grid_runs, texture_filter=None):
     return out
 
 
+def grid_of_result(grid, ars, phis, name, spec):
+    """One stored result of a (D/d, phi) grid as a Markdown table: D/d rows, phi columns."""
+    print("| D/d | " + " | ".join(f"φ = {p}" for p in phis) + " |")
+    print("|---|" + "---|" * len(phis))
+    for ar in ars:
+        print(f"| {ar} | " + " | ".join(fmt(grid[(ar, p)]["res"].get(name), spec)
+                                      if (ar, p) in grid and grid[(ar, p)]["state"] == "done" else "—"
+                                      for p in phis) + " |")
+
+
 def wave_check(grid, label):
     """Kinematic-wave check (paper Sec. III) on one texture's (D/d, phi) grid: predicted
     c = dq/dlambda (central differences over phi) against the measured wave_speed."""
@@ -278,20 +288,10 @@ def main():
                     cells.append(f"{fmt(r['res'].get('mass_flux_mean'))} ({REGIME.get(int(r['res'].get('regime', -1)), '?')})")
             print(f"| {ar} | " + " | ".join(cells) + " |")
         print("\nFlux trend over the window (slope × window / mean; free fall grows by ~1 over [0.5, 1] s):\n")
-        print("| D/d | " + " | ".join(f"φ = {p}" for p in phis) + " |")
-        print("|---|" + "---|" * len(phis))
-        for ar in ars:
-            print(f"| {ar} | " + " | ".join(fmt(f2[(ar, p)]["res"].get("flux_trend_relative"), "+.2f")
-                                          if (ar, p) in f2 and f2[(ar, p)]["state"] == "done" else "—"
-                                          for p in phis) + " |")
+        grid_of_result(f2, ars, phis, "flux_trend_relative", "+.2f")
         print("\nBulk speed [m/s] (the stored `bulk_speed`: mean grain velocity over the window; free fall: "
               "g × 0.75 s = 7.355 m/s at the window's middle):\n")
-        print("| D/d | " + " | ".join(f"φ = {p}" for p in phis) + " |")
-        print("|---|" + "---|" * len(phis))
-        for ar in ars:
-            print(f"| {ar} | " + " | ".join(fmt(f2[(ar, p)]["res"].get("bulk_speed"), ".3f")
-                                          if (ar, p) in f2 and f2[(ar, p)]["state"] == "done" else "—"
-                                          for p in phis) + " |")
+        grid_of_result(f2, ars, phis, "bulk_speed", ".3f")
         wave_check(f2, "plain pipe")
 
 

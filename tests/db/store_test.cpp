@@ -149,16 +149,19 @@ void make_version_1(const std::string& path) {
   raw.exec("DROP VIEW point_results; PRAGMA user_version = 1;");
 }
 
+/// A new file holding campaign "c" with one done run of seed `seed` and mass_flux_mean = flux.
+void one_done_run(const std::string& path, const std::string& run_id, int seed, double flux) {
+  Store store = Store::open(path, {.create = true});
+  store.register_campaign("c", "{}", {"initial.seed"}, {{run_id, "{}", {{"initial.seed", std::to_string(seed)}}}});
+  ASSERT_TRUE(store.claim(run_id));
+  RunResults r;
+  r.scalars = {{"mass_flux_mean", flux}};
+  store.finish(run_id, r);
+}
+
 TEST(Schema, AVersion1FileIsReadWithTheViewsItLacksAndMigratedOnAWrite) {
   TempDb file;
-  {
-    Store store = Store::open(file.path(), {.create = true});
-    store.register_campaign("c", "{}", {"initial.seed"}, {{"r", "{}", {{"initial.seed", "1"}}}});
-    ASSERT_TRUE(store.claim("r"));
-    RunResults r;
-    r.scalars = {{"mass_flux_mean", 2.0}};
-    store.finish("r", r);
-  }
+  one_done_run(file.path(), "r", 1, 2.0);
   make_version_1(file.path());
   {
     // A Reader changes nothing in the file: point_results is a TEMP view of its connection.
@@ -178,14 +181,7 @@ TEST(Schema, AVersion1FileIsReadWithTheViewsItLacksAndMigratedOnAWrite) {
   EXPECT_EQ(views.column_int64(0), 0);
   // A write opens it read-write and migrates it; a version-1 shard merges into a version-2 file.
   TempDb shard("shard");
-  {
-    Store s = Store::open(shard.path(), {.create = true});
-    s.register_campaign("c", "{}", {"initial.seed"}, {{"r2", "{}", {{"initial.seed", "2"}}}});
-    ASSERT_TRUE(s.claim("r2"));
-    RunResults r;
-    r.scalars = {{"mass_flux_mean", 4.0}};
-    s.finish("r2", r);
-  }
+  one_done_run(shard.path(), "r2", 2, 4.0);
   make_version_1(shard.path());
   Store store = Store::open(file.path());
   EXPECT_EQ(store.schema_version(), 2);

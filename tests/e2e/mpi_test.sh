@@ -24,14 +24,18 @@ cat >"$tmp/spec.json" <<'J'
   "time": {"duration": 0.06, "transient": 0.02, "sample_interval": 0.002}},
  "grid": {"volume_fraction": [0.15, 0.3, 0.45], "initial.seed": [1, 2]}}
 J
-same_as_local() {  # same_as_local DB LABEL: results, series and maps equal the local run's bytes
-  local sql
-  for sql in "SELECT run_id, name, value FROM results ORDER BY 1, 2" "SELECT run_id, name, hex(data) FROM series ORDER BY 1, 2" \
-             "SELECT run_id, name, hex(data) FROM maps ORDER BY 1, 2"; do
-    "$bin" query --db "$tmp/local.sqlite" --sql "$sql" --format csv >"$tmp/a.csv"
-    "$bin" query --db "$1" --sql "$sql" --format csv >"$tmp/b.csv"
-    cmp -s "$tmp/a.csv" "$tmp/b.csv" && [ "$(wc -l <"$tmp/a.csv")" -gt 6 ] && ok || bad "$2 differs from local: ${sql:0:40}"
+same_rows() {  # same_rows REF_DB DB LABEL MIN_ROWS SQL...: each query gives the same bytes in both (> MIN_ROWS lines)
+  local ref="$1" db="$2" label="$3" min="$4" sql
+  shift 4
+  for sql in "$@"; do
+    "$bin" query --db "$ref" --sql "$sql" --format csv >"$tmp/a.csv"
+    "$bin" query --db "$db" --sql "$sql" --format csv >"$tmp/b.csv"
+    cmp -s "$tmp/a.csv" "$tmp/b.csv" && [ "$(wc -l <"$tmp/a.csv")" -gt "$min" ] && ok || bad "$label differs from local: ${sql:0:40}"
   done
+}
+same_as_local() {  # same_as_local DB LABEL: results, series and maps equal the local run's bytes
+  same_rows "$tmp/local.sqlite" "$1" "$2" 6 "SELECT run_id, name, value FROM results ORDER BY 1, 2" \
+    "SELECT run_id, name, hex(data) FROM series ORDER BY 1, 2" "SELECT run_id, name, hex(data) FROM maps ORDER BY 1, 2"
 }
 
 # kill_rank1_once_checkpointed LOG DB: waits until rank 1's current run (the last one rank 0 handed
@@ -88,12 +92,9 @@ J
 rc=$?
 [ $rc = 0 ] && [ "$(grep -c "more runs: the next round" "$tmp/refine-mpi.log")" = 2 ] && ok ||
   bad "refined campaign under mpi (exit $rc; expected two further rounds): $(tail -20 "$tmp/refine-mpi.log")"
-for sql in "SELECT run_id, grid_json FROM campaign_runs ORDER BY 1" "SELECT run_id, state FROM runs ORDER BY 1" \
-           "SELECT run_id, name, value FROM results ORDER BY 1, 2"; do
-  "$bin" query --db "$tmp/refine-local.sqlite" --sql "$sql" --format csv >"$tmp/a.csv"
-  "$bin" query --db "$tmp/refine-mpi.sqlite" --sql "$sql" --format csv >"$tmp/b.csv"
-  cmp -s "$tmp/a.csv" "$tmp/b.csv" && [ "$(wc -l <"$tmp/a.csv")" -gt 12 ] && ok || bad "refined under mpi differs from local: ${sql:0:40}"
-done
+same_rows "$tmp/refine-local.sqlite" "$tmp/refine-mpi.sqlite" "refined under mpi" 12 \
+  "SELECT run_id, grid_json FROM campaign_runs ORDER BY 1" "SELECT run_id, state FROM runs ORDER BY 1" \
+  "SELECT run_id, name, value FROM results ORDER BY 1, 2"
 echo "refined campaign under mpi: $(q "$tmp/refine-mpi.sqlite" "SELECT count(*) FROM runs WHERE state = 'done'") runs done ($((SECONDS - t0)) s so far)"
 
 # 2. A worker rank killed with SIGKILL while both workers' runs have checkpoints; mpirun then ends
