@@ -244,54 +244,64 @@ Scene scene_from_json(const Json& j, const std::string& prefix) {
 
 // A flat list of checks, one per line, in the order of docs/scene.md (long on purpose: each line
 // is one field's rule, with its unit in the message).
-void validate_scene(const Scene& s, std::vector<InputIssue>& issues, const std::string& prefix) {
-  auto at = [&](const std::string& p) { return prefix.empty() ? p : prefix + "." + p; };
-  auto bad = [&](const std::string& p, double v, const std::string& msg) {
-    issues.push_back({at(p), num(v), msg});
-  };
-  const auto& m = s.material;
-  if (!(m.young_modulus > 0)) bad("material.young_modulus", m.young_modulus, "must be > 0 Pa");
-  if (!(m.poisson_ratio > -1 && m.poisson_ratio < 0.5))
-    bad("material.poisson_ratio", m.poisson_ratio, "must lie in (-1, 0.5)");
-  if (!(m.friction >= 0)) bad("material.friction", m.friction, "must be >= 0");
-  if (!(m.restitution > 0 && m.restitution <= 1))
-    bad("material.restitution", m.restitution, "must lie in (0, 1]");
-  if (!(m.restitution_speed > 0))
-    bad("material.restitution_speed", m.restitution_speed, "must be > 0 m/s");
+namespace {
 
-  if (s.species.empty()) issues.push_back({at("species"), "[]", "needs at least one species"});
+/// Where validate_scene's checks report: each issue names the field under `prefix`.
+struct SceneIssues {
+  std::vector<InputIssue>& issues;
+  const std::string& prefix;
+  std::string at(const std::string& p) const { return prefix.empty() ? p : prefix + "." + p; }
+  void bad(const std::string& p, double v, const std::string& msg) const { issues.push_back({at(p), num(v), msg}); }
+};
+
+/// Material, species, volume fraction and pipe, each on its own.
+void check_inputs(const Scene& s, const SceneIssues& r) {
+  const auto& m = s.material;
+  if (!(m.young_modulus > 0)) r.bad("material.young_modulus", m.young_modulus, "must be > 0 Pa");
+  if (!(m.poisson_ratio > -1 && m.poisson_ratio < 0.5))
+    r.bad("material.poisson_ratio", m.poisson_ratio, "must lie in (-1, 0.5)");
+  if (!(m.friction >= 0)) r.bad("material.friction", m.friction, "must be >= 0");
+  if (!(m.restitution > 0 && m.restitution <= 1))
+    r.bad("material.restitution", m.restitution, "must lie in (0, 1]");
+  if (!(m.restitution_speed > 0))
+    r.bad("material.restitution_speed", m.restitution_speed, "must be > 0 m/s");
+
+  if (s.species.empty()) r.issues.push_back({r.at("species"), "[]", "needs at least one species"});
   double share_sum = 0;
   for (std::size_t i = 0; i < s.species.size(); ++i) {
     const auto& x = s.species[i];
     const std::string p = "species[" + std::to_string(i) + "].";
-    if (!(x.diameter > 0)) bad(p + "diameter", x.diameter, "must be > 0 m");
-    if (!(x.density > 0)) bad(p + "density", x.density, "must be > 0 kg/m^3");
+    if (!(x.diameter > 0)) r.bad(p + "diameter", x.diameter, "must be > 0 m");
+    if (!(x.density > 0)) r.bad(p + "density", x.density, "must be > 0 kg/m^3");
     if (!(x.volume_share > 0 && x.volume_share <= 1))
-      bad(p + "volume_share", x.volume_share, "must lie in (0, 1]");
+      r.bad(p + "volume_share", x.volume_share, "must lie in (0, 1]");
     share_sum += x.volume_share;
   }
   if (!s.species.empty() && std::fabs(share_sum - 1.0) > 1e-9)
-    issues.push_back({at("species"), num(share_sum), "volume shares must sum to 1"});
+    r.issues.push_back({r.at("species"), num(share_sum), "volume shares must sum to 1"});
   if (!(s.volume_fraction > 0 && s.volume_fraction < 0.64))
-    bad("volume_fraction", s.volume_fraction,
+    r.bad("volume_fraction", s.volume_fraction,
         "must lie in (0, 0.64): 0.64 is random close packing");
 
   const auto& p = s.pipe;
-  if (!(p.length > 0)) bad("pipe.length", p.length, "must be > 0 m");
+  if (!(p.length > 0)) r.bad("pipe.length", p.length, "must be > 0 m");
   if (!(p.aspect_ratio >= 1))
-    bad("pipe.aspect_ratio", p.aspect_ratio, "must be at least 1 (D/d below 1 cannot hold a grain)");
-  if (!issues.empty()) return;  // the checks below need sane sizes
+    r.bad("pipe.aspect_ratio", p.aspect_ratio, "must be at least 1 (D/d below 1 cannot hold a grain)");
+}
 
+/// The pipe against its grains: periodic images, and grain counts a computer can hold.
+void check_sizes(const Scene& s, const SceneIssues& r) {
+  const auto& p = s.pipe;
   const double d_big = std::max(s.d_ref(), p.texture.kind == TextureKind::None ? 0.0 : s.texture_diameter());
   if (p.length < 4 * d_big)
-    bad("pipe.length", p.length,
+    r.bad("pipe.length", p.length,
         "must be at least 4 diameters of the largest grain or texture sphere (" + num(4 * d_big) +
             " m), so that no contact reaches a periodic image");
   // Sizes are judged in floating point first: the integer counts of grain_counts() overflow (and
   // their sum is undefined behaviour) for absurd sizes, e.g. 1e-100 m grains.
   const double cells = p.aspect_ratio * p.aspect_ratio * (p.length / s.d_ref());
   if (!(cells <= kMaxObjects))
-    issues.push_back({at("pipe"), "(D/d = " + num(p.aspect_ratio) + ", L/d = " + num(p.length / s.d_ref()) + ")",
+    r.issues.push_back({r.at("pipe"), "(D/d = " + num(p.aspect_ratio) + ", L/d = " + num(p.length / s.d_ref()) + ")",
                       "absurdly large in grain diameters: (D/d)^2 (L/d) = " + num(cells) +
                           " grain-sized cells, more than " + num(kMaxObjects)});
   double grains = 0;
@@ -302,38 +312,43 @@ void validate_scene(const Scene& s, std::vector<InputIssue>& issues, const std::
                 (kPi * x.diameter * x.diameter * x.diameter / 6.0);
   }
   if (!(grains <= kMaxObjects)) {
-    bad("volume_fraction", s.volume_fraction,
+    r.bad("volume_fraction", s.volume_fraction,
         std::isfinite(grains) ? "absurd: gives " + num(grains) + " grains in this pipe, more than " + num(kMaxObjects)
                               : std::string("absurd: the grain count is beyond floating-point range (grain or pipe size)"));
   } else {
     std::int64_t total = 0;
     for (auto n : s.grain_counts()) total += n;
-    if (total < 1) bad("volume_fraction", s.volume_fraction, "gives no grain at all in this pipe");
+    if (total < 1) r.bad("volume_fraction", s.volume_fraction, "gives no grain at all in this pipe");
   }
+}
+
+/// The texture: its grains, pitch, strands and sphere count.
+void check_texture(const Scene& s, const SceneIssues& r) {
+  const auto& p = s.pipe;
   const auto& t = p.texture;
   const double R = s.pipe_radius();
   if (t.kind != TextureKind::None) {
     const double dg = s.texture_diameter();
     if (!(t.grain_diameter >= 0) || (t.grain_diameter > 0 && t.grain_diameter < 0.1 * s.d_min()))
-      bad("pipe.texture.grain_diameter", t.grain_diameter, "must be at least 0.1 grain diameters (0 or absent: d_ref)");
+      r.bad("pipe.texture.grain_diameter", t.grain_diameter, "must be at least 0.1 grain diameters (0 or absent: d_ref)");
     else if (dg >= R)
-      bad("pipe.texture.grain_diameter", dg,
+      r.bad("pipe.texture.grain_diameter", dg,
           "texture grains too large for the pipe: must be smaller than the pipe radius " + num(R) + " m");
   }
   if (t.kind == TextureKind::Helix || t.kind == TextureKind::Rings) {
     if (!(t.pitch > 0)) {
-      bad("pipe.texture.pitch", t.pitch, "must be > 0 m");
+      r.bad("pipe.texture.pitch", t.pitch, "must be > 0 m");
     } else {
       const double turns = p.length / t.pitch;
       if (std::fabs(turns - std::round(turns)) > 1e-9 * std::max(1.0, turns))
-        issues.push_back({at("pipe.texture.pitch"), num(t.pitch),
+        r.issues.push_back({r.at("pipe.texture.pitch"), num(t.pitch),
                           "the texture must be periodic in the pipe: pipe.length / pitch = " +
                               num(p.length) + " / " + num(t.pitch) + " = " + num(turns) +
                               " is not a whole number"});
       else if (t.pitch > p.length)
-        bad("pipe.texture.pitch", t.pitch, "must not exceed the pipe length " + num(p.length) + " m");
+        r.bad("pipe.texture.pitch", t.pitch, "must not exceed the pipe length " + num(p.length) + " m");
       else if (t.kind == TextureKind::Rings && t.pitch < s.texture_diameter())
-        bad("pipe.texture.pitch", t.pitch, "rings closer than one texture grain diameter overlap");
+        r.bad("pipe.texture.pitch", t.pitch, "rings closer than one texture grain diameter overlap");
       else if (t.kind == TextureKind::Helix && t.starts >= 1) {
         // Neighbouring strands (of one start a pitch apart, of `starts` starts pitch/starts apart
         // along z) lie (pitch/starts) cos(alpha) apart on the wall, alpha the helix angle; closer
@@ -343,24 +358,24 @@ void validate_scene(const Scene& s, std::vector<InputIssue>& issues, const std::
         const double gap = t.pitch / t.starts * circumference /
                            std::sqrt(circumference * circumference + t.pitch * t.pitch);
         if (gap < s.texture_diameter())
-          bad(t.starts > 1 ? "pipe.texture.starts" : "pipe.texture.pitch", t.starts > 1 ? t.starts : t.pitch,
+          r.bad(t.starts > 1 ? "pipe.texture.starts" : "pipe.texture.pitch", t.starts > 1 ? t.starts : t.pitch,
               "helix strands " + num(gap) + " m apart, closer than one texture grain diameter (" +
                   num(s.texture_diameter()) + " m): they overlap");
       }
     }
   }
   if (t.kind == TextureKind::Helix && t.starts < 1)
-    bad("pipe.texture.starts", t.starts, "must be at least 1");
+    r.bad("pipe.texture.starts", t.starts, "must be at least 1");
   if (t.kind == TextureKind::Random) {
-    if (t.count < 0) bad("pipe.texture.count", static_cast<double>(t.count), "must be >= 0");
+    if (t.count < 0) r.bad("pipe.texture.count", static_cast<double>(t.count), "must be >= 0");
     if (t.coverage < 0 || t.coverage > 0.5)
-      bad("pipe.texture.coverage", t.coverage, "must lie in [0, 0.5] (random non-overlapping placement)");
+      r.bad("pipe.texture.coverage", t.coverage, "must lie in [0, 0.5] (random non-overlapping placement)");
     // The same limit for "count": more spheres than fit made make_texture try 1000 x count
     // placements (a hang for count = 1e8) before giving up.
     const double dg = s.texture_diameter();
     const double count_coverage = static_cast<double>(t.count) * dg * dg / (4 * s.pipe_diameter() * p.length);
     if (t.count > 0 && count_coverage > 0.5)
-      bad("pipe.texture.count", static_cast<double>(t.count),
+      r.bad("pipe.texture.count", static_cast<double>(t.count),
           "more spheres than fit: their coverage N pi (d_g/2)^2 / (pi D L) = " + num(count_coverage) +
               " exceeds 0.5 (random non-overlapping placement)");
   }
@@ -377,33 +392,48 @@ void validate_scene(const Scene& s, std::vector<InputIssue>& issues, const std::
     else if (t.kind == TextureKind::Random)
       spheres = t.count > 0 ? static_cast<double>(t.count) : t.coverage * C * p.length / (kPi * 0.25 * dg * dg);
     if (!(spheres <= kMaxObjects))
-      issues.push_back({at("pipe.texture"), num(spheres) + " spheres",
+      r.issues.push_back({r.at("pipe.texture"), num(spheres) + " spheres",
                         "absurd: more than " + num(kMaxObjects) + " texture spheres"});
   }
 
+}
+
+/// The initial speed, the time step against the stiffness, and the stop rules.
+void check_time_and_stop(const Scene& s, const SceneIssues& r) {
   if (!(s.initial.radial_speed >= 0))
-    bad("initial.radial_speed", s.initial.radial_speed, "must be >= 0 m/s");
+    r.bad("initial.radial_speed", s.initial.radial_speed, "must be >= 0 m/s");
 
   const auto& ti = s.time;
   const double tr = s.rayleigh_time();
   if (!(ti.dt > 0)) {
-    bad("time.dt", ti.dt, "must be > 0 s");
+    r.bad("time.dt", ti.dt, "must be > 0 s");
   } else if (ti.dt > kMaxDtOverRayleigh * tr) {
-    bad("time.dt", ti.dt,
+    r.bad("time.dt", ti.dt,
         "time step too large for this stiffness: the stability limit is " + num(kMaxDtOverRayleigh) +
             " x the Rayleigh time T_R = " + num(tr) + " s, i.e. dt <= " + num(kMaxDtOverRayleigh * tr) +
             " s (dt / T_R = " + num(ti.dt / tr) + ")");
   }
-  if (!(ti.duration > 0)) bad("time.duration", ti.duration, "must be > 0 s");
+  if (!(ti.duration > 0)) r.bad("time.duration", ti.duration, "must be > 0 s");
   else if (ti.dt > 0 && ti.duration / ti.dt > 1e11)
-    bad("time.duration", ti.duration, "absurd: more than 1e11 time steps");
+    r.bad("time.duration", ti.duration, "absurd: more than 1e11 time steps");
   if (!(ti.transient >= 0 && ti.transient < ti.duration))
-    bad("time.transient", ti.transient, "must lie in [0, duration)");
+    r.bad("time.transient", ti.transient, "must lie in [0, duration)");
   if (!(ti.sample_interval >= ti.dt && ti.sample_interval <= ti.duration))
-    bad("time.sample_interval", ti.sample_interval, "must lie in [dt, duration]");
-  if (!(s.stop.flux_stderr >= 0)) bad("stop.flux_stderr", s.stop.flux_stderr, "must be >= 0 kg/s (0: off)");
-  if (!(s.stop.jam_time >= 0)) bad("stop.jam_time", s.stop.jam_time, "must be >= 0 s (0: off)");
-  if (!(s.stop.jam_flux >= 0)) bad("stop.jam_flux", s.stop.jam_flux, "must be >= 0 kg/s");
+    r.bad("time.sample_interval", ti.sample_interval, "must lie in [dt, duration]");
+  if (!(s.stop.flux_stderr >= 0)) r.bad("stop.flux_stderr", s.stop.flux_stderr, "must be >= 0 kg/s (0: off)");
+  if (!(s.stop.jam_time >= 0)) r.bad("stop.jam_time", s.stop.jam_time, "must be >= 0 s (0: off)");
+  if (!(s.stop.jam_flux >= 0)) r.bad("stop.jam_flux", s.stop.jam_flux, "must be >= 0 kg/s");
+}
+
+}  // namespace
+
+void validate_scene(const Scene& s, std::vector<InputIssue>& issues, const std::string& prefix) {
+  const SceneIssues r{issues, prefix};
+  check_inputs(s, r);
+  if (!issues.empty()) return;  // the checks below need sane sizes
+  check_sizes(s, r);
+  check_texture(s, r);
+  check_time_and_stop(s, r);
 }
 
 Json scene_to_json(const Scene& s) {

@@ -11,6 +11,7 @@ tmp="$(mktemp -d)"; trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
 pass=0; fail=0
 ok()  { pass=$((pass + 1)); }
 bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 cat >"$tmp/spec.json" <<'J'
 {"name": "e2e", "base": {"pipe": {"length": 0.05, "aspect_ratio": 4},
@@ -60,11 +61,7 @@ PY
 q="SELECT r.run_id, r.name, r.value FROM results r ORDER BY r.run_id, r.name"
 s="SELECT run_id, name, hex(data) FROM series ORDER BY run_id, name"
 m="SELECT run_id, name, rows, cols, hex(data) FROM maps ORDER BY run_id, name"
-for sql in "$q" "$s" "$m"; do
-  "$bin" query --db "$tmp/ref.sqlite" --sql "$sql" --format csv >"$tmp/a.csv"
-  "$bin" query --db "$tmp/kill.sqlite" --sql "$sql" --format csv >"$tmp/b.csv"
-  if cmp -s "$tmp/a.csv" "$tmp/b.csv" && [ "$(wc -l <"$tmp/a.csv")" -gt 6 ]; then ok; else bad "results differ after kill/resume: ${sql:0:40}"; fi
-done
+same_rows "$tmp/ref.sqlite" "$tmp/kill.sqlite" "results differ after kill/resume" 6 "$q" "$s" "$m"
 "$bin" query --db "$tmp/kill.sqlite" --sql "PRAGMA integrity_check" --format csv | grep -qx "ok" && ok || bad "integrity_check"
 n=$("$bin" query --db "$tmp/kill.sqlite" --sql "SELECT count(*) FROM checkpoints" --format csv | tail -1)
 [ "$n" = "0" ] && ok || bad "orphaned checkpoints: $n"

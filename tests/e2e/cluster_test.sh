@@ -17,6 +17,7 @@ cat >"$tmp/spec.json" <<'J'
 J
 "$bin" run "$tmp/spec.json" --db "$tmp/local.sqlite" --threads 2 >"$tmp/local.log" 2>&1 || bad "local run"
 q() { "$bin" query --db "$1" --sql "$2" --format csv 2>/dev/null | tail -1; }
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 for i in 0 1 2; do
   "$bin" shard "$tmp/spec.json" --shards 3 --index $i --db "$tmp/shard-$i.sqlite" --threads 1 --checkpoint-every 0.1 \
     >"$tmp/s$i.log" 2>&1 &
@@ -40,12 +41,9 @@ n=0; for i in 0 1 2; do
 [ "$n" = 6 ] && ok || bad "shards are not a disjoint cover: $n runs"
 "$bin" merge --into "$tmp/merged.sqlite" "$tmp"/shard-*.sqlite >"$tmp/merge.log" 2>&1 && grep -q "0 pending, 0 running, 6 done" "$tmp/merge.log" && ok || bad "merge: $(cat "$tmp/merge.log")"
 "$bin" merge --into "$tmp/merged.sqlite" "$tmp"/shard-*.sqlite >"$tmp/merge2.log" 2>&1 && ! grep -q "[1-9][0-9]* runs' results copied" "$tmp/merge2.log" && grep -q "6 done" "$tmp/merge2.log" && ok || bad "merge not idempotent: $(cat "$tmp/merge2.log")"
-for sql in "SELECT run_id, name, value FROM results ORDER BY 1, 2" "SELECT run_id, name, hex(data) FROM series ORDER BY 1, 2" \
-           "SELECT run_id, name, hex(data) FROM maps ORDER BY 1, 2"; do
-  "$bin" query --db "$tmp/local.sqlite" --sql "$sql" --format csv >"$tmp/a.csv"
-  "$bin" query --db "$tmp/merged.sqlite" --sql "$sql" --format csv >"$tmp/b.csv"
-  cmp -s "$tmp/a.csv" "$tmp/b.csv" && [ "$(wc -l <"$tmp/a.csv")" -gt 6 ] && ok || bad "merged differs from local: ${sql:0:40}"
-done
+same_rows "$tmp/local.sqlite" "$tmp/merged.sqlite" "merged differs from local" 6 \
+  "SELECT run_id, name, value FROM results ORDER BY 1, 2" "SELECT run_id, name, hex(data) FROM series ORDER BY 1, 2" \
+  "SELECT run_id, name, hex(data) FROM maps ORDER BY 1, 2"
 "$bin" query --db "$tmp/merged.sqlite" --format csv | head -1 | grep -q "^run_id,initial.seed,volume_fraction,state" && ok || bad "merged campaign table"
 "$bin" slurm "$tmp/spec.json" --shards 3 --partition p --dir "$tmp/slurm" --out "$tmp/job.sh" 2>/dev/null && bash -n "$tmp/job.sh" && grep -q "#SBATCH --array=0-2" "$tmp/job.sh" && ok || bad "slurm script"
 echo "$pass passed, $fail failed"

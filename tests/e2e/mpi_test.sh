@@ -18,23 +18,15 @@ bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
 mpi=(timeout 120 "$mpiexec" --oversubscribe -n 3)  # timeout: a hung job fails the test instead of stalling ctest
 [ "$(id -u)" -eq 0 ] && mpi+=(--allow-run-as-root)   # containers often run tests as root
 q() { "$bin" query --db "$1" --sql "$2" --format csv | tail -1; }
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 cat >"$tmp/spec.json" <<'J'
 {"name": "mp", "base": {"pipe": {"length": 0.05, "aspect_ratio": 4}, "initial": {"radial_speed": 0.2},
   "time": {"duration": 0.06, "transient": 0.02, "sample_interval": 0.002}},
  "grid": {"volume_fraction": [0.15, 0.3, 0.45], "initial.seed": [1, 2]}}
 J
-same_rows() {  # same_rows REF_DB DB LABEL MIN_ROWS SQL...: each query gives the same bytes in both (> MIN_ROWS lines)
-  local ref="$1" db="$2" label="$3" min="$4" sql
-  shift 4
-  for sql in "$@"; do
-    "$bin" query --db "$ref" --sql "$sql" --format csv >"$tmp/a.csv"
-    "$bin" query --db "$db" --sql "$sql" --format csv >"$tmp/b.csv"
-    cmp -s "$tmp/a.csv" "$tmp/b.csv" && [ "$(wc -l <"$tmp/a.csv")" -gt "$min" ] && ok || bad "$label differs from local: ${sql:0:40}"
-  done
-}
 same_as_local() {  # same_as_local DB LABEL: results, series and maps equal the local run's bytes
-  same_rows "$tmp/local.sqlite" "$1" "$2" 6 "SELECT run_id, name, value FROM results ORDER BY 1, 2" \
+  same_rows "$tmp/local.sqlite" "$1" "$2 differs from local" 6 "SELECT run_id, name, value FROM results ORDER BY 1, 2" \
     "SELECT run_id, name, hex(data) FROM series ORDER BY 1, 2" "SELECT run_id, name, hex(data) FROM maps ORDER BY 1, 2"
 }
 
@@ -92,7 +84,7 @@ J
 rc=$?
 [ $rc = 0 ] && [ "$(grep -c "more runs: the next round" "$tmp/refine-mpi.log")" = 2 ] && ok ||
   bad "refined campaign under mpi (exit $rc; expected two further rounds): $(tail -20 "$tmp/refine-mpi.log")"
-same_rows "$tmp/refine-local.sqlite" "$tmp/refine-mpi.sqlite" "refined under mpi" 12 \
+same_rows "$tmp/refine-local.sqlite" "$tmp/refine-mpi.sqlite" "refined under mpi differs from local" 12 \
   "SELECT run_id, grid_json FROM campaign_runs ORDER BY 1" "SELECT run_id, state FROM runs ORDER BY 1" \
   "SELECT run_id, name, value FROM results ORDER BY 1, 2"
 echo "refined campaign under mpi: $(q "$tmp/refine-mpi.sqlite" "SELECT count(*) FROM runs WHERE state = 'done'") runs done ($((SECONDS - t0)) s so far)"

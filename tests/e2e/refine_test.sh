@@ -12,6 +12,7 @@ pass=0; fail=0
 ok()  { pass=$((pass + 1)); }
 bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
 q() { "$bin" query --db "$1" --sql "$2" --format csv | tail -n +2; }
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 cat >"$tmp/spec.json" <<'J'
 {"name": "refine-e2e", "base": {"pipe": {"length": 0.05},
@@ -50,33 +51,19 @@ grep -q "refine_round 2: 3 runs, 3 done" "$tmp/status.txt" && ok || bad "status:
   --out "$tmp/phase.svg" >"$tmp/plot.log" 2>&1 && grep -q "12 runs" "$tmp/plot.log" && [ -s "$tmp/phase.svg" ] && ok ||
   bad "plot phase on a refined campaign: $(cat "$tmp/plot.log")"
 
-# 2. Killed with SIGKILL at several moments (base grid and rounds), resumed each time.
-"$bin" run "$tmp/spec.json" --db "$tmp/kill.sqlite" --threads 2 --checkpoint-every 0.2 >"$tmp/kill.log" 2>&1 &
-pid=$!; sleep 1.0; kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
-# A kill that leaves a run `running` landed mid-run; one that leaves refined runs registered but
-# not all done landed inside the rounds. Both must happen, or the test proves little.
-midrun=0; inrounds=0
-count_after_kill() {
-  [ "$(q "$tmp/kill.sqlite" "SELECT count(*) FROM runs WHERE state = 'running'")" -gt 0 ] && midrun=$((midrun + 1))
-  [ "$(q "$tmp/kill.sqlite" "SELECT count(*) FROM campaign_runs AS cr JOIN runs AS r USING (run_id) WHERE r.state <> 'done' AND json_extract(cr.grid_json, '$.refine_round') > 0")" -gt 0 ] && inrounds=$((inrounds + 1))
-}
-count_after_kill
-for delay in 1.5 0.8 2.0 1.2 2.5 1.0; do
-  "$bin" resume --db "$tmp/kill.sqlite" --threads 2 --checkpoint-every 0.2 >>"$tmp/kill.log" 2>&1 &
-  pid=$!; sleep $delay; kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
-  count_after_kill
-done
-"$bin" resume --db "$tmp/kill.sqlite" --threads 2 --checkpoint-every 0.2 >>"$tmp/kill.log" 2>&1 || bad "final resume failed: $(tail -3 "$tmp/kill.log")"
+# 2. Killed with SIGKILL at several moments (base grid and rounds), resumed each time: at least 7
+# kills, more until one left a run `running` (mid-run) and one left refined runs registered but not
+# all done (inside the rounds). Both must happen, or the test proves little.
+kill_resume_until "$tmp/spec.json" "$tmp/kill.sqlite" "$tmp/kill.log" "json_extract(cr.grid_json, '$.refine_round') > 0" 7
+echo "$kills kills: $midrun left a run running, $inrounds landed inside the rounds of refinement"
 
 # 3. Compare: the same runs, grid values (with refine_round) and results, byte for byte.
-for sql in "SELECT run_id, grid_json FROM campaign_runs ORDER BY run_id" \
-           "SELECT run_id, state, params_json FROM runs ORDER BY run_id" \
-           "SELECT run_id, name, value FROM results WHERE name NOT IN ('wall_seconds', 'setup_seconds', 'particle_steps_per_second') ORDER BY run_id, name" \
-           "SELECT run_id, name, hex(data) FROM series ORDER BY run_id, name" \
-           "SELECT run_id, name, hex(data) FROM maps ORDER BY run_id, name"; do
-  q "$tmp/ref.sqlite" "$sql" >"$tmp/a.csv"; q "$tmp/kill.sqlite" "$sql" >"$tmp/b.csv"
-  if cmp -s "$tmp/a.csv" "$tmp/b.csv" && [ "$(wc -l <"$tmp/a.csv")" -ge 12 ]; then ok; else bad "differs after kill/resume: ${sql:0:50}"; fi
-done
+same_rows "$tmp/ref.sqlite" "$tmp/kill.sqlite" "differs after kill/resume" 12 \
+  "SELECT run_id, grid_json FROM campaign_runs ORDER BY run_id" \
+  "SELECT run_id, state, params_json FROM runs ORDER BY run_id" \
+  "SELECT run_id, name, value FROM results WHERE name NOT IN ('wall_seconds', 'setup_seconds', 'particle_steps_per_second') ORDER BY run_id, name" \
+  "SELECT run_id, name, hex(data) FROM series ORDER BY run_id, name" \
+  "SELECT run_id, name, hex(data) FROM maps ORDER BY run_id, name"
 [ "$midrun" -gt 0 ] && ok || bad "no kill left a run running"
 [ "$inrounds" -gt 0 ] && ok || bad "no kill landed inside the rounds of refinement"
 n=$(q "$tmp/kill.sqlite" "SELECT count(*) FROM checkpoints")

@@ -13,6 +13,7 @@ pass=0; fail=0
 ok()  { pass=$((pass + 1)); }
 bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
 q() { "$bin" query --db "$1" --sql "$2" --format csv | tail -n +2; }
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 # 0.15 meets a 0.08 % target with its two seeds; 0.3 and 0.45 do not, and stop at five.
 cat >"$tmp/spec.json" <<'J'
@@ -60,40 +61,17 @@ if [ -n "${ASAN_OPTIONS:-}${TSAN_OPTIONS:-}" ]; then
   echo "sanitizer build: kill/resume part skipped (it runs with the Release binary)"
   for f in "$tmp"/ref.sqlite*; do cp "$f" "${f/ref.sqlite/kill.sqlite}"; done
 else
-  # 2. Killed with SIGKILL at several moments, resumed each time.
-  "$bin" run "$tmp/spec.json" --db "$tmp/kill.sqlite" --threads 2 --checkpoint-every 0.2 >"$tmp/kill.log" 2>&1 &
-  pid=$!; sleep 1.0; kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
-  midrun=0; inrounds=0
-  count_after_kill() {
-    [ "$(q "$tmp/kill.sqlite" "SELECT count(*) FROM runs WHERE state = 'running'")" -gt 0 ] && midrun=$((midrun + 1))
-    [ "$(q "$tmp/kill.sqlite" "SELECT count(*) FROM campaign_runs AS cr JOIN runs AS r USING (run_id) WHERE r.state <> 'done' AND json_extract(cr.grid_json, '$.\"initial.seed\"') > 2")" -gt 0 ] && inrounds=$((inrounds + 1))
-  }
-  count_after_kill
-  # At least 8 kills; more (up to 100) until one has landed mid-run and one in the seed rounds beyond
-  # min, so that a slower binary (a sanitizer build) is killed in the same phases; stop when a
-  # session finishes before its kill.
-  delays=(1.5 2.5 1.2 3.0 2.0 3.5 2.5 1.8 2.2 1.6 2.8 1.4 2.6 1.9 3.2 1.3 2.4 1.7 2.9 2.1)
-  kills=1
-  for ((k = 0; k < 100; k++)); do
-    [ $kills -ge 8 ] && [ $midrun -gt 0 ] && [ $inrounds -gt 0 ] && break
-    "$bin" resume --db "$tmp/kill.sqlite" --threads 2 --checkpoint-every 0.2 >>"$tmp/kill.log" 2>&1 &
-    pid=$!; sleep "${delays[$((k % ${#delays[@]}))]}"
-    if ! kill -0 $pid 2>/dev/null; then wait $pid 2>/dev/null; break; fi  # finished before the kill
-    kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
-    kills=$((kills + 1))
-    count_after_kill
-  done
+  # 2. Killed with SIGKILL at several moments, resumed each time: at least 8 kills, more until one
+  # left a run mid-way and one landed in the seed rounds beyond min.
+  kill_resume_until "$tmp/spec.json" "$tmp/kill.sqlite" "$tmp/kill.log" "json_extract(cr.grid_json, '$.\"initial.seed\"') > 2" 8
   echo "$kills kills: $midrun left a run running, $inrounds landed in the seed rounds beyond min"
-  "$bin" resume --db "$tmp/kill.sqlite" --threads 2 --checkpoint-every 0.2 >>"$tmp/kill.log" 2>&1 || bad "final resume failed: $(tail -3 "$tmp/kill.log")"
-  
+
   # 3. Compare: the same runs, grid values (initial.seed) and results, byte for byte.
-  for sql in "SELECT run_id, grid_json FROM campaign_runs ORDER BY run_id" \
-             "SELECT run_id, state, params_json FROM runs ORDER BY run_id" \
-             "SELECT run_id, name, value FROM results WHERE name NOT IN ('wall_seconds', 'setup_seconds', 'particle_steps_per_second') ORDER BY run_id, name" \
-             "SELECT run_id, name, hex(data) FROM series ORDER BY run_id, name"; do
-    q "$tmp/ref.sqlite" "$sql" >"$tmp/a.csv"; q "$tmp/kill.sqlite" "$sql" >"$tmp/b.csv"
-    if cmp -s "$tmp/a.csv" "$tmp/b.csv" && [ "$(wc -l <"$tmp/a.csv")" -ge 8 ]; then ok; else bad "differs after kill/resume: ${sql:0:50}"; fi
-  done
+  same_rows "$tmp/ref.sqlite" "$tmp/kill.sqlite" "differs after kill/resume" 8 \
+    "SELECT run_id, grid_json FROM campaign_runs ORDER BY run_id" \
+    "SELECT run_id, state, params_json FROM runs ORDER BY run_id" \
+    "SELECT run_id, name, value FROM results WHERE name NOT IN ('wall_seconds', 'setup_seconds', 'particle_steps_per_second') ORDER BY run_id, name" \
+    "SELECT run_id, name, hex(data) FROM series ORDER BY run_id, name"
   "$bin" query --db "$tmp/kill.sqlite" --aggregate --format csv \
     --columns volume_fraction,seed_runs,seeds,mass_flux_mean_seed_stderr_rel,seed_target_met >"$tmp/agg2.csv"
   cmp -s "$tmp/agg.csv" "$tmp/agg2.csv" && ok || bad "aggregate differs after kill/resume"
