@@ -21,6 +21,9 @@ target_compile_options(pipeflow_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsh
 if(PIPEFLOW_NATIVE)
   add_compile_options(-march=native)
 endif()
+# No multiply-add contraction: with FMA units (-march=native, the AVX-512 grain loops of
+# engine/simd.hpp) a*b+c would round once instead of twice and the bits would depend on the CPU.
+add_compile_options(-ffp-contract=off)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)

@@ -2,9 +2,11 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <stdexcept>
 
 #include "engine/scene_error.hpp"
 #include "cli/commands.hpp"
+#include "engine/simd.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"pipeflow: DEM simulations of granular flow in textured periodic pipes"};
@@ -18,6 +20,14 @@ int main(int argc, char** argv) {
   pipeflow::add_analyze_command(app);
   pipeflow::add_plot_commands(app);
   pipeflow::add_report_command(app);
+  try {
+    // The environment's SIMD cap is read before any command runs: a bad PIPEFLOW_SIMD is an
+    // input error of the whole process, not a failure of the runs it would start.
+    pipeflow::simd_isa();
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -95,7 +95,7 @@ void write_vtk_snapshot(const std::string& path, const Engine& e) {
   f.precision(9);
   f << "# vtk DataFile Version 3.0\npipeflow grains t=" << e.time() << " s\nASCII\nDATASET POLYDATA\n";
   f << "POINTS " << p.size() << " double\n";
-  for (const auto& x : p.x) f << x.x() << ' ' << x.y() << ' ' << x.z() << '\n';
+  for (std::size_t i = 0; i < p.size(); ++i) f << p.x[i].x() << ' ' << p.x[i].y() << ' ' << p.x[i].z() << '\n';
   f << "VERTICES " << p.size() << ' ' << 2 * p.size() << '\n';
   for (std::size_t i = 0; i < p.size(); ++i) f << "1 " << i << '\n';
   f << "POINT_DATA " << p.size() << "\nSCALARS radius double 1\nLOOKUP_TABLE default\n";

@@ -22,9 +22,9 @@ std::string EngineVariant::describe() const {
   return s;
 }
 
-Engine::Engine(Scene scene, Particles p, std::vector<TextureSphere> texture, double a_n)
+Engine::Engine(Scene scene, Particles p, std::vector<TextureSphere> texture, double a_n, SimdIsa isa)
     : scene_(std::move(scene)), p_(std::move(p)), texture_(std::move(texture)),
-      dt_(scene_.time.dt), a_n_(a_n), onsets_(scene_.species.size()) {
+      dt_(scene_.time.dt), a_n_(a_n), onsets_(scene_.species.size()), simd_(isa) {
   p_.wall_touch.resize(p_.size(), 0);  // a state built without the flags touches nothing yet
 }
 
@@ -65,8 +65,9 @@ double neighbor_skin(const Scene& scene) {
 namespace {
 
 template <class Law, bool T, bool Fr, bool P>
-std::unique_ptr<Engine> build(const Scene& s, Particles p, std::vector<TextureSphere> t, double a_n) {
-  return std::make_unique<Simulation<Law, Features<T, Fr, P>>>(s, std::move(p), std::move(t), a_n);
+std::unique_ptr<Engine> build(const Scene& s, Particles p, std::vector<TextureSphere> t, double a_n,
+                              SimdIsa isa = simd_isa()) {
+  return std::make_unique<Simulation<Law, Features<T, Fr, P>>>(s, std::move(p), std::move(t), a_n, isa);
 }
 
 template <class Law, bool T, bool Fr>
@@ -91,11 +92,12 @@ std::unique_ptr<Engine> pick_texture(const Scene& s, Particles p, std::vector<Te
 
 std::unique_ptr<Engine> make_engine(const Scene& scene, Particles initial,
                                     std::vector<TextureSphere> texture, EngineChoice choice) {
-  if (choice == EngineChoice::General) {
+  if (choice == EngineChoice::General) {  // every feature on, scalar grain loops: the oracle
     if (scene.contact_model == ContactModel::Brilliantov)
       return build<BrilliantovLaw, true, true, true>(scene, std::move(initial), std::move(texture),
-                                                     scene_dissipation(scene));
-    return build<LiggghtsHertzLaw, true, true, true>(scene, std::move(initial), std::move(texture), 0.0);
+                                                     scene_dissipation(scene), SimdIsa::Scalar);
+    return build<LiggghtsHertzLaw, true, true, true>(scene, std::move(initial), std::move(texture), 0.0,
+                                                     SimdIsa::Scalar);
   }
   if (scene.contact_model == ContactModel::Brilliantov)
     return pick_texture<BrilliantovLaw>(scene, std::move(initial), std::move(texture),
@@ -152,6 +154,14 @@ void get_vec(std::istream& i, std::vector<T>& v) {
   v.resize(n);
   i.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
   if (!i) throw std::runtime_error("checkpoint truncated");
+}
+// A component array is written interleaved (x0 y0 z0 x1 ...), as the std::vector<Vec3> it
+// replaced: the checkpoint format does not depend on the memory layout.
+void put_vec(std::ostream& o, const Vec3Array& a) { put_vec(o, a.to_vector()); }
+void get_vec(std::istream& i, Vec3Array& a) {
+  std::vector<Vec3> v;
+  get_vec(i, v);
+  a = Vec3Array::from_vector(v);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include "engine/neighbors.hpp"
 #include "engine/particles.hpp"
 #include "engine/scene.hpp"
+#include "engine/simd.hpp"
 
 namespace pipeflow {
 
@@ -42,6 +43,8 @@ class Engine {
   /// Advances by `steps` velocity-Verlet steps.
   virtual void advance(std::int64_t steps) = 0;
   virtual EngineVariant variant() const = 0;
+  /// Instruction set of the grain loops (engine/simd.hpp); every choice gives the same bits.
+  SimdIsa simd() const { return simd_; }
 
   /// Grain state. Note: particles().v and .omega hold half-step values v_{n-1/2} (the fused
   /// integrator's state); use velocity() / angular_velocity() for values at the current time.
@@ -94,7 +97,7 @@ class Engine {
   void restore(std::istream& in);
 
  protected:
-  Engine(Scene scene, Particles p, std::vector<TextureSphere> texture, double a_n);
+  Engine(Scene scene, Particles p, std::vector<TextureSphere> texture, double a_n, SimdIsa isa);
   Scene scene_;
   Particles p_;
   std::vector<TextureSphere> texture_;
@@ -108,13 +111,15 @@ class Engine {
   double t0_ = 0;           ///< clock of set_time_step [s]
   std::int64_t step0_ = 0;  ///< step count at set_time_step
   std::vector<ContactOnsets> onsets_;  ///< per species
+  SimdIsa simd_;
   struct NeighborState;
   virtual class NeighborList& neighbors() = 0;
   virtual const class NeighborList& neighbors() const = 0;
 };
 
-/// Specialised: features the scene does not use are compiled out. General: every feature on
-/// (the same results, slower) - the baseline the specialisations are tested against.
+/// Specialised: features the scene does not use are compiled out, and the grain loops use the
+/// widest SIMD set of the CPU (simd_isa()). General: every feature on and scalar loops (the same
+/// results, slower) - the baseline the specialisations are tested against.
 enum class EngineChoice { Specialized, General };
 
 /// Builds the engine for a scene from an initial state, choosing the template specialisation

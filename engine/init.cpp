@@ -99,7 +99,7 @@ double relax_boundary(Particles& p, const std::vector<TextureSphere>& tex, doubl
   const std::size_t n = p.size();
   const double halfL = 0.5 * L;
   for (std::size_t i = 0; i < n; ++i) {
-    Vec3& x = p.x[i];
+    Vec3Array::Ref x = p.x[i];
     const double ri = inflate * p.radius[i];
     // Texture obstacles, sorted by z: only grains near the wall, only spheres within reach in z.
     const double rg = tex.empty() ? 0.0 : tex.front().radius;

@@ -119,7 +119,7 @@ void NeighborList::sort_by_cell(Particles& p) {
   cell_of_.resize(n);
   count_.assign(ncells + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
-    const Vec3& x = p.x[i];
+    const Vec3 x = p.x[i];
     if (!x.allFinite())
       throw std::runtime_error("simulation unstable: grain " + std::to_string(p.id[i]) +
                                " has a non-finite position (time step too large for this stiffness?)");
@@ -149,7 +149,9 @@ void NeighborList::list_pairs(const Particles& p) {
   start.assign(n + 1, 0);
   spring.clear();
   const double skin = s_.skin;
-  const double* x = p.x.data()->data();
+  const double* px = p.x.x();
+  const double* py = p.x.y();
+  const double* pz = p.x.z();
   const double* radius = p.radius.data();
   std::size_t count = 0;  // partner keeps last build's size as a start; it grows as needed
   for (int c = 0; c < ncells; ++c) {
@@ -162,13 +164,13 @@ void NeighborList::list_pairs(const Particles& p) {
       start[i] = static_cast<std::uint32_t>(count);
       if (count + candidates > partner.size()) partner.resize(2 * (count + candidates));
       std::uint32_t* out = partner.data();
-      const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2], ri = radius[i] + skin;
+      const double xi = px[i], yi = py[i], zi = pz[i], ri = radius[i] + skin;
       for (const std::uint32_t* run = first; run != last; run += 2) {
         // Slots of the cells run[0] .. run[1]; the own cell (first) from i + 1 on.
         const std::uint32_t end = cell_start_[run[1] + 1];
         for (std::uint32_t j = std::max(cell_start_[run[0]], i + 1); j < end; ++j) {
-          const double dx = xi - x[3 * j], dy = yi - x[3 * j + 1];
-          double dz = zi - x[3 * j + 2];
+          const double dx = xi - px[j], dy = yi - py[j];
+          double dz = zi - pz[j];
           if (dz > halfL) dz -= L;
           else if (dz < -halfL) dz += L;
           const double rc = ri + radius[j];

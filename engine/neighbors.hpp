@@ -49,7 +49,7 @@ class NeighborList {
   std::vector<Vec3> tspring;
   std::vector<std::uint8_t> ttouch;  ///< as `touch`, per grain-texture entry
   /// Positions at the last build (for the skin/2 rebuild criterion).
-  std::vector<Vec3> x_at_build;
+  Vec3Array x_at_build;
   std::int64_t builds = 0;
   RebuildCriterion criterion = RebuildCriterion::Absolute;
 

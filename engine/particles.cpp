@@ -27,14 +27,25 @@ static void apply(std::vector<T>& a, const std::vector<std::uint32_t>& order, st
   a.swap(tmp);
 }
 
+static void apply(Vec3Array& a, const std::vector<std::uint32_t>& order, Vec3Array& tmp) {
+  tmp.resize(a.size());
+  for (int c = 0; c < 3; ++c) {
+    const double* from = a.component(c);
+    double* to = tmp.component(c);
+    for (std::size_t k = 0; k < order.size(); ++k) to[k] = from[order[k]];
+  }
+  std::swap(a, tmp);
+}
+
 void Particles::permute(const std::vector<std::uint32_t>& order) {
+  Vec3Array c3;
   std::vector<Vec3> t3;
   std::vector<double> t1;
-  apply(x, order, t3);
-  apply(v, order, t3);
-  apply(omega, order, t3);
-  apply(f, order, t3);
-  apply(tau, order, t3);
+  apply(x, order, c3);
+  apply(v, order, c3);
+  apply(omega, order, c3);
+  apply(f, order, c3);
+  apply(tau, order, c3);
   apply(wall_spring, order, t3);
   apply(radius, order, t1);
   apply(mass, order, t1);

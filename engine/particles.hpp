@@ -1,19 +1,21 @@
 // Structure-of-arrays particle state: one array per quantity, indexed by the particle's current
-// slot (slots are reordered for locality; `id` is the permanent identity).
+// slot (slots are reordered for locality; `id` is the permanent identity). The vectors the grain
+// loops stream through (x, v, omega, f, tau) are component arrays (engine/vec3_array.hpp).
 #pragma once
 #include <cstdint>
 #include <vector>
 
 #include "engine/types.hpp"
+#include "engine/vec3_array.hpp"
 
 namespace pipeflow {
 
 struct Particles {
-  std::vector<Vec3> x;        ///< position [m]; z wrapped into [0, L)
-  std::vector<Vec3> v;        ///< velocity [m/s]
-  std::vector<Vec3> omega;    ///< angular velocity [rad/s]
-  std::vector<Vec3> f;        ///< force [N]
-  std::vector<Vec3> tau;      ///< torque [N m]
+  Vec3Array x;        ///< position [m]; z wrapped into [0, L)
+  Vec3Array v;        ///< velocity [m/s]
+  Vec3Array omega;    ///< angular velocity [rad/s]
+  Vec3Array f;        ///< force [N]
+  Vec3Array tau;      ///< torque [N m]
   std::vector<Vec3> wall_spring;  ///< tangential history of the cylinder-wall contact
   /// 1 while the grain touches the cylinder wall (as of the last force evaluation), else 0:
   /// the contact-onset test (a contact starts when it is found with the flag 0).

@@ -7,6 +7,7 @@
 
 #include "engine/contact/kinematics.hpp"
 #include "engine/engine.hpp"
+#include "engine/kernels/kick_drift.hpp"
 #include "engine/material.hpp"
 #include "engine/neighbors.hpp"
 
@@ -24,8 +25,11 @@ class Simulation final : public Engine {
  public:
   using Params = typename Law::Params;
 
-  Simulation(const Scene& scene, Particles p, std::vector<TextureSphere> texture, double a_n)
-      : Engine(scene, std::move(p), std::move(texture), a_n) {
+  Simulation(const Scene& scene, Particles p, std::vector<TextureSphere> texture, double a_n,
+             SimdIsa isa = simd_isa())
+      : Engine(scene, std::move(p), std::move(texture), a_n, isa),
+        kick_drift_{kick_drift_kernel(isa, F::friction, RebuildCriterion::Absolute),
+                    kick_drift_kernel(isa, F::friction, RebuildCriterion::BulkRelative)} {
     const std::size_t ns = scene_.species.size();
     auto mass_of = [&](std::size_t s) {
       const double r = 0.5 * scene_.species[s].diameter;
@@ -83,42 +87,50 @@ class Simulation final : public Engine {
 
   template <RebuildCriterion C>
   void step_with() {
-    const std::size_t n = p_.size();
-    const double L = scene_.pipe.length, halfL = 0.5 * L;
-    // Raw array pointers and a local dt: the arrays do not alias each other or this object (a
-    // promise to the compiler; without it every store reloads dt_ and the array bases,
-    // docs/performance.md "Contact loop shape").
-    const double dt = dt_;
-    Vec3* __restrict x = p_.x.data();
-    Vec3* __restrict v = p_.v.data();
-    Vec3* __restrict f = p_.f.data();
-    Vec3* __restrict w = p_.omega.data();
-    Vec3* __restrict tau = p_.tau.data();
-    const Vec3* __restrict x0 = nl_.x_at_build.data();
-    const double* __restrict inv_mass = p_.inv_mass.data();
-    const double* __restrict inv_inertia = p_.inv_inertia.data();
-    const double* __restrict mass = p_.mass.data();
-    RebuildCheck check;
-    for (std::size_t i = 0; i < n; ++i) {
-      v[i] += (dt * inv_mass[i]) * f[i];
-      if constexpr (F::friction) {
-        w[i] += (dt * inv_inertia[i]) * tau[i];
-        tau[i].setZero();
-      }
-      f[i] = gravity_force(mass[i]);  // a_n is used: start a_{n+1} (see reset_force)
-      x[i] += dt * v[i];
-      if (x[i].z() >= L) x[i].z() -= L;
-      else if (x[i].z() < 0) x[i].z() += L;
-      Vec3 d = x[i] - x0[i];
-      if (d.z() > halfL) d.z() -= L;
-      else if (d.z() < -halfL) d.z() += L;
-      check.add<C>(d);
-    }
+    const double L = scene_.pipe.length;
+    const RebuildCheck check = simd_ == SimdIsa::Scalar
+                                   ? kick_drift_scalar<C>()
+                                   : kick_drift_[static_cast<int>(C)](kick_drift_arrays(), dt_, L);
     if (check.needed<C>(nl_.skin(), L)) nl_.build(p_);
     const double fw_old = counters_.wall_force_z;
     compute_forces();
     wall_impulse_z_ += 0.5 * dt_ * (fw_old + counters_.wall_force_z);
     ++step_;
+  }
+
+  /// The kick/drift pass one grain at a time on 3-vectors: the reference of the vectorised
+  /// kernels (engine/kernels/kick_drift.hpp), and the pass of the General engine.
+  template <RebuildCriterion C>
+  RebuildCheck kick_drift_scalar() {
+    const std::size_t n = p_.size();
+    const double L = scene_.pipe.length, halfL = 0.5 * L, dt = dt_;
+    RebuildCheck check;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 v = p_.v.get(i) + (dt * p_.inv_mass[i]) * p_.f.get(i);
+      p_.v.set(i, v);
+      if constexpr (F::friction) {
+        p_.omega.set(i, p_.omega.get(i) + (dt * p_.inv_inertia[i]) * p_.tau.get(i));
+        p_.tau.set(i, Vec3::Zero());
+      }
+      p_.f.set(i, gravity_force(p_.mass[i]));  // a_n is used: start a_{n+1} (see reset_force)
+      Vec3 x = p_.x.get(i) + dt * v;
+      if (x.z() >= L) x.z() -= L;
+      else if (x.z() < 0) x.z() += L;
+      p_.x.set(i, x);
+      Vec3 d = x - nl_.x_at_build.get(i);
+      if (d.z() > halfL) d.z() -= L;
+      else if (d.z() < -halfL) d.z() += L;
+      check.add<C>(d);
+    }
+    return check;
+  }
+
+  KickDriftArrays kick_drift_arrays() {
+    return {p_.x.x(),     p_.x.y(),     p_.x.z(),     p_.v.x(),           p_.v.y(),
+            p_.v.z(),     p_.f.x(),     p_.f.y(),     p_.f.z(),           p_.omega.x(),
+            p_.omega.y(), p_.omega.z(), p_.tau.x(),   p_.tau.y(),         p_.tau.z(),
+            nl_.x_at_build.x(), nl_.x_at_build.y(), nl_.x_at_build.z(), p_.inv_mass.data(),
+            p_.inv_inertia.data(), p_.mass.data(), p_.size()};
   }
 
   const Params& pair_params(std::size_t i, std::size_t j) const {
@@ -179,7 +191,9 @@ class Simulation final : public Engine {
     const double L = scene_.pipe.length, halfL = 0.5 * L, R = scene_.pipe_radius();
     StepSums sums{StepCounters{}, max_overlap_ratio_, max_approach_speed_};
     // Raw array pointers: the arrays do not alias (a promise to the compiler).
-    const double* __restrict x = p_.x.data()->data();
+    const double* __restrict px = p_.x.x();
+    const double* __restrict py = p_.x.y();
+    const double* __restrict pz = p_.x.z();
     const double* __restrict radius = p_.radius.data();
     const std::uint32_t* __restrict start = nl_.start.data();
     const std::uint32_t* __restrict partner = nl_.partner.data();
@@ -188,12 +202,12 @@ class Simulation final : public Engine {
     std::uint8_t* __restrict wall_touch = p_.wall_touch.data();
     ContactOnsets* __restrict onsets = onsets_.data();
     for (std::size_t i = 0; i < n; ++i) {
-      const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2], ri = radius[i];
+      const double xi = px[i], yi = py[i], zi = pz[i], ri = radius[i];
       GrainSums g;
       for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
         const std::uint32_t j = partner[k];
-        const double dx = xi - x[3 * j], dy = yi - x[3 * j + 1];
-        double dz = zi - x[3 * j + 2];
+        const double dx = xi - px[j], dy = yi - py[j];
+        double dz = zi - pz[j];
         if (dz > halfL) dz -= L;
         else if (dz < -halfL) dz += L;
         const double rsum = F::poly ? ri + radius[j] : 2 * ri;
@@ -234,8 +248,8 @@ class Simulation final : public Engine {
         }
       }
       if (g.touched) {
-        p_.f[i] += g.f;
-        if constexpr (F::friction) p_.tau[i] += g.tau;
+        p_.f.add(i, g.f);
+        if constexpr (F::friction) p_.tau.add(i, g.tau);
       }
     }
     counters_ = sums.c;
@@ -274,9 +288,9 @@ class Simulation final : public Engine {
     const double rj = F::poly ? p_.radius[j] : ri;
     const double dist = std::sqrt(r2);
     const Vec3 nrm = d / dist;
-    const Vec3 wi = F::friction ? p_.omega[i] : Vec3::Zero();
-    const Vec3 wj = F::friction ? p_.omega[j] : Vec3::Zero();
-    const Vec3 vrel = contact_velocity(p_.v[i], p_.v[j], wi, wj, ri, rj, nrm);
+    const Vec3 wi = F::friction ? p_.omega.get(i) : Vec3::Zero();
+    const Vec3 wj = F::friction ? p_.omega.get(j) : Vec3::Zero();
+    const Vec3 vrel = contact_velocity(p_.v.get(i), p_.v.get(j), wi, wj, ri, rj, nrm);
     const double vn = vrel.dot(nrm);
     const ContactKinematics ck{ri + rj - dist, -vn, nrm, vrel - vn * nrm};
     const ContactForce cf =
@@ -287,11 +301,11 @@ class Simulation final : public Engine {
       // Torque on each body: (contact point - centre) x F_t = -r n x F_t (same sign for both).
       const Vec3 nxf = nrm.cross(cf.ft);
       g.tau -= ri * nxf;
-      p_.tau[j] -= rj * nxf;
+      p_.tau.sub(j, rj * nxf);
     }
     g.f += force;
     g.touched = true;
-    p_.f[j] -= force;
+    p_.f.sub(j, force);
     ++s.c.pair_contacts;
     s.max_ratio = std::max(s.max_ratio, ck.xi / (2 * std::min(ri, rj)));
     s.max_approach = std::max(s.max_approach, ck.xidot);
@@ -328,8 +342,8 @@ class Simulation final : public Engine {
   [[gnu::always_inline]] Vec3 fixed_body_contact(std::size_t i, double ri, const Vec3& nrm,
                                                  double overlap, const Params& params, Vec3& spring,
                                                  GrainSums& g, StepSums& s) {
-    const Vec3 wi = F::friction ? p_.omega[i] : Vec3::Zero();
-    const Vec3 vrel = contact_velocity(p_.v[i], Vec3::Zero(), wi, Vec3::Zero(), ri, 0.0, nrm);
+    const Vec3 wi = F::friction ? p_.omega.get(i) : Vec3::Zero();
+    const Vec3 vrel = contact_velocity(p_.v.get(i), Vec3::Zero(), wi, Vec3::Zero(), ri, 0.0, nrm);
     const double vn = vrel.dot(nrm);
     const ContactKinematics ck{overlap, -vn, nrm, vrel - vn * nrm};
     const ContactForce cf = Law::template evaluate<F::friction>(params, ck, spring, dt_);
@@ -346,6 +360,7 @@ class Simulation final : public Engine {
 
   std::vector<Params> pair_, wall_, texture_params_;
   NeighborList nl_;
+  KickDriftFn kick_drift_[2];  ///< by RebuildCriterion; not used when simd_ is Scalar
 };
 
 }  // namespace pipeflow

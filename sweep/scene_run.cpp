@@ -242,6 +242,7 @@ RunSummary SceneRunner::summary() const {
   s.dissipation_a_n = engine_->dissipation();
   s.neighbor_builds = engine_->neighbor_builds();
   s.engine_variant = engine_->variant().describe();
+  s.engine_simd = to_string(engine_->simd());
   s.stop_reason = stop_reason_.empty() ? "running" : stop_reason_;
   return s;
 }
@@ -297,6 +298,7 @@ Json summary_to_json(const RunSummary& s) {
               {"dissipation_a_n", s.dissipation_a_n},
               {"neighbor_builds", s.neighbor_builds},
               {"engine_variant", s.engine_variant},
+              {"engine_simd", s.engine_simd},
               {"stop_reason", s.stop_reason}};
 }
 

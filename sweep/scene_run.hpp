@@ -35,6 +35,7 @@ struct RunSummary {
   double dissipation_a_n = 0;     ///< Brilliantov A_n [s] (0 for liggghts-hertz)
   std::int64_t neighbor_builds = 0;
   std::string engine_variant;
+  std::string engine_simd;        ///< SIMD set of the grain loops (same bits at every choice)
   std::string stop_reason;        ///< "duration", "converged" or "jammed"
 };
 

@@ -16,9 +16,9 @@ namespace {
 auto fresh(const Scene& s, EngineChoice c = EngineChoice::Specialized) { return test_support::fresh_engine(s, c); }
 void expect_identical(const Particles& a, const Particles& b) {
   ASSERT_EQ(a.size(), b.size());
-  EXPECT_EQ(0, std::memcmp(a.x.data(), b.x.data(), a.size() * sizeof(Vec3)));
-  EXPECT_EQ(0, std::memcmp(a.v.data(), b.v.data(), a.size() * sizeof(Vec3)));
-  EXPECT_EQ(0, std::memcmp(a.omega.data(), b.omega.data(), a.size() * sizeof(Vec3)));
+  EXPECT_TRUE(a.x == b.x);  // bit for bit (Vec3Array ==)
+  EXPECT_TRUE(a.v == b.v);
+  EXPECT_TRUE(a.omega == b.omega);
   EXPECT_EQ(a.id, b.id);
 }
 }  // namespace

@@ -116,8 +116,8 @@ TEST(ContactOnsets, ContactAcrossACheckpointIsOneOnset) {
   EXPECT_EQ(c->contact_onsets()[0].grain, 2);
   EXPECT_EQ(c->contact_onsets()[0].grain, a->contact_onsets()[0].grain);
   ASSERT_EQ(c->particles().size(), a->particles().size());
-  EXPECT_EQ(0, std::memcmp(c->particles().x.data(), a->particles().x.data(), 2 * sizeof(Vec3)));
-  EXPECT_EQ(0, std::memcmp(c->particles().v.data(), a->particles().v.data(), 2 * sizeof(Vec3)));
+  EXPECT_TRUE(c->particles().x == a->particles().x);  // bit for bit (Vec3Array ==)
+  EXPECT_TRUE(c->particles().v == a->particles().v);
 }
 
 // A grain thrown obliquely at the cylinder: one wall onset, no grain or texture onset.

@@ -60,7 +60,7 @@ TEST(Init, VelocitiesFollowThePaper) {
   const Scene s = scene(5, 0.2, 0.2);
   const InitialState st = make_initial_state(s, {});
   double mean_abs = 0;
-  for (const auto& v : st.particles.v) {
+  for (const Vec3& v : st.particles.v.to_vector()) {
     EXPECT_LE(std::fabs(v.x()), 0.014);
     EXPECT_LE(std::fabs(v.y()), 0.014);
     EXPECT_EQ(v.z(), 0.0);

@@ -181,8 +181,7 @@ TEST(PipeValidation, SpecialisedPathsMatchTheGeneralOneBitForBit) {
     auto a = fresh(s), b = fresh(s, EngineChoice::General);
     a->advance(3000);
     b->advance(3000);
-    ASSERT_EQ(0, std::memcmp(a->particles().x.data(), b->particles().x.data(),
-                             a->particles().size() * sizeof(Vec3)))
+    ASSERT_TRUE(a->particles().x == b->particles().x)  // bit for bit (Vec3Array ==)
         << a->variant().describe() << " differs from " << b->variant().describe();
   }
 }

@@ -78,7 +78,7 @@ TEST(RebuildCriterion, BulkRelativeMatchesTheGeneralPathAndTheReference) {
                           R"(","volume_fraction":0.3,"initial":{"radial_speed":0.3},"pipe":{"length":0.04}})");
     auto tex = make_texture(s);
     Particles init = make_initial_state(s, tex).particles;
-    for (auto& v : init.v) v.z() = -2.0;
+    for (std::size_t i = 0; i < init.size(); ++i) init.v[i].z() = -2.0;
     auto bulk = make_engine(s, init, tex);
     auto general = make_engine(s, init, tex, EngineChoice::General);
     general->set_rebuild_criterion(RebuildCriterion::Absolute);
@@ -114,5 +114,5 @@ TEST(RebuildCriterion, CheckpointKeepsTheCriterion) {
   auto b = restore_engine(s, ckpt);
   EXPECT_EQ(b->rebuild_criterion(), RebuildCriterion::Absolute);
   b->advance(3000);
-  EXPECT_EQ(0, std::memcmp(a->particles().x.data(), b->particles().x.data(), a->particles().size() * sizeof(Vec3)));
+  EXPECT_TRUE(a->particles().x == b->particles().x);  // bit for bit (Vec3Array ==)
 }

@@ -1,0 +1,121 @@
+#include "engine/kernels/kick_drift.hpp"
+
+#include "engine/types.hpp"
+
+#pragma GCC diagnostic ignored "-Wpsabi"  // wide types only cross always-inline calls
+
+namespace pipeflow {
+namespace {
+
+using simd::Vd;
+
+/// Running reduction of RebuildCheck over W lanes.
+template <int W>
+struct Reduction {
+  Vd<W> r2 = simd::splat<W>(0.0), zmax = simd::splat<W>(-1e300), zmin = simd::splat<W>(1e300);
+};
+
+/// Grains i .. i+W-1 (the scalar path's operations, lane by lane, in its order).
+template <int W, bool Friction, RebuildCriterion C>
+[[gnu::always_inline]] inline void block(const KickDriftArrays& a, std::size_t i, Vd<W> dt, Vd<W> L,
+                                         Vd<W> halfL, Reduction<W>& red) {
+  using simd::load;
+  using simd::store;
+  const Vd<W> zero = simd::splat<W>(0.0);
+  // v_{n+1/2} = v_{n-1/2} + (dt / m) F_n [m/s]
+  const Vd<W> k = dt * load<W>(a.inv_mass + i);
+  const Vd<W> vx = load<W>(a.vx + i) + k * load<W>(a.fx + i);
+  const Vd<W> vy = load<W>(a.vy + i) + k * load<W>(a.fy + i);
+  const Vd<W> vz = load<W>(a.vz + i) + k * load<W>(a.fz + i);
+  store<W>(a.vx + i, vx);
+  store<W>(a.vy + i, vy);
+  store<W>(a.vz + i, vz);
+  if constexpr (Friction) {
+    // w_{n+1/2} = w_{n-1/2} + (dt / I) tau_n [rad/s]; tau starts again from 0.
+    const Vd<W> q = dt * load<W>(a.inv_inertia + i);
+    store<W>(a.wx + i, load<W>(a.wx + i) + q * load<W>(a.tx + i));
+    store<W>(a.wy + i, load<W>(a.wy + i) + q * load<W>(a.ty + i));
+    store<W>(a.wz + i, load<W>(a.wz + i) + q * load<W>(a.tz + i));
+    store<W>(a.tx + i, zero);
+    store<W>(a.ty + i, zero);
+    store<W>(a.tz + i, zero);
+  }
+  // F_{n+1} starts from the weight (0, 0, -m g) [N].
+  store<W>(a.fx + i, zero);
+  store<W>(a.fy + i, zero);
+  store<W>(a.fz + i, simd::splat<W>(-kGravity) * load<W>(a.mass + i));
+  // x_{n+1} = x_n + dt v_{n+1/2} [m], z back into [0, L).
+  const Vd<W> x = load<W>(a.x + i) + dt * vx;
+  const Vd<W> y = load<W>(a.y + i) + dt * vy;
+  Vd<W> z = load<W>(a.z + i) + dt * vz;
+  z = z >= L ? z - L : (z < zero ? z + L : z);
+  store<W>(a.x + i, x);
+  store<W>(a.y + i, y);
+  store<W>(a.z + i, z);
+  // Displacement since the last build, z by minimum image.
+  const Vd<W> dx = x - load<W>(a.x0 + i), dy = y - load<W>(a.y0 + i);
+  Vd<W> dz = z - load<W>(a.z0 + i);
+  dz = dz > halfL ? dz - L : (dz < -halfL ? dz + L : dz);
+  if constexpr (C == RebuildCriterion::Absolute) {
+    red.r2 = simd::max<W>(red.r2, dx * dx + dy * dy + dz * dz);
+  } else {
+    red.r2 = simd::max<W>(red.r2, dx * dx + dy * dy);
+    red.zmax = simd::max<W>(red.zmax, dz);
+    red.zmin = simd::min<W>(red.zmin, dz);
+  }
+}
+
+/// The whole pass at width W: full blocks, then the last n mod W grains one by one.
+template <int W, bool Friction, RebuildCriterion C>
+[[gnu::always_inline]] inline RebuildCheck pass(const KickDriftArrays& a, double dt, double length) {
+  Reduction<W> red;
+  const Vd<W> vdt = simd::splat<W>(dt), vL = simd::splat<W>(length), vh = simd::splat<W>(0.5 * length);
+  std::size_t i = 0;
+  if constexpr (W > 1)
+    for (; i + W <= a.n; i += W) block<W, Friction, C>(a, i, vdt, vL, vh, red);
+  Reduction<1> tail;
+  for (; i < a.n; ++i) block<1, Friction, C>(a, i, dt, length, 0.5 * length, tail);
+  RebuildCheck check;
+  // max and min are exact, so the order in which lanes are combined does not matter.
+  check.max_r2 = std::max(simd::hmax<W>(red.r2), tail.r2);
+  check.max_z = std::max(simd::hmax<W>(red.zmax), tail.zmax);
+  check.min_z = std::min(simd::hmin<W>(red.zmin), tail.zmin);
+  return check;
+}
+
+// One function per instruction set: the target attribute lets GCC use that set's registers for
+// the inlined pass (W doubles each); the CPU check in kick_drift_kernel keeps it off other CPUs.
+template <bool Fr, RebuildCriterion C>
+RebuildCheck pass_scalar(const KickDriftArrays& a, double dt, double L) { return pass<1, Fr, C>(a, dt, L); }
+template <bool Fr, RebuildCriterion C>
+RebuildCheck pass_sse2(const KickDriftArrays& a, double dt, double L) { return pass<2, Fr, C>(a, dt, L); }
+template <bool Fr, RebuildCriterion C>
+__attribute__((target("avx2"))) RebuildCheck pass_avx2(const KickDriftArrays& a, double dt, double L) {
+  return pass<4, Fr, C>(a, dt, L);
+}
+template <bool Fr, RebuildCriterion C>
+__attribute__((target("avx512f"))) RebuildCheck pass_avx512(const KickDriftArrays& a, double dt, double L) {
+  return pass<8, Fr, C>(a, dt, L);
+}
+
+template <bool Fr, RebuildCriterion C>
+KickDriftFn choose(SimdIsa isa) {
+  switch (isa) {
+    case SimdIsa::Scalar: return &pass_scalar<Fr, C>;
+    case SimdIsa::Sse2: return &pass_sse2<Fr, C>;
+    case SimdIsa::Avx2: return &pass_avx2<Fr, C>;
+    case SimdIsa::Avx512: return &pass_avx512<Fr, C>;
+  }
+  return &pass_scalar<Fr, C>;
+}
+
+}  // namespace
+
+KickDriftFn kick_drift_kernel(SimdIsa isa, bool friction, RebuildCriterion criterion) {
+  if (!cpu_supports(isa)) isa = SimdIsa::Scalar;
+  const bool bulk = criterion == RebuildCriterion::BulkRelative;
+  if (friction) return bulk ? choose<true, RebuildCriterion::BulkRelative>(isa) : choose<true, RebuildCriterion::Absolute>(isa);
+  return bulk ? choose<false, RebuildCriterion::BulkRelative>(isa) : choose<false, RebuildCriterion::Absolute>(isa);
+}
+
+}  // namespace pipeflow

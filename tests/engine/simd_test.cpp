@@ -1,0 +1,89 @@
+// Whole runs at every SIMD width this CPU runs give the same bits as the scalar grain loops
+// (engine/simd.hpp), on a plain, a helix and a binary scene, and a checkpoint written at one
+// width continues bit for bit at another.
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "engine/contact/liggghts_hertz.hpp"
+#include "engine/init.hpp"
+#include "engine/simulation.hpp"
+#include "engine/texture.hpp"
+
+namespace pipeflow {
+namespace {
+
+Scene parse(const std::string& text) { return scene_from_json(Json::parse(text)); }
+
+template <class F>
+std::unique_ptr<Engine> at_width(const Scene& s, const InitialState& init, const std::vector<TextureSphere>& tex,
+                                 SimdIsa isa) {
+  return std::make_unique<Simulation<LiggghtsHertzLaw, F>>(s, init.particles, tex, 0.0, isa);
+}
+
+void expect_same_state(const Engine& a, const Engine& b, const std::string& at) {
+  const Particles &p = a.particles(), &q = b.particles();
+  EXPECT_TRUE(p.x == q.x && p.v == q.v && p.omega == q.omega && p.f == q.f && p.tau == q.tau) << at;
+  EXPECT_EQ(p.id, q.id) << at;
+  EXPECT_EQ(a.neighbor_builds(), b.neighbor_builds()) << at;
+  ASSERT_EQ(a.contact_onsets().size(), b.contact_onsets().size());
+  for (std::size_t k = 0; k < a.contact_onsets().size(); ++k) {
+    EXPECT_EQ(a.contact_onsets()[k].grain, b.contact_onsets()[k].grain) << at;
+    EXPECT_EQ(a.contact_onsets()[k].wall, b.contact_onsets()[k].wall) << at;
+  }
+}
+
+template <class F>
+void check_scene(const char* text) {
+  const Scene s = parse(text);
+  const auto tex = make_texture(s);
+  const InitialState init = make_initial_state(s, tex);
+  auto scalar = at_width<F>(s, init, tex, SimdIsa::Scalar);
+  scalar->advance(2000);
+  std::stringstream ckp;
+  scalar->save(ckp);
+  scalar->advance(1000);
+  int compared = 0;
+  for (SimdIsa isa : {SimdIsa::Sse2, SimdIsa::Avx2, SimdIsa::Avx512}) {
+    if (!cpu_supports(isa)) continue;
+    auto e = at_width<F>(s, init, tex, isa);
+    e->advance(3000);
+    expect_same_state(*e, *scalar, to_string(isa) + " " + text);
+    // Resumed at this width from the scalar run's checkpoint at step 2000.
+    auto r = at_width<F>(s, init, tex, isa);
+    std::stringstream in(ckp.str());
+    r->restore(in);
+    r->advance(1000);
+    expect_same_state(*r, *scalar, "resumed at " + to_string(isa) + " " + text);
+    ++compared;
+  }
+  EXPECT_GE(compared, 1);  // SSE2 runs everywhere
+  EXPECT_GT(scalar->last_counters().pair_contacts + scalar->last_counters().wall_contacts, 0) << text;
+}
+
+TEST(Simd, PlainPipeRunsGiveTheScalarBitsAtEveryWidth) {
+  check_scene<Features<false, true, false>>(
+      R"({"contact_model":"liggghts-hertz","volume_fraction":0.3,"pipe":{"length":0.05},"time":{"dt":5e-7}})");
+}
+
+TEST(Simd, HelixRunsGiveTheScalarBitsAtEveryWidth) {
+  check_scene<Features<true, true, false>>(
+      R"({"contact_model":"liggghts-hertz","volume_fraction":0.3,"time":{"dt":5e-7},
+          "pipe":{"length":0.05,"texture":{"kind":"helix","pitch":0.05}}})");
+}
+
+TEST(Simd, BinaryRunsGiveTheScalarBitsAtEveryWidth) {
+  check_scene<Features<false, true, true>>(
+      R"({"contact_model":"liggghts-hertz","volume_fraction":0.3,"time":{"dt":5e-7},"pipe":{"length":0.05},
+          "species":[{"diameter":0.0024,"volume_share":0.5},{"diameter":0.0016,"volume_share":0.5}]})");
+}
+
+TEST(Simd, TheNamesRoundTripAndTheBaselineIsAlwaysThere) {
+  EXPECT_EQ(to_string(SimdIsa::Avx512), "avx512");
+  EXPECT_TRUE(cpu_supports(SimdIsa::Scalar));
+  EXPECT_TRUE(cpu_supports(SimdIsa::Sse2));
+  EXPECT_TRUE(cpu_supports(simd_isa()));
+}
+
+}  // namespace
+}  // namespace pipeflow
