@@ -4,6 +4,7 @@
 #pragma once
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "engine/contact/kinematics.hpp"
 #include "engine/engine.hpp"
@@ -173,6 +174,12 @@ class Simulation final : public Engine {
     double max_ratio;
     double max_approach;  ///< fastest overlap rate d(xi)/dt of any contact [m/s]
   };
+  /// What a contact reads and writes of the grains, as component pointers taken once per force
+  /// evaluation (locals of the loop after inlining, so never reloaded).
+  struct GrainArrays {
+    Vec3Ptr<const double> v, w;
+    Vec3Ptr<double> f, tau;
+  };
 
   /// Adds every contact force and torque to f and tau (which hold gravity, see reset_force).
   ///
@@ -201,6 +208,7 @@ class Simulation final : public Engine {
     std::uint8_t* __restrict touch = nl_.touch.data();
     std::uint8_t* __restrict wall_touch = p_.wall_touch.data();
     ContactOnsets* __restrict onsets = onsets_.data();
+    const GrainArrays a{std::as_const(p_.v).ptr(), std::as_const(p_.omega).ptr(), p_.f.ptr(), p_.tau.ptr()};
     for (std::size_t i = 0; i < n; ++i) {
       const double xi = px[i], yi = py[i], zi = pz[i], ri = radius[i];
       GrainSums g;
@@ -217,14 +225,14 @@ class Simulation final : public Engine {
           continue;
         }
         if (!touch[k]) pair_onset(touch[k], i, j, onsets);
-        pair_contact(i, j, k, ri, Vec3(dx, dy, dz), r2, g, sums);
+        pair_contact(a, i, j, k, ri, Vec3(dx, dy, dz), r2, g, sums);
       }
       // Cylinder wall: contact when the distance from the axis rho > R - r.
       const double lim = R - ri;
       const double rho2 = xi * xi + yi * yi;
       if (rho2 > lim * lim) {
         if (!wall_touch[i]) fixed_onset(wall_touch[i], i, &ContactOnsets::wall, onsets);
-        wall_contact(i, ri, xi, yi, rho2, lim, g, sums);
+        wall_contact(a, i, ri, xi, yi, rho2, lim, g, sums);
       } else if (wall_touch[i]) {
         separate(wall_touch[i], p_.wall_spring[i]);
       }
@@ -244,12 +252,12 @@ class Simulation final : public Engine {
             continue;
           }
           if (!ttouch[k]) fixed_onset(ttouch[k], i, &ContactOnsets::texture, onsets);
-          texture_contact(i, k, ri, t.radius, Vec3(dx, dy, dz), r2, g, sums);
+          texture_contact(a, i, k, ri, t.radius, Vec3(dx, dy, dz), r2, g, sums);
         }
       }
       if (g.touched) {
-        p_.f.add(i, g.f);
-        if constexpr (F::friction) p_.tau.add(i, g.tau);
+        a.f.add(i, g.f);
+        if constexpr (F::friction) a.tau.add(i, g.tau);
       }
     }
     counters_ = sums.c;
@@ -283,14 +291,14 @@ class Simulation final : public Engine {
 
   /// Grain pair (i, j) in contact (list entry k, radius r_i = ri): d = x_i - x_j (minimum image),
   /// r2 = |d|^2 < (r_i + r_j)^2.
-  [[gnu::always_inline]] void pair_contact(std::size_t i, std::uint32_t j, std::uint32_t k, double ri,
+  [[gnu::always_inline]] void pair_contact(const GrainArrays& a, std::size_t i, std::uint32_t j, std::uint32_t k, double ri,
                                            const Vec3& d, double r2, GrainSums& g, StepSums& s) {
     const double rj = F::poly ? p_.radius[j] : ri;
     const double dist = std::sqrt(r2);
     const Vec3 nrm = d / dist;
-    const Vec3 wi = F::friction ? p_.omega.get(i) : Vec3::Zero();
-    const Vec3 wj = F::friction ? p_.omega.get(j) : Vec3::Zero();
-    const Vec3 vrel = contact_velocity(p_.v.get(i), p_.v.get(j), wi, wj, ri, rj, nrm);
+    const Vec3 wi = F::friction ? a.w.get(i) : Vec3::Zero();
+    const Vec3 wj = F::friction ? a.w.get(j) : Vec3::Zero();
+    const Vec3 vrel = contact_velocity(a.v.get(i), a.v.get(j), wi, wj, ri, rj, nrm);
     const double vn = vrel.dot(nrm);
     const ContactKinematics ck{ri + rj - dist, -vn, nrm, vrel - vn * nrm};
     const ContactForce cf =
@@ -301,11 +309,11 @@ class Simulation final : public Engine {
       // Torque on each body: (contact point - centre) x F_t = -r n x F_t (same sign for both).
       const Vec3 nxf = nrm.cross(cf.ft);
       g.tau -= ri * nxf;
-      p_.tau.sub(j, rj * nxf);
+      a.tau.sub(j, rj * nxf);
     }
     g.f += force;
     g.touched = true;
-    p_.f.sub(j, force);
+    a.f.sub(j, force);
     ++s.c.pair_contacts;
     s.max_ratio = std::max(s.max_ratio, ck.xi / (2 * std::min(ri, rj)));
     s.max_approach = std::max(s.max_approach, ck.xidot);
@@ -313,12 +321,12 @@ class Simulation final : public Engine {
 
   /// Grain i (radius ri, at x, y) touching the cylinder: rho2 = x^2 + y^2 > lim^2 with
   /// lim = R - ri; overlap xi = ri - (R - rho), normal pointing into the pipe.
-  [[gnu::always_inline]] void wall_contact(std::size_t i, double ri, double x, double y, double rho2,
+  [[gnu::always_inline]] void wall_contact(const GrainArrays& a, std::size_t i, double ri, double x, double y, double rho2,
                                            double lim, GrainSums& g, StepSums& s) {
     const double rho = std::sqrt(rho2);
     const Vec3 nrm(-x / rho, -y / rho, 0.0);
     const double overlap = rho - lim;
-    const Vec3 force = fixed_body_contact(i, ri, nrm, overlap, wall_params(i), p_.wall_spring[i], g, s);
+    const Vec3 force = fixed_body_contact(a, i, ri, nrm, overlap, wall_params(i), p_.wall_spring[i], g, s);
     s.c.wall_force_z += force.z();
     ++s.c.wall_contacts;
     s.max_ratio = std::max(s.max_ratio, overlap / (2 * ri));
@@ -326,11 +334,11 @@ class Simulation final : public Engine {
 
   /// Grain i (radius ri) touching texture sphere (list entry k, radius rt): d = x_i - x_t,
   /// r2 = |d|^2.
-  [[gnu::always_inline]] void texture_contact(std::size_t i, std::uint32_t k, double ri, double rt,
+  [[gnu::always_inline]] void texture_contact(const GrainArrays& a, std::size_t i, std::uint32_t k, double ri, double rt,
                                               const Vec3& d, double r2, GrainSums& g, StepSums& s) {
     const double dist = std::sqrt(r2), overlap = ri + rt - dist;
     const Vec3 force =
-        fixed_body_contact(i, ri, d / dist, overlap, texture_params(i), nl_.tspring[k], g, s);
+        fixed_body_contact(a, i, ri, d / dist, overlap, texture_params(i), nl_.tspring[k], g, s);
     s.c.wall_force_z += force.z();
     ++s.c.texture_contacts;
     s.max_ratio = std::max(s.max_ratio, overlap / (2 * std::min(ri, rt)));
@@ -339,11 +347,11 @@ class Simulation final : public Engine {
   /// Grain i (radius ri) against a body that does not move (cylinder or texture sphere): unit
   /// normal nrm from the body to i, overlap xi > 0 [m]. Adds force and torque to g; returns the
   /// force on i [N].
-  [[gnu::always_inline]] Vec3 fixed_body_contact(std::size_t i, double ri, const Vec3& nrm,
+  [[gnu::always_inline]] Vec3 fixed_body_contact(const GrainArrays& a, std::size_t i, double ri, const Vec3& nrm,
                                                  double overlap, const Params& params, Vec3& spring,
                                                  GrainSums& g, StepSums& s) {
-    const Vec3 wi = F::friction ? p_.omega.get(i) : Vec3::Zero();
-    const Vec3 vrel = contact_velocity(p_.v.get(i), Vec3::Zero(), wi, Vec3::Zero(), ri, 0.0, nrm);
+    const Vec3 wi = F::friction ? a.w.get(i) : Vec3::Zero();
+    const Vec3 vrel = contact_velocity(a.v.get(i), Vec3::Zero(), wi, Vec3::Zero(), ri, 0.0, nrm);
     const double vn = vrel.dot(nrm);
     const ContactKinematics ck{overlap, -vn, nrm, vrel - vn * nrm};
     const ContactForce cf = Law::template evaluate<F::friction>(params, ck, spring, dt_);

@@ -29,6 +29,26 @@ struct CacheLineAllocator {
   friend bool operator==(const CacheLineAllocator&, const CacheLineAllocator&) { return true; }
 };
 
+/// The three component pointers of a Vec3Array, taken once before a loop: held in locals, they
+/// are not reloaded after every store the way the array's own members are.
+template <class T>
+struct Vec3Ptr {
+  T* x;
+  T* y;
+  T* z;
+  Vec3 get(std::size_t i) const { return {x[i], y[i], z[i]}; }
+  void add(std::size_t i, const Vec3& b) const {
+    x[i] += b.x();
+    y[i] += b.y();
+    z[i] += b.z();
+  }
+  void sub(std::size_t i, const Vec3& b) const {
+    x[i] -= b.x();
+    y[i] -= b.y();
+    z[i] -= b.z();
+  }
+};
+
 class Vec3Array {
  public:
   using Ref = Eigen::Map<Vec3, 0, Eigen::InnerStride<>>;
@@ -72,6 +92,9 @@ class Vec3Array {
     d[stride_] -= b.y();
     d[2 * stride_] -= b.z();
   }
+
+  Vec3Ptr<double> ptr() { return {x(), y(), z()}; }
+  Vec3Ptr<const double> ptr() const { return {x(), y(), z()}; }
 
   double* x() { return data_.data(); }
   double* y() { return data_.data() + stride_; }

@@ -68,13 +68,15 @@ template <int W, bool Friction, RebuildCriterion C>
 /// The whole pass at width W: full blocks, then the last n mod W grains one by one.
 template <int W, bool Friction, RebuildCriterion C>
 [[gnu::always_inline]] inline RebuildCheck pass(const KickDriftArrays& a, double dt, double length) {
+  // A local copy: stores through the arrays cannot change it, so its pointers are never reloaded.
+  const KickDriftArrays arr = a;
   Reduction<W> red;
   const Vd<W> vdt = simd::splat<W>(dt), vL = simd::splat<W>(length), vh = simd::splat<W>(0.5 * length);
   std::size_t i = 0;
   if constexpr (W > 1)
-    for (; i + W <= a.n; i += W) block<W, Friction, C>(a, i, vdt, vL, vh, red);
+    for (; i + W <= arr.n; i += W) block<W, Friction, C>(arr, i, vdt, vL, vh, red);
   Reduction<1> tail;
-  for (; i < a.n; ++i) block<1, Friction, C>(a, i, dt, length, 0.5 * length, tail);
+  for (; i < arr.n; ++i) block<1, Friction, C>(arr, i, dt, length, 0.5 * length, tail);
   RebuildCheck check;
   // max and min are exact, so the order in which lanes are combined does not matter.
   check.max_r2 = std::max(simd::hmax<W>(red.r2), tail.r2);
