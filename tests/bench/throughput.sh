@@ -3,7 +3,7 @@
 # same contact law (pipeflow contact_model=liggghts-hertz), same dt = 5e-7 s, same initial state.
 #
 # Usage: tests/bench/throughput.sh [--scenes "A B C"] [--sim-time T] [--runs R]
-#          [--brilliantov-runs RB] [--out DIR] [--pipeflow BIN]
+#          [--brilliantov-runs RB] [--out DIR] [--pipeflow BIN] [--also LABEL=BIN ...]
 #   --scenes LIST   scene letters (default "A B C"): A plain-D5-phi0.2 (3125 grains),
 #                   B helix50-D5-phi0.2 (3125 grains + 522 texture spheres),
 #                   C plain-D8-phi0.4 (16000 grains), D helix50-D5-phi0.4 (6250 grains +
@@ -14,6 +14,10 @@
 #                   0 skips them); shown for reference, LIGGGHTS has no such law
 #   --out DIR       work directory (default /tmp/pipeflow_bench/throughput)
 #   --pipeflow BIN  engine binary (default build/pipeflow)
+#   --also LABEL=BIN  another pipeflow binary (or a wrapper script, e.g. one that sets
+#                   PIPEFLOW_SIMD) run with liggghts-hertz beside the first, in the same
+#                   alternation; its median and ratio to LIGGGHTS get their own columns
+#                   (repeatable: a -march=native build, the previous commit's build, ...)
 # Measures particle-steps/s (grains x steps / seconds; texture spheres not counted):
 #   pipeflow: summary.json particle_steps_per_second (stepping only: no setup, no output;
 #             the observable sampling every 1e-3 s is outside the timed stepping too)
@@ -32,7 +36,7 @@ set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/bench_common.sh"
 ROOT="$BENCH_ROOT"
 
-scenes="A B C" simtime=0.05 runs=3 bruns=1 out=/tmp/pipeflow_bench/throughput
+scenes="A B C" simtime=0.05 runs=3 bruns=1 out=/tmp/pipeflow_bench/throughput also=()
 pf="$ROOT/build/pipeflow"
 while (($#)); do
   case "$1" in
@@ -42,7 +46,8 @@ while (($#)); do
     --brilliantov-runs) bruns="$2"; shift 2;;
     --out) out="$2"; shift 2;;
     --pipeflow) pf="$2"; shift 2;;
-    -h|--help) sed -n '2,28p' "$0"; exit 0;;
+    --also) also+=("$2"); shift 2;;
+    -h|--help) sed -n '2,32p' "$0"; exit 0;;
     *) echo "throughput: unknown argument $1 (see --help)" >&2; exit 2;;
   esac
 done
@@ -51,10 +56,14 @@ done
 ensure_deps
 mkdir -p "$out"
 
-# pipeflow run: scene letter, contact model, run dir; echoes particle_steps_per_second.
+for a in "${also[@]}"; do
+  [[ "$a" == *=* && -x "${a#*=}" ]] || { echo "--also $a: expected LABEL=BIN with BIN executable" >&2; exit 2; }
+done
+
+# pipeflow run: scene letter, contact model, run dir [, binary]; echoes particle_steps_per_second.
 pf_run() {
   rm -rf "$3"
-  "$pf" simulate "$(scene_file "$1")" --json --out "$3" --quiet \
+  "${4:-$pf}" simulate "$(scene_file "$1")" --json --out "$3" --quiet \
     --set contact_model="$2" --set time.dt="$BENCH_DT" --set time.duration="$simtime" \
     --set time.transient=0 --set initial.seed=1 > "$3.json"
   json_num "$3/summary.json" particle_steps_per_second
@@ -64,10 +73,16 @@ rows=() details=()
 for s in $scenes; do
   sf="$(scene_file "$s")"
   pl=() lg=() br=()
+  declare -A al=()  # extra binary index -> its rates (space-separated)
   pf_lh() {  # run number
-    local v
+    local v a
     v=$(pf_run "$s" liggghts-hertz "$out/$s-pf-lh-$1"); pl+=("$v")
     echo "$s pipeflow liggghts-hertz run $1: $v particle-steps/s" >&2
+    for a in "${!also[@]}"; do
+      v=$(pf_run "$s" liggghts-hertz "$out/$s-pf-also$a-$1" "${also[$a]#*=}")
+      al[$a]="${al[$a]:-} $v"
+      echo "$s ${also[$a]%%=*} liggghts-hertz run $1: $v particle-steps/s" >&2
+    done
   }
   # The first pipeflow run writes the initial state LIGGGHTS starts from; after it the two codes
   # alternate (pipeflow, LIGGGHTS, pipeflow, ...), so a slow phase of the VM hits both alike.
@@ -96,11 +111,21 @@ for s in $scenes; do
   done
   mp=$(median "${pl[@]}") ml=$(median "${lg[@]}")
   mb="—"; ((bruns > 0)) && mb=$(median "${br[@]}")
+  extra=""
+  for a in "${!also[@]}"; do
+    # shellcheck disable=SC2086
+    ma=$(median ${al[$a]})
+    extra+="$(awk -v p="$ma" -v l="$ml" 'BEGIN{ printf " %.3g | %.2f |", p, p/l }')"
+  done
   rows+=("$(awk -v s="$s" -v g="$grains" -v t="$tex" -v st="$steps" -v p="$mp" -v l="$ml" -v b="$mb" \
     'BEGIN{ printf "| %s | %d | %d | %d | %.3g | %.3g | %.2f | %s |", s, g, t, st, p, l, p/l,
-            (b == "—") ? b : sprintf("%.3g", b) }')")
+            (b == "—") ? b : sprintf("%.3g", b) }')$extra")
   g3() { (($#)) && printf '%.4g ' "$@" || printf '—'; }
   d="$s: pipeflow liggghts-hertz $(g3 "${pl[@]}"); LIGGGHTS $(g3 "${lg[@]}");"
+  for a in "${!also[@]}"; do
+    # shellcheck disable=SC2086
+    d+=" ${also[$a]%%=*} $(g3 ${al[$a]});"
+  done
   details+=("$d pipeflow brilliantov $(g3 "${br[@]}")")
 done
 
@@ -111,8 +136,11 @@ done
        "pipeflow $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo '?');" \
        "$(cd "$out" && liggghts -log none -h 2>/dev/null | sed -n 's/^LIGGGHTS (Version \(.*\), compiled.*/\1/p' | head -1)"
   echo
-  echo "| scene | grains | texture spheres | steps | pipeflow liggghts-hertz | LIGGGHTS 3.8 | pipeflow / LIGGGHTS | pipeflow brilliantov ($bruns run(s)) |"
-  echo "|---|---|---|---|---|---|---|---|"
+  head="| scene | grains | texture spheres | steps | pipeflow liggghts-hertz | LIGGGHTS 3.8 | pipeflow / LIGGGHTS | pipeflow brilliantov ($bruns run(s)) |"
+  rule="|---|---|---|---|---|---|---|---|"
+  for a in "${also[@]}"; do head+=" ${a%%=*} | ${a%%=*} / LIGGGHTS |"; rule+="---|---|"; done
+  echo "$head"
+  echo "$rule"
   printf '%s\n' "${rows[@]}"
   echo
   echo "All runs (particle-steps/s):"

@@ -4,6 +4,11 @@
 # against LIGGGHTS 3.8 at the paper's dt = 5e-7 s, both serial, from the same initial state.
 #
 # Usage: tests/bench/time_to_answer.sh [--runs R] [--sim-time T] [--out DIR] [--pipeflow BIN]
+#          [--law brilliantov|liggghts-hertz]
+#   --law  pipeflow's contact law (default brilliantov, the paper's; liggghts-hertz is LIGGGHTS'
+#          own law, so the answer to match is LIGGGHTS' flux). Both codes' mean flux over
+#          [0.1 s, T] is printed beside the times (each code is deterministic from the shared
+#          initial state, so one number each).
 # Times (median of R runs, default 3):
 #   pipeflow: the whole `pipeflow simulate` process (setup, initial packing, stepping, output)
 #             and its stepping alone (summary.json wall_seconds)
@@ -18,18 +23,21 @@ set -euo pipefail
 # shellcheck source=tests/bench/bench_common.sh
 source "$(dirname "${BASH_SOURCE[0]}")/bench_common.sh"
 ROOT="$BENCH_ROOT"
-runs=3 simtime=0.3 out=/tmp/pipeflow_bench/time_to_answer pf="$ROOT/build/pipeflow"
+runs=3 simtime=0.3 out=/tmp/pipeflow_bench/time_to_answer pf="$ROOT/build/pipeflow" law=brilliantov
 while (($#)); do
   case "$1" in
     --runs) runs="$2"; shift 2;;
     --sim-time) simtime="$2"; shift 2;;
     --out) out="$2"; shift 2;;
     --pipeflow) pf="$2"; shift 2;;
-    -h|--help) sed -n '2,16p' "$0"; exit 0;;
+    --law) law="$2"; shift 2;;
+    -h|--help) sed -n '2,21p' "$0"; exit 0;;
     *) echo "time_to_answer: unknown argument $1 (see --help)" >&2; exit 2;;
   esac
 done
 [[ -x "$pf" ]] || { echo "no pipeflow binary at $pf" >&2; exit 1; }
+[[ "$law" == brilliantov || "$law" == liggghts-hertz ]] ||
+  { echo "time_to_answer: --law $law: expected brilliantov or liggghts-hertz" >&2; exit 2; }
 ensure_deps
 mkdir -p "$out"
 sf="$(scene_file B)"
@@ -38,7 +46,7 @@ pf_run() {  # run number
   rm -rf "$out/pf-$1"
   local t0 t1
   t0=$(date +%s.%N)
-  "$pf" simulate "$sf" --json --out "$out/pf-$1" --quiet --set time.dt=auto \
+  "$pf" simulate "$sf" --json --out "$out/pf-$1" --quiet --set time.dt=auto --set contact_model="$law" \
     --set time.duration="$simtime" --set time.transient=0.1 > "$out/pf-$1.json"
   t1=$(date +%s.%N)
   whole+=("$(awk -v a="$t0" -v b="$t1" 'BEGIN{print b - a}')")
@@ -64,18 +72,23 @@ for ((k = 1; k <= runs; k++)); do
   if ((k < runs)); then pf_run $((k + 1)); fi
 done
 mw=$(median "${whole[@]}") ms=$(median "${stepping[@]}") ml=$(median "${lg[@]}")
+qp=$(json_num "$out/pf-1/summary.json" mass_flux_mean)
+qp_err=$(json_num "$out/pf-1/summary.json" mass_flux_stderr)
+ql=$(awk '$1 !~ /^#/ && $1 >= 0.1 - 1e-9 { s += $2; n++ } END { printf "%.6g", s / n }' "$out/lg-1/flux_B.txt")
 {
-  echo "### Time to answer: scene B, T = $simtime s (median of $runs runs, serial)"
+  echo "### Time to answer: scene B, $law, T = $simtime s (median of $runs runs, serial)"
   echo
   echo "Machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p' | head -1); load: $(cut -d' ' -f1-3 /proc/loadavg);" \
        "pipeflow $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo '?')"
   echo
   echo "| code | dt [s] | time [s] | LIGGGHTS / this |"
   echo "|---|---|---|---|"
-  awk -v d="$dt" -v w="$mw" -v s="$ms" -v l="$ml" 'BEGIN{
-    printf "| pipeflow brilliantov, dt auto, whole process | %.4g | %.3g | %.1fx |\n", d, w, l / w
-    printf "| pipeflow brilliantov, dt auto, stepping only | %.4g | %.3g | %.1fx |\n", d, s, l / s
+  awk -v d="$dt" -v w="$mw" -v s="$ms" -v l="$ml" -v law="$law" 'BEGIN{
+    printf "| pipeflow %s, dt auto, whole process | %.4g | %.3g | %.1fx |\n", law, d, w, l / w
+    printf "| pipeflow %s, dt auto, stepping only | %.4g | %.3g | %.1fx |\n", law, d, s, l / s
     printf "| LIGGGHTS 3.8 hertz, loop time | 5e-07 | %.3g | 1 |\n", l }'
   echo
   echo "All runs: pipeflow whole ${whole[*]} s; stepping ${stepping[*]} s; LIGGGHTS loop ${lg[*]} s"
+  echo
+  awk -v p="$qp" -v e="$qp_err" -v l="$ql" 'BEGIN{ printf "Mean flux over [0.1 s, T]: pipeflow %.4g ± %.2g kg/s (batch means), LIGGGHTS %.4g kg/s: pipeflow/LIGGGHTS - 1 = %+.2f %%\n", p, e, l, 100 * (p / l - 1) }'
 } | tee "$out/time_to_answer.md"
