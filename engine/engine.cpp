@@ -258,7 +258,7 @@ void Engine::restore(std::istream& i) {
     throw std::runtime_error("checkpoint was written by a different engine configuration");
   if (!(clock.max_approach >= 0) || !std::isfinite(clock.t0) || clock.step0 < 0 || clock.step0 > step_)
     throw std::runtime_error("checkpoint is inconsistent (corrupt or from another scene)");
-  if (head.criterion > 1 || (head.criterion == 1 && !texture_.empty()))
+  if (head.criterion > 2 || (head.criterion == 1 && !texture_.empty()))
     throw std::runtime_error("checkpoint names an unknown or invalid rebuild criterion");
   Particles q;
   get_particles(i, q);

@@ -87,7 +87,7 @@ class Engine {
   }
   std::int64_t neighbor_builds() const;
   /// Neighbour-list rebuild criterion of this run (neighbors.hpp). Default: BulkRelative when the
-  /// wall has no texture, else Absolute. Setting BulkRelative on a textured wall throws
+  /// wall has no texture, else BulkRelativeTextured. Setting BulkRelative on a textured wall throws
   /// std::invalid_argument. Absolute is the general path the bulk criterion is tested against.
   RebuildCriterion rebuild_criterion() const;
   void set_rebuild_criterion(RebuildCriterion c);

@@ -19,6 +19,10 @@ enum class RebuildCriterion : std::uint32_t {
   /// (the bulk). Valid only when nothing is listed against a fixed body (no wall texture): a
   /// uniform shift changes no pair distance, and the smooth cylinder depends on r only.
   BulkRelative = 1,
+  /// Textured walls: grain pairs as BulkRelative, and the texture list by each grain's absolute
+  /// motion against the full skin (a texture sphere does not move, so a grain alone may use the
+  /// whole skin before an unlisted sphere can touch it; two moving grains share it, skin/2 each).
+  BulkRelativeTextured = 2,
 };
 
 struct NeighborSettings {
@@ -94,18 +98,23 @@ class NeighborList {
 /// accumulated in the same pass as the drift (no state beyond x_at_build, which checkpoints hold).
 /// The minimum image of u_z is right while the bulk has moved less than L/2: a rebuild is also
 /// forced once any |u_z| exceeds L/4 (grains move far less than L/4 in one step).
+/// BulkRelativeTextured: the BulkRelative test, or max_i |u_i| > skin (the texture list, built
+/// with the same skin against spheres that do not move).
 struct RebuildCheck {
   double max_r2 = 0;                 ///< Absolute: max |u|^2; BulkRelative: max u_x^2 + u_y^2
   double max_z = -1e300, min_z = 1e300;  ///< BulkRelative: extremes of u_z
+  double max_abs2 = 0;               ///< BulkRelativeTextured: max |u|^2
 
   template <RebuildCriterion C>
   void add(const Vec3& u) {
     if constexpr (C == RebuildCriterion::Absolute) {
       max_r2 = std::max(max_r2, u.squaredNorm());
     } else {
-      max_r2 = std::max(max_r2, u.x() * u.x() + u.y() * u.y());
+      const double r2 = u.x() * u.x() + u.y() * u.y();
+      max_r2 = std::max(max_r2, r2);
       max_z = std::max(max_z, u.z());
       min_z = std::min(min_z, u.z());
+      if constexpr (C == RebuildCriterion::BulkRelativeTextured) max_abs2 = std::max(max_abs2, r2 + u.z() * u.z());
     }
   }
   template <RebuildCriterion C>
@@ -116,7 +125,9 @@ struct RebuildCheck {
     } else {
       if (max_z < min_z) return false;  // no grains
       const double h = 0.5 * (max_z - min_z);
-      return max_r2 + h * h > limit2 || max_z > 0.25 * length || min_z < -0.25 * length;
+      const bool bulk = max_r2 + h * h > limit2 || max_z > 0.25 * length || min_z < -0.25 * length;
+      if constexpr (C == RebuildCriterion::BulkRelativeTextured) return bulk || max_abs2 > skin * skin;
+      else return bulk;
     }
   }
 };

@@ -30,7 +30,8 @@ class Simulation final : public Engine {
              SimdIsa isa = simd_isa())
       : Engine(scene, std::move(p), std::move(texture), a_n, isa),
         kick_drift_{kick_drift_kernel(isa, F::friction, RebuildCriterion::Absolute),
-                    kick_drift_kernel(isa, F::friction, RebuildCriterion::BulkRelative)} {
+                    kick_drift_kernel(isa, F::friction, RebuildCriterion::BulkRelative),
+                    kick_drift_kernel(isa, F::friction, RebuildCriterion::BulkRelativeTextured)} {
     const std::size_t ns = scene_.species.size();
     auto mass_of = [&](std::size_t s) {
       const double r = 0.5 * scene_.species[s].diameter;
@@ -50,8 +51,8 @@ class Simulation final : public Engine {
     double rmax = 0;
     for (const auto& s : scene_.species) rmax = std::max(rmax, 0.5 * s.diameter);
     nl_.configure({scene_.pipe_radius(), scene_.pipe.length, rmax, neighbor_skin(scene_)}, texture_);
-    // Without texture nothing is listed against a fixed body: follow motion relative to the bulk.
-    nl_.criterion = texture_.empty() ? RebuildCriterion::BulkRelative : RebuildCriterion::Absolute;
+    // Grain pairs follow the motion relative to the bulk; a texture list, the absolute motion.
+    nl_.criterion = texture_.empty() ? RebuildCriterion::BulkRelative : RebuildCriterion::BulkRelativeTextured;
     nl_.build(p_);
     for (std::size_t i = 0; i < p_.size(); ++i) reset_force(i);
     compute_forces();
@@ -63,7 +64,16 @@ class Simulation final : public Engine {
     }
   }
 
+  /// The step loop is compiled once per instruction set (GCC's target attribute; the step, the
+  /// force loop and the contact laws are always inlined into it), so the scalar contact code
+  /// also gets the wider set's encodings. -ffp-contract=off keeps every clone's bits equal.
   void advance(std::int64_t steps) override {
+    switch (simd_) {
+      case SimdIsa::Avx512: return advance_avx512(steps);
+      case SimdIsa::Avx2: return advance_avx2(steps);
+      case SimdIsa::Scalar:
+      case SimdIsa::Sse2: break;
+    }
     for (std::int64_t s = 0; s < steps; ++s) step();
   }
 
@@ -72,6 +82,13 @@ class Simulation final : public Engine {
   }
 
  private:
+  __attribute__((target("avx2"))) void advance_avx2(std::int64_t steps) {
+    for (std::int64_t s = 0; s < steps; ++s) step();
+  }
+  __attribute__((target("avx512f"))) void advance_avx512(std::int64_t steps) {
+    for (std::int64_t s = 0; s < steps; ++s) step();
+  }
+
   NeighborList& neighbors() override { return nl_; }
   const NeighborList& neighbors() const override { return nl_; }
 
@@ -80,14 +97,17 @@ class Simulation final : public Engine {
   /// v_{n+1/2} = v_{n-1/2} + dt a_n, the drift x_{n+1} = x_n + dt v_{n+1/2}, then a_{n+1} from
   /// (x_{n+1}, v_{n+1/2}). Mathematically the same scheme as LIGGGHTS nve/sphere; synchronised
   /// velocities v_n = v_{n-1/2} + dt/2 a_n come from Engine::velocity().
-  void step() {
+  [[gnu::always_inline]] void step() {
     // The criterion is fixed for the run: one branch per step, none per grain.
-    if (nl_.criterion == RebuildCriterion::BulkRelative) step_with<RebuildCriterion::BulkRelative>();
-    else step_with<RebuildCriterion::Absolute>();
+    switch (nl_.criterion) {
+      case RebuildCriterion::BulkRelative: return step_with<RebuildCriterion::BulkRelative>();
+      case RebuildCriterion::BulkRelativeTextured: return step_with<RebuildCriterion::BulkRelativeTextured>();
+      case RebuildCriterion::Absolute: return step_with<RebuildCriterion::Absolute>();
+    }
   }
 
   template <RebuildCriterion C>
-  void step_with() {
+  [[gnu::always_inline]] void step_with() {
     const double L = scene_.pipe.length;
     const RebuildCheck check = simd_ == SimdIsa::Scalar
                                    ? kick_drift_scalar<C>()
@@ -148,10 +168,10 @@ class Simulation final : public Engine {
   }
 
   /// Relative velocity of the contact points of i and j (n from j to i, radii r_i, r_j).
-  static Vec3 contact_velocity(const Vec3& vi, const Vec3& vj, const Vec3& wi, const Vec3& wj,
+  [[gnu::always_inline]] static Vec3 contact_velocity(const Vec3& vi, const Vec3& vj, const Vec3& wi, const Vec3& wj,
                                double ri, double rj, const Vec3& n) {
     Vec3 v = vi - vj;
-    if constexpr (F::friction) v -= (ri * wi + rj * wj).cross(n);
+    if constexpr (F::friction) v -= cross(ri * wi + rj * wj, n);
     return v;
   }
 
@@ -193,7 +213,7 @@ class Simulation final : public Engine {
   /// species' counter); an entry found apart with its flag 1 has just separated: the flag and the
   /// tangential history are cleared together (a set history implies a set flag, so the apart
   /// path reads one byte instead of the 24-byte history).
-  void compute_forces() {
+  [[gnu::always_inline]] void compute_forces() {
     const std::size_t n = p_.size();
     const double L = scene_.pipe.length, halfL = 0.5 * L, R = scene_.pipe_radius();
     StepSums sums{StepCounters{}, max_overlap_ratio_, max_approach_speed_};
@@ -307,7 +327,7 @@ class Simulation final : public Engine {
     if constexpr (F::friction) {
       force += cf.ft;
       // Torque on each body: (contact point - centre) x F_t = -r n x F_t (same sign for both).
-      const Vec3 nxf = nrm.cross(cf.ft);
+      const Vec3 nxf = cross(nrm, cf.ft);
       g.tau -= ri * nxf;
       a.tau.sub(j, rj * nxf);
     }
@@ -359,7 +379,7 @@ class Simulation final : public Engine {
     Vec3 force = cf.fn * nrm;
     if constexpr (F::friction) {
       force += cf.ft;
-      g.tau -= ri * nrm.cross(cf.ft);
+      g.tau -= ri * cross(nrm, cf.ft);
     }
     g.f += force;
     g.touched = true;
@@ -368,7 +388,7 @@ class Simulation final : public Engine {
 
   std::vector<Params> pair_, wall_, texture_params_;
   NeighborList nl_;
-  KickDriftFn kick_drift_[2];  ///< by RebuildCriterion; not used when simd_ is Scalar
+  KickDriftFn kick_drift_[3];  ///< by RebuildCriterion; not used when simd_ is Scalar
 };
 
 }  // namespace pipeflow

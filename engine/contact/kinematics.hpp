@@ -27,9 +27,17 @@ inline void clear_history(Vec3& h) {
   if (h.x() != 0 || h.y() != 0 || h.z() != 0) h.setZero();
 }
 
+/// a x b, written out as Eigen's cross() computes it for 3-vectors (the same products in the same
+/// order, so the same bits) but always inlined: the step loop is compiled once per instruction
+/// set (simulation.hpp), and a helper left out of line would run the baseline build's code.
+[[gnu::always_inline]] inline Vec3 cross(const Vec3& a, const Vec3& b) {
+  return Vec3(a.y() * b.z() - a.z() * b.y(), a.z() * b.x() - a.x() * b.z(), a.x() * b.y() - a.y() * b.x());
+}
+
 /// Rotates a stored tangential history vector into the plane normal to n, keeping its length
-/// (the contact plane turns as the bodies roll or slide round each other).
-inline void rotate_into_tangent_plane(Vec3& h, const Vec3& n) {
+/// (the contact plane turns as the bodies roll or slide round each other). Always inlined, as
+/// cross() above.
+[[gnu::always_inline]] inline void rotate_into_tangent_plane(Vec3& h, const Vec3& n) {
   const double len2 = h.squaredNorm();
   if (len2 == 0.0) return;
   h -= h.dot(n) * n;

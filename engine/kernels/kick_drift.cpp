@@ -13,6 +13,7 @@ using simd::Vd;
 template <int W>
 struct Reduction {
   Vd<W> r2 = simd::splat<W>(0.0), zmax = simd::splat<W>(-1e300), zmin = simd::splat<W>(1e300);
+  Vd<W> abs2 = simd::splat<W>(0.0);
 };
 
 /// Grains i .. i+W-1 (the scalar path's operations, lane by lane, in its order).
@@ -59,9 +60,11 @@ template <int W, bool Friction, RebuildCriterion C>
   if constexpr (C == RebuildCriterion::Absolute) {
     red.r2 = simd::max<W>(red.r2, dx * dx + dy * dy + dz * dz);
   } else {
-    red.r2 = simd::max<W>(red.r2, dx * dx + dy * dy);
+    const Vd<W> r2 = dx * dx + dy * dy;
+    red.r2 = simd::max<W>(red.r2, r2);
     red.zmax = simd::max<W>(red.zmax, dz);
     red.zmin = simd::min<W>(red.zmin, dz);
+    if constexpr (C == RebuildCriterion::BulkRelativeTextured) red.abs2 = simd::max<W>(red.abs2, r2 + dz * dz);
   }
 }
 
@@ -82,6 +85,7 @@ template <int W, bool Friction, RebuildCriterion C>
   check.max_r2 = std::max(simd::hmax<W>(red.r2), tail.r2);
   check.max_z = std::max(simd::hmax<W>(red.zmax), tail.zmax);
   check.min_z = std::min(simd::hmin<W>(red.zmin), tail.zmin);
+  check.max_abs2 = std::max(simd::hmax<W>(red.abs2), tail.abs2);
   return check;
 }
 
@@ -111,13 +115,22 @@ KickDriftFn choose(SimdIsa isa) {
   return &pass_scalar<Fr, C>;
 }
 
+
+template <bool Fr>
+KickDriftFn choose(SimdIsa isa, RebuildCriterion c) {
+  switch (c) {
+    case RebuildCriterion::Absolute: return choose<Fr, RebuildCriterion::Absolute>(isa);
+    case RebuildCriterion::BulkRelative: return choose<Fr, RebuildCriterion::BulkRelative>(isa);
+    case RebuildCriterion::BulkRelativeTextured: return choose<Fr, RebuildCriterion::BulkRelativeTextured>(isa);
+  }
+  return choose<Fr, RebuildCriterion::Absolute>(isa);
+}
+
 }  // namespace
 
 KickDriftFn kick_drift_kernel(SimdIsa isa, bool friction, RebuildCriterion criterion) {
   if (!cpu_supports(isa)) isa = SimdIsa::Scalar;
-  const bool bulk = criterion == RebuildCriterion::BulkRelative;
-  if (friction) return bulk ? choose<true, RebuildCriterion::BulkRelative>(isa) : choose<true, RebuildCriterion::Absolute>(isa);
-  return bulk ? choose<false, RebuildCriterion::BulkRelative>(isa) : choose<false, RebuildCriterion::Absolute>(isa);
+  return friction ? choose<true>(isa, criterion) : choose<false>(isa, criterion);
 }
 
 }  // namespace pipeflow

@@ -41,7 +41,7 @@ TEST(RebuildCriterion, ChosenByTheWall) {
   EXPECT_EQ(general->rebuild_criterion(), RebuildCriterion::BulkRelative);  // texture-capable, none here
   auto helix = test_support::fresh_engine(
       parse(R"({"volume_fraction":0.2,"pipe":{"length":0.04,"texture":{"kind":"helix","pitch":0.02}}})"));
-  EXPECT_EQ(helix->rebuild_criterion(), RebuildCriterion::Absolute);
+  EXPECT_EQ(helix->rebuild_criterion(), RebuildCriterion::BulkRelativeTextured);
   EXPECT_THROW(helix->set_rebuild_criterion(RebuildCriterion::BulkRelative), std::invalid_argument);
   plain->set_rebuild_criterion(RebuildCriterion::Absolute);
   EXPECT_EQ(plain->rebuild_criterion(), RebuildCriterion::Absolute);
@@ -64,6 +64,51 @@ TEST(RebuildCriterion, UniformShiftNeedsNoRebuildButSpreadDoes) {
   RebuildCheck far;  // past a quarter period the minimum image would soon be ambiguous
   far.add<RebuildCriterion::BulkRelative>(Vec3(0, 0, -0.26 * L));
   EXPECT_TRUE(far.needed<RebuildCriterion::BulkRelative>(skin, L));
+}
+
+TEST(RebuildCriterion, TexturedWallsAllowTheFullSkinAgainstTheFixedSpheres) {
+  const double skin = 2e-4, L = 0.1;
+  // The column falls 0.9 skin together: no pair distance changed, no grain went a skin.
+  RebuildCheck within, beyond, spread;
+  for (double dz : {-1.8e-4, -1.81e-4, -1.79e-4}) within.add<RebuildCriterion::BulkRelativeTextured>(Vec3(0, 0, dz));
+  EXPECT_FALSE(within.needed<RebuildCriterion::BulkRelativeTextured>(skin, L));
+  // One grain went 1.05 skin (it may reach a texture sphere it did not list): rebuild.
+  for (double dz : {-1.8e-4, -2.1e-4}) beyond.add<RebuildCriterion::BulkRelativeTextured>(Vec3(0, 0, dz));
+  EXPECT_TRUE(beyond.needed<RebuildCriterion::BulkRelativeTextured>(skin, L));
+  // Two grains closed in on each other by more than the skin: rebuild, as BulkRelative.
+  spread.add<RebuildCriterion::BulkRelativeTextured>(Vec3(0.55e-4, 0, 0));
+  spread.add<RebuildCriterion::BulkRelativeTextured>(Vec3(-0.55e-4, 0, 0));
+  EXPECT_FALSE(spread.needed<RebuildCriterion::BulkRelativeTextured>(skin, L));  // 1.1e-4 apart < skin
+  spread.add<RebuildCriterion::BulkRelativeTextured>(Vec3(1.05e-4, 0, 0));       // radial 1.05e-4 > skin/2
+  EXPECT_TRUE(spread.needed<RebuildCriterion::BulkRelativeTextured>(skin, L));
+}
+
+// The textured criterion against the absolute one and the all-pairs reference on a helix pipe
+// (tolerance 1e-9 m as above: rebuilds at other steps reorder the force sums).
+TEST(RebuildCriterion, TexturedCriterionMatchesTheGeneralPathAndTheReference) {
+  const Scene s = parse(R"({"contact_model":"liggghts-hertz","volume_fraction":0.3,"initial":{"radial_speed":0.3},
+      "pipe":{"length":0.04,"texture":{"kind":"helix","pitch":0.02}}})");
+  auto tex = make_texture(s);
+  Particles init = make_initial_state(s, tex).particles;
+  for (std::size_t i = 0; i < init.size(); ++i) init.v[i].z() = -1.0;
+  auto textured = make_engine(s, init, tex);
+  auto general = make_engine(s, init, tex, EngineChoice::General);
+  general->set_rebuild_criterion(RebuildCriterion::Absolute);
+  ReferenceSimulation ref(s, init, tex);
+  ASSERT_EQ(textured->rebuild_criterion(), RebuildCriterion::BulkRelativeTextured);
+  std::int64_t texture_contacts = 0;
+  for (int k = 0; k < 4; ++k) {
+    textured->advance(1000);
+    general->advance(1000);
+    texture_contacts += textured->last_counters().texture_contacts;
+  }
+  ref.advance(4000);
+  EXPECT_LT(worst_distance(textured->particles(), general->particles(), s.pipe.length), 1e-9);
+  EXPECT_LT(worst_distance(textured->particles(), ref.particles(), s.pipe.length), 1e-9);
+  EXPECT_LT(textured->neighbor_builds(), general->neighbor_builds());
+  EXPECT_GT(texture_contacts, 0);
+  std::printf("helix: %lld builds textured criterion, %lld absolute in 4000 steps\n",
+              static_cast<long long>(textured->neighbor_builds()), static_cast<long long>(general->neighbor_builds()));
 }
 
 // Tolerance: rebuilds re-sort the grains by cell, which changes the order of the force sums,

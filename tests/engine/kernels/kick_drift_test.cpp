@@ -70,7 +70,8 @@ RebuildCheck reference_pass(State& s, double dt, bool friction, RebuildCriterion
     if (d.z() > 0.5 * kL) d.z() -= kL;
     else if (d.z() < -0.5 * kL) d.z() += kL;
     if (c == RebuildCriterion::Absolute) check.add<RebuildCriterion::Absolute>(d);
-    else check.add<RebuildCriterion::BulkRelative>(d);
+    else if (c == RebuildCriterion::BulkRelative) check.add<RebuildCriterion::BulkRelative>(d);
+    else check.add<RebuildCriterion::BulkRelativeTextured>(d);
   }
   return check;
 }
@@ -83,7 +84,8 @@ TEST(KickDrift, EveryWidthGivesTheScalarBitsIncludingTailsAndTheSeam) {
   for (SimdIsa isa : {SimdIsa::Scalar, SimdIsa::Sse2, SimdIsa::Avx2, SimdIsa::Avx512}) {
     if (!cpu_supports(isa)) continue;
     for (bool friction : {false, true})
-      for (RebuildCriterion c : {RebuildCriterion::Absolute, RebuildCriterion::BulkRelative})
+      for (RebuildCriterion c : {RebuildCriterion::Absolute, RebuildCriterion::BulkRelative,
+                                 RebuildCriterion::BulkRelativeTextured})
         // n = 0 .. 19: every tail length 0 .. W-1 for W up to 8, with zero, one and two full blocks.
         for (std::size_t n = 0; n < 20; ++n) {
           State a(n, 7 + static_cast<unsigned>(n)), b(n, 7 + static_cast<unsigned>(n));
@@ -94,11 +96,12 @@ TEST(KickDrift, EveryWidthGivesTheScalarBitsIncludingTailsAndTheSeam) {
           EXPECT_TRUE(same_bits(got.max_r2, want.max_r2)) << at;
           EXPECT_TRUE(same_bits(got.max_z, want.max_z)) << at;
           EXPECT_TRUE(same_bits(got.min_z, want.min_z)) << at;
+          EXPECT_TRUE(same_bits(got.max_abs2, want.max_abs2)) << at;
           for (std::size_t i = 0; i < n; ++i) ASSERT_TRUE(a.x.z()[i] >= 0 && a.x.z()[i] < kL) << at;
           ++compared;
         }
   }
-  EXPECT_GE(compared, 2 * 2 * 2 * 20);  // at least the scalar and SSE2 widths ran
+  EXPECT_GE(compared, 2 * 2 * 3 * 20);  // at least the scalar and SSE2 widths ran
 }
 
 TEST(KickDrift, AWrongKernelIsCaughtByTheComparison) {
