@@ -24,7 +24,8 @@ std::string EngineVariant::describe() const {
 
 Engine::Engine(Scene scene, Particles p, std::vector<TextureSphere> texture, double a_n, SimdIsa isa)
     : scene_(std::move(scene)), p_(std::move(p)), texture_(std::move(texture)),
-      dt_(scene_.time.dt), a_n_(a_n), onsets_(scene_.species.size()), simd_(isa) {
+      dt_(scene_.time.dt), a_n_(a_n), onsets_(scene_.species.size()),
+      simd_(cpu_supports(isa) ? isa : SimdIsa::Scalar) {  // never a set this CPU lacks
   p_.wall_touch.resize(p_.size(), 0);  // a state built without the flags touches nothing yet
 }
 

@@ -115,7 +115,6 @@ KickDriftFn choose(SimdIsa isa) {
   return &pass_scalar<Fr, C>;
 }
 
-
 template <bool Fr>
 KickDriftFn choose(SimdIsa isa, RebuildCriterion c) {
   switch (c) {

@@ -20,6 +20,16 @@ expect_error() {
   ok
 }
 
+# A bad PIPEFLOW_SIMD (the SIMD cap, docs/performance.md) is refused before any command runs: exit 2,
+# the variable and its value named, nothing written; an accepted cap is reported in summary.json.
+PIPEFLOW_SIMD=avx9 "$bin" simulate "$root/campaigns/scenes/quickstart.json" --out "$tmp/out-simd" \
+  >"$tmp/stdout" 2>"$tmp/stderr"; rc=$?
+if [ $rc -eq 2 ] && grep -qF "PIPEFLOW_SIMD = 'avx9'" "$tmp/stderr" && [ ! -e "$tmp/out-simd" ]; then ok
+else bad "PIPEFLOW_SIMD=avx9: rc $rc, $(cat "$tmp/stderr")"; fi
+PIPEFLOW_SIMD=sse2 "$bin" simulate "$root/campaigns/scenes/quickstart.json" --quiet --out "$tmp/out-sse2" \
+  --set time.duration=0.03 --set time.transient=0 >/dev/null 2>&1 &&
+  grep -q '"engine_simd": "sse2"' "$tmp/out-sse2/summary.json" && ok || bad "PIPEFLOW_SIMD=sse2 not reported"
+
 for sub in "" simulate collide calibrate; do
   if "$bin" $sub --help >"$tmp/help" 2>&1 && grep -q -i "usage" "$tmp/help"; then ok; else bad "--help for '$sub'"; fi
 done
