@@ -48,6 +48,8 @@ void Engine::set_time_step(double dt, double t) {
 RebuildCriterion Engine::rebuild_criterion() const { return neighbors().criterion; }
 
 void Engine::set_rebuild_criterion(RebuildCriterion c) {
+  if (static_cast<std::uint32_t>(c) > static_cast<std::uint32_t>(RebuildCriterion::BulkRelativeTextured))
+    throw std::invalid_argument("unknown rebuild criterion");
   if (c == RebuildCriterion::BulkRelative && !texture_.empty())
     throw std::invalid_argument("the bulk-relative rebuild criterion needs a wall without texture");
   neighbors().criterion = c;

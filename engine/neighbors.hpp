@@ -108,7 +108,8 @@ struct RebuildCheck {
   template <RebuildCriterion C>
   void add(const Vec3& u) {
     if constexpr (C == RebuildCriterion::Absolute) {
-      max_r2 = std::max(max_r2, u.squaredNorm());
+      // Written out, (u_x^2 + u_y^2) + u_z^2: the order the vectorised pass uses (kick_drift.cpp).
+      max_r2 = std::max(max_r2, u.x() * u.x() + u.y() * u.y() + u.z() * u.z());
     } else {
       const double r2 = u.x() * u.x() + u.y() * u.y();
       max_r2 = std::max(max_r2, r2);

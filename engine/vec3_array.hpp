@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstring>
 #include <new>
+#include <utility>
 #include <vector>
 
 #include "engine/types.hpp"
@@ -56,6 +57,18 @@ class Vec3Array {
 
   Vec3Array() = default;
   explicit Vec3Array(std::size_t n) { resize(n); }
+  Vec3Array(const Vec3Array&) = default;
+  Vec3Array& operator=(const Vec3Array&) = default;
+  /// A moved-from array is empty (size and stride 0), not a size without storage.
+  Vec3Array(Vec3Array&& o) noexcept
+      : data_(std::move(o.data_)), n_(std::exchange(o.n_, 0)), stride_(std::exchange(o.stride_, 0)) {}
+  Vec3Array& operator=(Vec3Array&& o) noexcept {
+    data_ = std::move(o.data_);
+    n_ = std::exchange(o.n_, 0);
+    stride_ = std::exchange(o.stride_, 0);
+    o.data_.clear();
+    return *this;
+  }
 
   std::size_t size() const { return n_; }
   bool empty() const { return n_ == 0; }

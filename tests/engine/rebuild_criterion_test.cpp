@@ -75,10 +75,10 @@ TEST(RebuildCriterion, TexturedWallsAllowTheFullSkinAgainstTheFixedSpheres) {
   // One grain went 1.05 skin (it may reach a texture sphere it did not list): rebuild.
   for (double dz : {-1.8e-4, -2.1e-4}) beyond.add<RebuildCriterion::BulkRelativeTextured>(Vec3(0, 0, dz));
   EXPECT_TRUE(beyond.needed<RebuildCriterion::BulkRelativeTextured>(skin, L));
-  // Two grains closed in on each other by more than the skin: rebuild, as BulkRelative.
+  // Grain pairs as BulkRelative: radial moves within skin/2 pass, one beyond skin/2 rebuilds.
   spread.add<RebuildCriterion::BulkRelativeTextured>(Vec3(0.55e-4, 0, 0));
   spread.add<RebuildCriterion::BulkRelativeTextured>(Vec3(-0.55e-4, 0, 0));
-  EXPECT_FALSE(spread.needed<RebuildCriterion::BulkRelativeTextured>(skin, L));  // 1.1e-4 apart < skin
+  EXPECT_FALSE(spread.needed<RebuildCriterion::BulkRelativeTextured>(skin, L));  // |u| = 0.55e-4 < skin/2
   spread.add<RebuildCriterion::BulkRelativeTextured>(Vec3(1.05e-4, 0, 0));       // radial 1.05e-4 > skin/2
   EXPECT_TRUE(spread.needed<RebuildCriterion::BulkRelativeTextured>(skin, L));
 }

@@ -3,6 +3,8 @@
 // width continues bit for bit at another.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <cstring>
 #include <sstream>
 
 #include "engine/contact/liggghts_hertz.hpp"
@@ -25,11 +27,14 @@ void expect_same_state(const Engine& a, const Engine& b, const std::string& at) 
   const Particles &p = a.particles(), &q = b.particles();
   EXPECT_TRUE(p.x == q.x && p.v == q.v && p.omega == q.omega && p.f == q.f && p.tau == q.tau) << at;
   EXPECT_EQ(p.id, q.id) << at;
+  EXPECT_EQ(p.wall_touch, q.wall_touch) << at;
+  EXPECT_EQ(0, std::memcmp(p.wall_spring.data(), q.wall_spring.data(), p.size() * sizeof(Vec3))) << at;
   EXPECT_EQ(a.neighbor_builds(), b.neighbor_builds()) << at;
   ASSERT_EQ(a.contact_onsets().size(), b.contact_onsets().size());
   for (std::size_t k = 0; k < a.contact_onsets().size(); ++k) {
     EXPECT_EQ(a.contact_onsets()[k].grain, b.contact_onsets()[k].grain) << at;
     EXPECT_EQ(a.contact_onsets()[k].wall, b.contact_onsets()[k].wall) << at;
+    EXPECT_EQ(a.contact_onsets()[k].texture, b.contact_onsets()[k].texture) << at;
   }
 }
 
@@ -37,7 +42,12 @@ template <class F>
 void check_scene(const char* text) {
   const Scene s = parse(text);
   const auto tex = make_texture(s);
-  const InitialState init = make_initial_state(s, tex);
+  InitialState init = make_initial_state(s, tex);
+  // Falls of 0.5, 1 and 1.5 m/s on top of the placement's radial motion: the grains move apart
+  // (not only with the bulk), so that the lists are rebuilt and the grains permuted several
+  // times within the compared steps, under every rebuild criterion.
+  for (std::size_t i = 0; i < init.particles.size(); ++i)
+    init.particles.v[i].z() = -0.5 * static_cast<double>(1 + i % 3);
   auto scalar = at_width<F>(s, init, tex, SimdIsa::Scalar);
   scalar->advance(2000);
   std::stringstream ckp;
@@ -58,6 +68,8 @@ void check_scene(const char* text) {
     ++compared;
   }
   EXPECT_GE(compared, 1);  // SSE2 runs everywhere
+  if (compared < 3) std::printf("%d of 3 vector widths compared (the others not on this CPU)\n", compared);
+  EXPECT_GE(scalar->neighbor_builds(), 3) << text;  // rebuilds (and permutations) were compared
   EXPECT_GT(scalar->last_counters().pair_contacts + scalar->last_counters().wall_contacts, 0) << text;
 }
 
@@ -78,11 +90,17 @@ TEST(Simd, BinaryRunsGiveTheScalarBitsAtEveryWidth) {
           "species":[{"diameter":0.0024,"volume_share":0.5},{"diameter":0.0016,"volume_share":0.5}]})");
 }
 
-TEST(Simd, TheNamesRoundTripAndTheBaselineIsAlwaysThere) {
-  EXPECT_EQ(to_string(SimdIsa::Avx512), "avx512");
-  EXPECT_TRUE(cpu_supports(SimdIsa::Scalar));
-  EXPECT_TRUE(cpu_supports(SimdIsa::Sse2));
+TEST(Simd, TheRunsChoiceIsOneThisCpuHas) {
+  EXPECT_EQ(to_string(SimdIsa::Avx512), "avx512");  // the name PIPEFLOW_SIMD and summary.json use
   EXPECT_TRUE(cpu_supports(simd_isa()));
+  // An engine asked for a set the CPU lacks runs the scalar loops instead.
+  if (!cpu_supports(SimdIsa::Avx512)) {
+    const Scene s = parse(R"({"contact_model":"liggghts-hertz","volume_fraction":0.3,"pipe":{"length":0.05}})");
+    const auto tex = make_texture(s);
+    using Plain = Features<false, true, false>;
+    const auto e = at_width<Plain>(s, make_initial_state(s, tex), tex, SimdIsa::Avx512);
+    EXPECT_EQ(e->simd(), SimdIsa::Scalar);
+  }
 }
 
 }  // namespace

@@ -47,6 +47,23 @@ TEST(Vec3Array, ViewsWritesResizeAndEqualityAgree) {
   EXPECT_FALSE(a == b);
 }
 
+TEST(Vec3Array, CopiesKeepTheValuesAndAMovedFromArrayIsEmpty) {
+  Vec3Array a;
+  for (int i = 0; i < 9; ++i) a.push_back(Vec3(i, -i, 2 * i));
+  Vec3Array b = a;
+  EXPECT_TRUE(a == b);
+  Vec3Array c = std::move(a);
+  EXPECT_TRUE(c == b);
+  EXPECT_EQ(a.size(), 0u);  // NOLINT(bugprone-use-after-move): the moved-from state is the point
+  EXPECT_EQ(a.stride(), 0u);
+  a.push_back(Vec3(1, 2, 3));  // usable again
+  EXPECT_EQ(a.get(0), Vec3(1, 2, 3));
+  Vec3Array d;
+  d = std::move(c);
+  EXPECT_TRUE(d == b);
+  EXPECT_EQ(c.size(), 0u);  // NOLINT(bugprone-use-after-move)
+}
+
 TEST(Vec3Array, ParticlePermutationMovesEveryComponent) {
   Particles p;
   for (int i = 0; i < 10; ++i) p.add(Vec3(i, 2 * i, 3 * i), Vec3(-i, 0, i), 0.001, 2500, 0);
