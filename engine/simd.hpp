@@ -66,26 +66,24 @@ template <int W>
 [[gnu::always_inline]] inline Vd<W> min(Vd<W> a, Vd<W> b) {
   return b < a ? b : a;
 }
-/// Largest and smallest lane.
-template <int W>
-[[gnu::always_inline]] inline double hmax(Vd<W> a) {
+/// Largest and smallest lane (first lane kept on ties and NaN, as the lane-wise max/min).
+template <int W, class Better>
+[[gnu::always_inline]] inline double hbest(Vd<W> a, Better better) {
   if constexpr (W == 1) {
     return a;
   } else {
     double m = a[0];
-    for (int l = 1; l < W; ++l) m = a[l] > m ? a[l] : m;
+    for (int l = 1; l < W; ++l) m = better(a[l], m) ? a[l] : m;
     return m;
   }
 }
 template <int W>
+[[gnu::always_inline]] inline double hmax(Vd<W> a) {
+  return hbest<W>(a, [](double x, double m) { return x > m; });
+}
+template <int W>
 [[gnu::always_inline]] inline double hmin(Vd<W> a) {
-  if constexpr (W == 1) {
-    return a;
-  } else {
-    double m = a[0];
-    for (int l = 1; l < W; ++l) m = a[l] < m ? a[l] : m;
-    return m;
-  }
+  return hbest<W>(a, [](double x, double m) { return x < m; });
 }
 
 }  // namespace simd

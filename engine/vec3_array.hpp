@@ -92,19 +92,6 @@ class Vec3Array {
     d[stride_] = a.y();
     d[2 * stride_] = a.z();
   }
-  /// a[i] += b and a[i] -= b, component by component.
-  void add(std::size_t i, const Vec3& b) {
-    double* d = data_.data() + i;
-    d[0] += b.x();
-    d[stride_] += b.y();
-    d[2 * stride_] += b.z();
-  }
-  void sub(std::size_t i, const Vec3& b) {
-    double* d = data_.data() + i;
-    d[0] -= b.x();
-    d[stride_] -= b.y();
-    d[2 * stride_] -= b.z();
-  }
 
   Vec3Ptr<double> ptr() { return {x(), y(), z()}; }
   Vec3Ptr<const double> ptr() const { return {x(), y(), z()}; }
@@ -134,7 +121,6 @@ class Vec3Array {
     if (n_ == stride_) reserve_stride(stride_ ? 2 * stride_ : kVec3Pad);
     (*this)[n_++] = a;
   }
-  void set_zero() { std::fill(data_.begin(), data_.end(), 0.0); }
 
   /// The elements interleaved (x0 y0 z0 x1 ...): the layout of a std::vector<Vec3>.
   std::vector<Vec3> to_vector() const {

@@ -31,8 +31,8 @@ TEST(Vec3Array, ViewsWritesResizeAndEqualityAgree) {
   Vec3Array a(3);
   a[1] = Vec3(1, 2, 3);
   a[1].z() += 1;
-  a.add(2, Vec3(1, 1, 1));
-  a.sub(2, Vec3(0, 2, 0));
+  a.ptr().add(2, Vec3(1, 1, 1));
+  a.ptr().sub(2, Vec3(0, 2, 0));
   a.set(0, Vec3(-1, -2, -3));
   EXPECT_EQ(a.to_vector(), (std::vector<Vec3>{Vec3(-1, -2, -3), Vec3(1, 2, 4), Vec3(1, -1, 1)}));
   const Vec3Array b = Vec3Array::from_vector(a.to_vector());
