@@ -1,6 +1,11 @@
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
 #include <cstdio>
-#include <iostream>
 #include <filesystem>
+#include <iostream>
+#include <thread>
 
 #include "engine/texture.hpp"
 #include "cli/commands.hpp"
@@ -15,6 +20,7 @@ void add_simulate_command(CLI::App& app) {
     std::vector<std::string> set;
     bool json = false, quiet = false;
     std::int64_t vtk_every = 0;
+    int threads = 1;
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = app.add_subcommand("simulate", "Run one scene and print its summary");
@@ -25,12 +31,17 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--vtk-every", o->vtk_every, "Write a VTK particle snapshot every N steps (needs --out)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--quiet", o->quiet, "No progress lines on stderr");
+  cmd->add_option("--threads", o->threads,
+                  "Threads inside the run (default 1; 0: all cores). The same bits at every count; runs below " +
+                      std::to_string(kParallelMinGrains) + " grains step serially")
+      ->check(CLI::NonNegativeNumber);
   cmd->callback([o]() {
     const Scene scene = load_scene(o->scene, o->set);
     if (o->vtk_every > 0 && o->out.empty())
       throw InputError({{"--vtk-every", std::to_string(o->vtk_every), "needs --out DIR for the snapshots"}});
     RunHooks hooks;
     hooks.progress_seconds = o->quiet ? 0 : 10;
+    hooks.threads = o->threads > 0 ? o->threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     if (o->vtk_every > 0) {
       std::filesystem::create_directories(o->out + "/vtk");
       hooks.every_steps = o->vtk_every;
@@ -40,7 +51,10 @@ void add_simulate_command(CLI::App& app) {
         write_vtk_snapshot(o->out + name, e);
       };
     }
-    RunOutcome run = run_scene(scene, hooks);
+    // The run's threads: an arena of that many (TBB allows cores - 1 workers unless told more).
+    tbb::global_control allow(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(hooks.threads));
+    tbb::task_arena arena(hooks.threads);
+    RunOutcome run = arena.execute([&] { return run_scene(scene, hooks); });
     if (!o->out.empty()) {
       write_run_files(o->out, scene, run);
       if (o->vtk_every > 0) write_vtk_texture(o->out + "/vtk/texture.vtk", run.texture);
@@ -53,8 +67,9 @@ void add_simulate_command(CLI::App& app) {
       std::printf("particles %lld (+%lld texture spheres), phi = %.4f, variant %s\n",
                   static_cast<long long>(s.particles), static_cast<long long>(s.texture_spheres),
                   s.achieved_volume_fraction, s.engine_variant.c_str());
-      std::printf("%lld steps, %.4g s simulated in %.3g s (%.3g particle-steps/s)\n",
-                  static_cast<long long>(s.steps), s.sim_time, s.wall_seconds, s.particle_steps_per_second);
+      std::printf("%lld steps, %.4g s simulated in %.3g s (%.3g particle-steps/s, %d thread%s)\n",
+                  static_cast<long long>(s.steps), s.sim_time, s.wall_seconds, s.particle_steps_per_second,
+                  s.engine_threads, s.engine_threads == 1 ? "" : "s");
       std::printf("mass flux: mean %.6g +- %.2g kg/s over [%.3g, %.3g] s (%d batches), final %.6g kg/s\n",
                   s.mass_flux.mean, s.mass_flux.stderr_, scene.time.transient, scene.time.duration,
                   s.mass_flux.batches, s.mass_flux_final);

@@ -9,7 +9,7 @@
 
 #include "engine/contact/brilliantov.hpp"
 #include "engine/contact/liggghts_hertz.hpp"
-#include "engine/simulation.hpp"
+#include "engine/simulation_factory.hpp"
 #include "engine/texture.hpp"
 
 namespace pipeflow {
@@ -65,47 +65,23 @@ double neighbor_skin(const Scene& scene) {
   return std::clamp(s, 0.1, 0.2) * scene.d_min();
 }
 
-namespace {
-
-template <class Law, bool T, bool Fr, bool P>
-std::unique_ptr<Engine> build(const Scene& s, Particles p, std::vector<TextureSphere> t, double a_n,
-                              SimdIsa isa = simd_isa()) {
-  return std::make_unique<Simulation<Law, Features<T, Fr, P>>>(s, std::move(p), std::move(t), a_n, isa);
-}
-
-template <class Law, bool T, bool Fr>
-std::unique_ptr<Engine> pick_poly(const Scene& s, Particles p, std::vector<TextureSphere> t, double a) {
-  if (s.species.size() > 1) return build<Law, T, Fr, true>(s, std::move(p), std::move(t), a);
-  return build<Law, T, Fr, false>(s, std::move(p), std::move(t), a);
-}
-
-template <class Law, bool T>
-std::unique_ptr<Engine> pick_friction(const Scene& s, Particles p, std::vector<TextureSphere> t, double a) {
-  if (s.material.friction > 0) return pick_poly<Law, T, true>(s, std::move(p), std::move(t), a);
-  return pick_poly<Law, T, false>(s, std::move(p), std::move(t), a);
-}
-
-template <class Law>
-std::unique_ptr<Engine> pick_texture(const Scene& s, Particles p, std::vector<TextureSphere> t, double a) {
-  if (!t.empty()) return pick_friction<Law, true>(s, std::move(p), std::move(t), a);
-  return pick_friction<Law, false>(s, std::move(p), std::move(t), a);
-}
-
-}  // namespace
-
 std::unique_ptr<Engine> make_engine(const Scene& scene, Particles initial,
                                     std::vector<TextureSphere> texture, EngineChoice choice) {
-  if (choice == EngineChoice::General) {  // every feature on, scalar grain loops: the oracle
-    if (scene.contact_model == ContactModel::Brilliantov)
-      return build<BrilliantovLaw, true, true, true>(scene, std::move(initial), std::move(texture),
-                                                     scene_dissipation(scene), SimdIsa::Scalar);
-    return build<LiggghtsHertzLaw, true, true, true>(scene, std::move(initial), std::move(texture), 0.0,
-                                                     SimdIsa::Scalar);
+  // General: every feature on, scalar grain loops (the oracle). Otherwise only what the scene uses.
+  const bool general = choice == EngineChoice::General;
+  const bool textured = general || !texture.empty();
+  const bool friction = general || scene.material.friction > 0;
+  const bool poly = general || scene.species.size() > 1;
+  const SimdIsa isa = general ? SimdIsa::Scalar : simd_isa();
+  if (scene.contact_model == ContactModel::Brilliantov) {
+    const double a_n = scene_dissipation(scene);
+    if (textured)
+      return make_simulation<BrilliantovLaw, true>(scene, std::move(initial), std::move(texture), a_n, isa, friction, poly);
+    return make_simulation<BrilliantovLaw, false>(scene, std::move(initial), std::move(texture), a_n, isa, friction, poly);
   }
-  if (scene.contact_model == ContactModel::Brilliantov)
-    return pick_texture<BrilliantovLaw>(scene, std::move(initial), std::move(texture),
-                                        scene_dissipation(scene));
-  return pick_texture<LiggghtsHertzLaw>(scene, std::move(initial), std::move(texture), 0.0);
+  if (textured)
+    return make_simulation<LiggghtsHertzLaw, true>(scene, std::move(initial), std::move(texture), 0.0, isa, friction, poly);
+  return make_simulation<LiggghtsHertzLaw, false>(scene, std::move(initial), std::move(texture), 0.0, isa, friction, poly);
 }
 
 // ---------------------------------------------------------------------------- checkpoints

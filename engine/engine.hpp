@@ -37,6 +37,12 @@ struct EngineVariant {
   std::string describe() const;
 };
 
+/// Below this many grains a run steps serially whatever its thread count: the chunks' hand-offs
+/// would cost more than they share (measured: docs/performance.md, "Threads inside a run").
+inline constexpr std::size_t kParallelMinGrains = 4000;
+/// Chunks per thread of a threaded step (the chunking changes no bit; only the balance).
+inline constexpr std::size_t kChunksPerThread = 1;
+
 class Engine {
  public:
   virtual ~Engine() = default;
@@ -92,6 +98,19 @@ class Engine {
   RebuildCriterion rebuild_criterion() const;
   void set_rebuild_criterion(RebuildCriterion c);
 
+  /// Threads this run may step on from the next advance() on (1: serial). Above
+  /// kParallelMinGrains grains the step is cut into chunks that the calling TBB arena's threads
+  /// share; the results are the serial step's bits whatever the count (simulation.hpp, "threads
+  /// inside a run"). The caller chooses the arena: the scheduler's pool, or `simulate --threads`.
+  /// min_grains: the size from which threads are used (tests pass 0 to thread small scenes).
+  void set_threads(int threads, std::size_t min_grains = kParallelMinGrains) {
+    threads_ = threads < 1 ? 1 : threads;
+    min_parallel_grains_ = min_grains;
+  }
+  int threads() const { return threads_; }
+  /// Threads the step actually uses: threads(), or 1 below the size threshold.
+  int threads_used() const { return p_.size() >= min_parallel_grains_ ? threads_ : 1; }
+
   /// Bit-exact checkpoint of the full dynamic state (particles, histories, neighbour list).
   void save(std::ostream& out) const;
   void restore(std::istream& in);
@@ -112,6 +131,8 @@ class Engine {
   std::int64_t step0_ = 0;  ///< step count at set_time_step
   std::vector<ContactOnsets> onsets_;  ///< per species
   SimdIsa simd_;
+  int threads_ = 1;
+  std::size_t min_parallel_grains_ = kParallelMinGrains;
   struct NeighborState;
   virtual class NeighborList& neighbors() = 0;
   virtual const class NeighborList& neighbors() const = 0;

@@ -118,6 +118,14 @@ struct RebuildCheck {
       if constexpr (C == RebuildCriterion::BulkRelativeTextured) max_abs2 = std::max(max_abs2, r2 + u.z() * u.z());
     }
   }
+  /// The reduction over two sets of grains from the reductions of each (maxima and minima: exact
+  /// in any order).
+  void merge(const RebuildCheck& o) {
+    max_r2 = std::max(max_r2, o.max_r2);
+    max_z = std::max(max_z, o.max_z);
+    min_z = std::min(min_z, o.min_z);
+    max_abs2 = std::max(max_abs2, o.max_abs2);
+  }
   template <RebuildCriterion C>
   bool needed(double skin, double length) const {
     const double limit2 = 0.25 * skin * skin;

@@ -6,11 +6,16 @@
 #include <cmath>
 #include <utility>
 
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+#include <tbb/task_arena.h>
+
 #include "engine/contact/kinematics.hpp"
 #include "engine/engine.hpp"
 #include "engine/kernels/kick_drift.hpp"
 #include "engine/material.hpp"
 #include "engine/neighbors.hpp"
+#include "engine/simulation_factory.hpp"
 
 namespace pipeflow {
 
@@ -67,13 +72,20 @@ class Simulation final : public Engine {
   /// The step loop is compiled once per instruction set (GCC's target attribute; the step, the
   /// force loop and the contact laws are always inlined into it), so the scalar contact code
   /// also gets the wider set's encodings. -ffp-contract=off keeps every clone's bits equal.
+  /// Sanitizer builds define PIPEFLOW_ONE_STEP_LOOP (engine/CMakeLists.txt): the clones differ
+  /// only in encodings (the Release suite tests them against each other), and compiling three
+  /// instrumented copies of 16 force loops was most of CI's sanitizer build.
   void advance(std::int64_t steps) override {
+    parallel_ = threads_ > 1 && p_.size() >= min_parallel_grains_;
+    if (parallel_) prepare_chunks();
+#ifndef PIPEFLOW_ONE_STEP_LOOP
     switch (simd_) {
       case SimdIsa::Avx512: return advance_avx512(steps);
       case SimdIsa::Avx2: return advance_avx2(steps);
       case SimdIsa::Scalar:
       case SimdIsa::Sse2: break;
     }
+#endif
     for (std::int64_t s = 0; s < steps; ++s) step();
   }
 
@@ -82,12 +94,14 @@ class Simulation final : public Engine {
   }
 
  private:
+#ifndef PIPEFLOW_ONE_STEP_LOOP
   __attribute__((target("avx2"))) void advance_avx2(std::int64_t steps) {
     for (std::int64_t s = 0; s < steps; ++s) step();
   }
   __attribute__((target("avx512f"))) void advance_avx512(std::int64_t steps) {
     for (std::int64_t s = 0; s < steps; ++s) step();
   }
+#endif
 
   NeighborList& neighbors() override { return nl_; }
   const NeighborList& neighbors() const override { return nl_; }
@@ -98,35 +112,44 @@ class Simulation final : public Engine {
   /// (x_{n+1}, v_{n+1/2}). Mathematically the same scheme as LIGGGHTS nve/sphere; synchronised
   /// velocities v_n = v_{n-1/2} + dt/2 a_n come from Engine::velocity().
   [[gnu::always_inline]] void step() {
-    // The criterion is fixed for the run: one branch per step, none per grain.
-    switch (nl_.criterion) {
-      case RebuildCriterion::BulkRelative: return step_with<RebuildCriterion::BulkRelative>();
-      case RebuildCriterion::BulkRelativeTextured: return step_with<RebuildCriterion::BulkRelativeTextured>();
-      case RebuildCriterion::Absolute: return step_with<RebuildCriterion::Absolute>();
-    }
-  }
-
-  template <RebuildCriterion C>
-  [[gnu::always_inline]] void step_with() {
+    if (parallel_) return step_parallel();
     const double L = scene_.pipe.length;
-    const RebuildCheck check = simd_ == SimdIsa::Scalar
-                                   ? kick_drift_scalar<C>()
-                                   : kick_drift_[static_cast<int>(C)](kick_drift_arrays(), dt_, L);
-    if (check.needed<C>(nl_.skin(), L)) nl_.build(p_);
+    if (kick_drift_and_check(L)) nl_.build(p_);
     const double fw_old = counters_.wall_force_z;
     compute_forces();
     wall_impulse_z_ += 0.5 * dt_ * (fw_old + counters_.wall_force_z);
     ++step_;
   }
 
+  /// The kick/drift pass and the rebuild criterion's test on its reduction. The criterion is
+  /// fixed for the run: one branch per step, none per grain. (Not inlined into step: the force
+  /// loop is then compiled once per instruction set, not once per criterion as well; that cut
+  /// engine.cpp's compile 3x, and ASan's most of all.)
+  [[gnu::noinline]] bool kick_drift_and_check(double L) {
+    switch (nl_.criterion) {
+      case RebuildCriterion::BulkRelative: return kick_drift_with<RebuildCriterion::BulkRelative>(L);
+      case RebuildCriterion::BulkRelativeTextured: return kick_drift_with<RebuildCriterion::BulkRelativeTextured>(L);
+      case RebuildCriterion::Absolute: break;
+    }
+    return kick_drift_with<RebuildCriterion::Absolute>(L);
+  }
+
+  template <RebuildCriterion C>
+  bool kick_drift_with(double L) {
+    const RebuildCheck check = simd_ == SimdIsa::Scalar
+                                   ? kick_drift_scalar<C>()
+                                   : kick_drift_[static_cast<int>(C)](kick_drift_arrays(), dt_, L);
+    return check.needed<C>(nl_.skin(), L);
+  }
+
   /// The kick/drift pass one grain at a time on 3-vectors: the reference of the vectorised
   /// kernels (engine/kernels/kick_drift.hpp), and the pass of the General engine.
   template <RebuildCriterion C>
-  RebuildCheck kick_drift_scalar() {
-    const std::size_t n = p_.size();
+  RebuildCheck kick_drift_scalar(std::size_t i0 = 0, std::size_t i1 = SIZE_MAX) {
+    i1 = std::min(i1, p_.size());
     const double L = scene_.pipe.length, halfL = 0.5 * L, dt = dt_;
     RebuildCheck check;
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = i0; i < i1; ++i) {
       const Vec3 v = p_.v.get(i) + (dt * p_.inv_mass[i]) * p_.f.get(i);
       p_.v.set(i, v);
       if constexpr (F::friction) {
@@ -146,12 +169,13 @@ class Simulation final : public Engine {
     return check;
   }
 
-  KickDriftArrays kick_drift_arrays() {
-    return {p_.x.x(),     p_.x.y(),     p_.x.z(),     p_.v.x(),           p_.v.y(),
-            p_.v.z(),     p_.f.x(),     p_.f.y(),     p_.f.z(),           p_.omega.x(),
-            p_.omega.y(), p_.omega.z(), p_.tau.x(),   p_.tau.y(),         p_.tau.z(),
-            nl_.x_at_build.x(), nl_.x_at_build.y(), nl_.x_at_build.z(), p_.inv_mass.data(),
-            p_.inv_inertia.data(), p_.mass.data(), p_.size()};
+  /// The pass's arrays from grain i0 on, n of them (all grains by default).
+  KickDriftArrays kick_drift_arrays(std::size_t i0 = 0, std::size_t n = SIZE_MAX) {
+    return {p_.x.x() + i0,     p_.x.y() + i0,     p_.x.z() + i0,     p_.v.x() + i0,     p_.v.y() + i0,
+            p_.v.z() + i0,     p_.f.x() + i0,     p_.f.y() + i0,     p_.f.z() + i0,     p_.omega.x() + i0,
+            p_.omega.y() + i0, p_.omega.z() + i0, p_.tau.x() + i0,   p_.tau.y() + i0,   p_.tau.z() + i0,
+            nl_.x_at_build.x() + i0, nl_.x_at_build.y() + i0, nl_.x_at_build.z() + i0, p_.inv_mass.data() + i0,
+            p_.inv_inertia.data() + i0, p_.mass.data() + i0, std::min(n, p_.size() - i0)};
   }
 
   const Params& pair_params(std::size_t i, std::size_t j) const {
@@ -189,16 +213,55 @@ class Simulation final : public Engine {
     Vec3 f = Vec3::Zero(), tau = Vec3::Zero();  ///< contact force and torque on grain i
     bool touched = false;                        ///< some contact acted on i
   };
-  struct StepSums {
-    StepCounters c;
-    double max_ratio;
-    double max_approach;  ///< fastest overlap rate d(xi)/dt of any contact [m/s]
-  };
   /// What a contact reads and writes of the grains, as component pointers taken once per force
   /// evaluation (locals of the loop after inlining, so never reloaded).
   struct GrainArrays {
     Vec3Ptr<const double> v, w;
     Vec3Ptr<double> f, tau;
+  };
+  struct StepSums {
+    StepCounters c;
+    double max_ratio;
+    double max_approach;  ///< fastest overlap rate d(xi)/dt of any contact [m/s]
+  };
+  /// One thread: the reaction of a pair goes straight onto grain j, a fixed body's force along z
+  /// into the running sum, grain i's own sums onto i once its contacts are done.
+  struct SerialSums : StepSums {
+    [[gnu::always_inline]] static void react(const GrainArrays& a, std::uint32_t j, std::uint32_t /*k*/,
+                                             const Vec3& force, const Vec3& torque_j) {
+      a.f.sub(j, force);
+      if constexpr (F::friction) a.tau.sub(j, torque_j);
+    }
+    void fixed_force_z(double fz) { this->c.wall_force_z += fz; }
+    [[gnu::always_inline]] static void own(const GrainArrays& a, std::size_t i, const GrainSums& g) {
+      if (g.touched) {
+        a.f.add(i, g.f);
+        if constexpr (F::friction) a.tau.add(i, g.tau);
+      }
+    }
+  };
+  /// A chunk of grains on one of several threads: nothing outside the chunk's own grains and list
+  /// entries is written. A pair's reaction is kept per list entry k, grain i's own sums per grain,
+  /// a fixed body's force along z in the chunk's sequence; gather_range and reduce_chunks apply
+  /// them afterwards in the serial loop's order, so the bits do not depend on the threads.
+  struct ChunkSums : StepSums {
+    Vec3Ptr<double> rf, rt;           ///< per list entry: reaction force, torque on j
+    Vec3Ptr<double> gf, gt;           ///< per grain: own force and torque sums
+    std::uint8_t* touched;            ///< per grain: g.touched
+    std::vector<double>* fixed_fz;    ///< the chunk's fixed-body forces along z, in loop order
+    [[gnu::always_inline]] void react(const GrainArrays&, std::uint32_t /*j*/, std::uint32_t k, const Vec3& force,
+                                      const Vec3& torque_j) const {
+      rf.set(k, force);
+      if constexpr (F::friction) rt.set(k, torque_j);
+    }
+    void fixed_force_z(double fz) { fixed_fz->push_back(fz); }
+    [[gnu::always_inline]] void own(const GrainArrays&, std::size_t i, const GrainSums& g) const {
+      touched[i] = g.touched;
+      if (g.touched) {
+        gf.set(i, g.f);
+        if constexpr (F::friction) gt.set(i, g.tau);
+      }
+    }
   };
 
   /// Adds every contact force and torque to f and tau (which hold gravity, see reset_force).
@@ -214,9 +277,19 @@ class Simulation final : public Engine {
   /// tangential history are cleared together (a set history implies a set flag, so the apart
   /// path reads one byte instead of the 24-byte history).
   [[gnu::always_inline]] void compute_forces() {
-    const std::size_t n = p_.size();
+    SerialSums sums{{StepCounters{}, max_overlap_ratio_, max_approach_speed_}};
+    force_range(0, p_.size(), sums, onsets_.data());
+    counters_ = sums.c;
+    max_overlap_ratio_ = sums.max_ratio;
+    max_approach_speed_ = sums.max_approach;
+  }
+
+  /// The force loop over the grains i0 <= i < i1 (their own list entries, wall and texture). S
+  /// says where what is not grain i's own goes: SerialSums onto the partner grains and into the
+  /// running sums, ChunkSums into per-entry buffers that gather_range adds in the serial order.
+  template <class S>
+  [[gnu::always_inline]] void force_range(std::size_t i0, std::size_t i1, S& sums, ContactOnsets* __restrict onsets) {
     const double L = scene_.pipe.length, halfL = 0.5 * L, R = scene_.pipe_radius();
-    StepSums sums{StepCounters{}, max_overlap_ratio_, max_approach_speed_};
     // Raw array pointers: the arrays do not alias (a promise to the compiler).
     const double* __restrict px = p_.x.x();
     const double* __restrict py = p_.x.y();
@@ -227,9 +300,8 @@ class Simulation final : public Engine {
     Vec3* __restrict spring = nl_.spring.data();
     std::uint8_t* __restrict touch = nl_.touch.data();
     std::uint8_t* __restrict wall_touch = p_.wall_touch.data();
-    ContactOnsets* __restrict onsets = onsets_.data();
     const GrainArrays a{std::as_const(p_.v).ptr(), std::as_const(p_.omega).ptr(), p_.f.ptr(), p_.tau.ptr()};
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = i0; i < i1; ++i) {
       const double xi = px[i], yi = py[i], zi = pz[i], ri = radius[i];
       GrainSums g;
       for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
@@ -275,14 +347,8 @@ class Simulation final : public Engine {
           texture_contact(a, i, k, ri, t.radius, Vec3(dx, dy, dz), r2, g, sums);
         }
       }
-      if (g.touched) {
-        a.f.add(i, g.f);
-        if constexpr (F::friction) a.tau.add(i, g.tau);
-      }
+      sums.own(a, i, g);
     }
-    counters_ = sums.c;
-    max_overlap_ratio_ = sums.max_ratio;
-    max_approach_speed_ = sums.max_approach;
   }
 
   /// A contact that was on (flag set) is found apart: clear the flag and, with friction, the
@@ -311,8 +377,9 @@ class Simulation final : public Engine {
 
   /// Grain pair (i, j) in contact (list entry k, radius r_i = ri): d = x_i - x_j (minimum image),
   /// r2 = |d|^2 < (r_i + r_j)^2.
+  template <class S>
   [[gnu::always_inline]] void pair_contact(const GrainArrays& a, std::size_t i, std::uint32_t j, std::uint32_t k, double ri,
-                                           const Vec3& d, double r2, GrainSums& g, StepSums& s) {
+                                           const Vec3& d, double r2, GrainSums& g, S& s) {
     const double rj = F::poly ? p_.radius[j] : ri;
     const double dist = std::sqrt(r2);
     const Vec3 nrm = d / dist;
@@ -329,11 +396,12 @@ class Simulation final : public Engine {
       // Torque on each body: (contact point - centre) x F_t = -r n x F_t (same sign for both).
       const Vec3 nxf = cross(nrm, cf.ft);
       g.tau -= ri * nxf;
-      a.tau.sub(j, rj * nxf);
+      s.react(a, j, k, force, rj * nxf);
+    } else {
+      s.react(a, j, k, force, Vec3::Zero());
     }
     g.f += force;
     g.touched = true;
-    a.f.sub(j, force);
     ++s.c.pair_contacts;
     s.max_ratio = std::max(s.max_ratio, ck.xi / (2 * std::min(ri, rj)));
     s.max_approach = std::max(s.max_approach, ck.xidot);
@@ -341,25 +409,27 @@ class Simulation final : public Engine {
 
   /// Grain i (radius ri, at x, y) touching the cylinder: rho2 = x^2 + y^2 > lim^2 with
   /// lim = R - ri; overlap xi = ri - (R - rho), normal pointing into the pipe.
+  template <class S>
   [[gnu::always_inline]] void wall_contact(const GrainArrays& a, std::size_t i, double ri, double x, double y, double rho2,
-                                           double lim, GrainSums& g, StepSums& s) {
+                                           double lim, GrainSums& g, S& s) {
     const double rho = std::sqrt(rho2);
     const Vec3 nrm(-x / rho, -y / rho, 0.0);
     const double overlap = rho - lim;
     const Vec3 force = fixed_body_contact(a, i, ri, nrm, overlap, wall_params(i), p_.wall_spring[i], g, s);
-    s.c.wall_force_z += force.z();
+    s.fixed_force_z(force.z());
     ++s.c.wall_contacts;
     s.max_ratio = std::max(s.max_ratio, overlap / (2 * ri));
   }
 
   /// Grain i (radius ri) touching texture sphere (list entry k, radius rt): d = x_i - x_t,
   /// r2 = |d|^2.
+  template <class S>
   [[gnu::always_inline]] void texture_contact(const GrainArrays& a, std::size_t i, std::uint32_t k, double ri, double rt,
-                                              const Vec3& d, double r2, GrainSums& g, StepSums& s) {
+                                              const Vec3& d, double r2, GrainSums& g, S& s) {
     const double dist = std::sqrt(r2), overlap = ri + rt - dist;
     const Vec3 force =
         fixed_body_contact(a, i, ri, d / dist, overlap, texture_params(i), nl_.tspring[k], g, s);
-    s.c.wall_force_z += force.z();
+    s.fixed_force_z(force.z());
     ++s.c.texture_contacts;
     s.max_ratio = std::max(s.max_ratio, overlap / (2 * std::min(ri, rt)));
   }
@@ -367,9 +437,10 @@ class Simulation final : public Engine {
   /// Grain i (radius ri) against a body that does not move (cylinder or texture sphere): unit
   /// normal nrm from the body to i, overlap xi > 0 [m]. Adds force and torque to g; returns the
   /// force on i [N].
+  template <class S>
   [[gnu::always_inline]] Vec3 fixed_body_contact(const GrainArrays& a, std::size_t i, double ri, const Vec3& nrm,
                                                  double overlap, const Params& params, Vec3& spring,
-                                                 GrainSums& g, StepSums& s) {
+                                                 GrainSums& g, S& s) {
     const Vec3 wi = F::friction ? a.w.get(i) : Vec3::Zero();
     const Vec3 vrel = contact_velocity(a.v.get(i), Vec3::Zero(), wi, Vec3::Zero(), ri, 0.0, nrm);
     const double vn = vrel.dot(nrm);
@@ -386,9 +457,187 @@ class Simulation final : public Engine {
     return force;
   }
 
+  // ------------------------------------------------------------------ threads inside a run
+  // The step on several threads (Engine::set_threads), with the serial step's bits: the grains are
+  // cut into fixed chunks; the kick/drift pass and the force loop run chunk by chunk, nothing a
+  // chunk computes is written outside its own grains and list entries, and what the serial loop
+  // adds to other grains (a pair's reaction on j) or sums over all grains (the wall's force along
+  // z, contact counts, onsets, maxima) is applied afterwards in the serial loop's order: per grain
+  // k, the reactions of its pairs in list order (every pair of k with k as partner has i < k, so
+  // all of them come before k's own sums, docs/performance.md "Threads inside a run"), then its
+  // own sums. The chunking therefore changes no bit, whatever the thread count.
+
+  /// One chunk's outputs; aligned so that two chunks never share a cache line.
+  struct alignas(64) ChunkOut {
+    StepSums sums{};
+    std::vector<ContactOnsets> onsets;
+    std::vector<double> fixed_fz;
+    RebuildCheck check;
+  };
+
+  /// Chunk bounds (multiples of 8 grains, so every chunk but the last keeps the arrays' 64-byte
+  /// alignment), per-grain buffers, the per-entry reaction buffers and the partner lists.
+  void prepare_chunks() {
+    const std::size_t n = p_.size();
+    const std::size_t nc = std::min<std::size_t>(static_cast<std::size_t>(threads_) * kChunksPerThread, (n + 7) / 8);
+    bound_.assign(nc + 1, n);
+    for (std::size_t c = 0; c < nc; ++c) bound_[c] = (n * c / nc) & ~std::size_t{7};
+    chunks_.resize(nc);
+    for (ChunkOut& o : chunks_) o.onsets.assign(scene_.species.size(), ContactOnsets{});
+    own_f_.resize(n);
+    own_tau_.resize(n);
+    own_touched_.assign(n, 0);
+    list_partners_of();
+    select_chunk_kernels();
+  }
+
+  /// For every grain k, the list entries whose partner is k, in list order (a counting sort of
+  /// `partner`): the order the serial loop subtracts their reactions from k. Redone after every
+  /// list build; also sizes the per-entry reaction buffers.
+  void list_partners_of() {
+    const std::size_t n = p_.size(), np = nl_.partner.size();
+    in_start_.assign(n + 1, 0);
+    for (std::size_t k = 0; k < np; ++k) ++in_start_[nl_.partner[k] + 1];
+    for (std::size_t i = 0; i < n; ++i) in_start_[i + 1] += in_start_[i];
+    in_entry_.resize(np);
+    fill_.assign(in_start_.begin(), in_start_.end() - 1);
+    for (std::size_t k = 0; k < np; ++k) in_entry_[fill_[nl_.partner[k]]++] = static_cast<std::uint32_t>(k);
+    reaction_f_.resize(np);
+    if constexpr (F::friction) reaction_tau_.resize(np);
+  }
+
+  /// Runs body(c) for every chunk on the threads of the calling arena. isolate: a thread waiting
+  /// for this step's chunks takes no other work meanwhile (no other run's task, whose end it would
+  /// then wait for).
+  template <class Body>
+  void for_each_chunk(const Body& body) {
+    tbb::this_task_arena::isolate([&] {
+      tbb::parallel_for(std::size_t{0}, chunks_.size(), [&](std::size_t c) { body(c); }, tbb::simple_partitioner{});
+    });
+  }
+
+  [[gnu::noinline]] void step_parallel() {
+    switch (nl_.criterion) {
+      case RebuildCriterion::BulkRelative: return step_parallel_with<RebuildCriterion::BulkRelative>();
+      case RebuildCriterion::BulkRelativeTextured: return step_parallel_with<RebuildCriterion::BulkRelativeTextured>();
+      case RebuildCriterion::Absolute: break;
+    }
+    step_parallel_with<RebuildCriterion::Absolute>();
+  }
+
+  template <RebuildCriterion C>
+  void step_parallel_with() {
+    const double L = scene_.pipe.length;
+    for_each_chunk([this, L](std::size_t c) {
+      const std::size_t i0 = bound_[c], i1 = bound_[c + 1];
+      chunks_[c].check = simd_ == SimdIsa::Scalar
+                             ? kick_drift_scalar<C>(i0, i1)
+                             : kick_drift_[static_cast<int>(C)](kick_drift_arrays(i0, i1 - i0), dt_, L);
+    });
+    RebuildCheck check = chunks_[0].check;
+    for (std::size_t c = 1; c < chunks_.size(); ++c) check.merge(chunks_[c].check);
+    if (check.needed<C>(nl_.skin(), L)) {
+      nl_.build(p_);
+      list_partners_of();
+    }
+    const double fw_old = counters_.wall_force_z;
+    for_each_chunk([this](std::size_t c) { (this->*force_chunk_)(c); });
+    for_each_chunk([this](std::size_t c) { gather_range(bound_[c], bound_[c + 1]); });
+    reduce_chunks();
+    wall_impulse_z_ += 0.5 * dt_ * (fw_old + counters_.wall_force_z);
+    ++step_;
+  }
+
+  /// The force loop over chunk c into its ChunkOut and the per-entry and per-grain buffers.
+  [[gnu::always_inline]] void force_chunk_body(std::size_t c) {
+    ChunkOut& o = chunks_[c];
+    o.fixed_fz.clear();
+    std::fill(o.onsets.begin(), o.onsets.end(), ContactOnsets{});
+    ChunkSums s{{StepCounters{}, max_overlap_ratio_, max_approach_speed_},
+                reaction_f_.ptr(), reaction_tau_.ptr(), own_f_.ptr(), own_tau_.ptr(), own_touched_.data(),
+                &o.fixed_fz};
+    force_range(bound_[c], bound_[c + 1], s, o.onsets.data());
+    o.sums = s;
+  }
+  void force_chunk(std::size_t c) { force_chunk_body(c); }
+#ifndef PIPEFLOW_ONE_STEP_LOOP
+  __attribute__((target("avx2"))) void force_chunk_avx2(std::size_t c) { force_chunk_body(c); }
+  __attribute__((target("avx512f"))) void force_chunk_avx512(std::size_t c) { force_chunk_body(c); }
+#endif
+  void select_chunk_kernels() {
+    force_chunk_ = &Simulation::force_chunk;
+#ifndef PIPEFLOW_ONE_STEP_LOOP
+    if (simd_ == SimdIsa::Avx512) force_chunk_ = &Simulation::force_chunk_avx512;
+    if (simd_ == SimdIsa::Avx2) force_chunk_ = &Simulation::force_chunk_avx2;
+#endif
+  }
+
+  /// Grains i0 <= k < i1: the reactions of the entries with partner k, in list order, then k's own
+  /// sums: what the serial loop adds to f_k and tau_k, in its order.
+  void gather_range(std::size_t i0, std::size_t i1) {
+    const Vec3Ptr<double> f = p_.f.ptr(), tau = p_.tau.ptr();
+    const Vec3Ptr<const double> rf = std::as_const(reaction_f_).ptr(), rt = std::as_const(reaction_tau_).ptr();
+    const Vec3Ptr<const double> gf = std::as_const(own_f_).ptr(), gt = std::as_const(own_tau_).ptr();
+    const std::uint8_t* __restrict touch = nl_.touch.data();
+    for (std::size_t k = i0; k < i1; ++k) {
+      for (std::uint32_t q = in_start_[k]; q < in_start_[k + 1]; ++q) {
+        const std::uint32_t e = in_entry_[q];
+        if (!touch[e]) continue;  // not in contact at this evaluation: no reaction
+        f.sub(k, rf.get(e));
+        if constexpr (F::friction) tau.sub(k, rt.get(e));
+      }
+      if (own_touched_[k]) {
+        f.add(k, gf.get(k));
+        if constexpr (F::friction) tau.add(k, gt.get(k));
+      }
+    }
+  }
+
+  /// The chunks' sums in chunk order: counts and onsets (integers), maxima, and the fixed-body
+  /// forces along z added one by one as the serial loop adds them.
+  void reduce_chunks() {
+    StepCounters sum{};
+    double max_ratio = max_overlap_ratio_, max_approach = max_approach_speed_;
+    for (const ChunkOut& o : chunks_) {
+      sum.pair_contacts += o.sums.c.pair_contacts;
+      sum.wall_contacts += o.sums.c.wall_contacts;
+      sum.texture_contacts += o.sums.c.texture_contacts;
+      for (double fz : o.fixed_fz) sum.wall_force_z += fz;
+      max_ratio = std::max(max_ratio, o.sums.max_ratio);
+      max_approach = std::max(max_approach, o.sums.max_approach);
+      for (std::size_t sp = 0; sp < onsets_.size(); ++sp) {
+        onsets_[sp].grain += o.onsets[sp].grain;
+        onsets_[sp].wall += o.onsets[sp].wall;
+        onsets_[sp].texture += o.onsets[sp].texture;
+      }
+    }
+    counters_ = sum;
+    max_overlap_ratio_ = max_ratio;
+    max_approach_speed_ = max_approach;
+  }
+
+  bool parallel_ = false;  ///< this advance() steps on chunks (threads_ > 1, enough grains)
+  std::vector<std::size_t> bound_;
+  std::vector<ChunkOut> chunks_;
+  Vec3Array own_f_, own_tau_, reaction_f_, reaction_tau_;
+  std::vector<std::uint8_t> own_touched_;
+  std::vector<std::uint32_t> in_start_, in_entry_, fill_;
+  void (Simulation::*force_chunk_)(std::size_t) = &Simulation::force_chunk;
+
   std::vector<Params> pair_, wall_, texture_params_;
   NeighborList nl_;
   KickDriftFn kick_drift_[3];  ///< by RebuildCriterion; not used when simd_ is Scalar
 };
+
+template <class Law, bool Texture>
+std::unique_ptr<Engine> make_simulation(const Scene& scene, Particles p, std::vector<TextureSphere> texture,
+                                        double a_n, SimdIsa isa, bool friction, bool poly) {
+  auto make = [&]<bool Fr, bool P>() -> std::unique_ptr<Engine> {
+    return std::make_unique<Simulation<Law, Features<Texture, Fr, P>>>(scene, std::move(p), std::move(texture),
+                                                                        a_n, isa);
+  };
+  if (friction) return poly ? make.template operator()<true, true>() : make.template operator()<true, false>();
+  return poly ? make.template operator()<false, true>() : make.template operator()<false, false>();
+}
 
 }  // namespace pipeflow

@@ -38,6 +38,11 @@ struct Vec3Ptr {
   T* y;
   T* z;
   Vec3 get(std::size_t i) const { return {x[i], y[i], z[i]}; }
+  void set(std::size_t i, const Vec3& b) const {
+    x[i] = b.x();
+    y[i] = b.y();
+    z[i] = b.z();
+  }
   void add(std::size_t i, const Vec3& b) const {
     x[i] += b.x();
     y[i] += b.y();

@@ -243,12 +243,14 @@ RunSummary SceneRunner::summary() const {
   s.neighbor_builds = engine_->neighbor_builds();
   s.engine_variant = engine_->variant().describe();
   s.engine_simd = to_string(engine_->simd());
+  s.engine_threads = engine_->threads_used();
   s.stop_reason = stop_reason_.empty() ? "running" : stop_reason_;
   return s;
 }
 
 RunOutcome run_scene(const Scene& scene, const RunHooks& hooks) {
   SceneRunner runner(scene);
+  runner.set_threads(hooks.threads);
   auto last_report = Clock::now();
   std::int64_t next_hook = 0;
   auto maybe_hook = [&]() {
@@ -299,6 +301,7 @@ Json summary_to_json(const RunSummary& s) {
               {"neighbor_builds", s.neighbor_builds},
               {"engine_variant", s.engine_variant},
               {"engine_simd", s.engine_simd},
+              {"engine_threads", s.engine_threads},
               {"stop_reason", s.stop_reason}};
 }
 

@@ -36,6 +36,7 @@ struct RunSummary {
   std::int64_t neighbor_builds = 0;
   std::string engine_variant;
   std::string engine_simd;        ///< SIMD set of the grain loops (same bits at every choice)
+  int engine_threads = 1;         ///< threads the steps ran on (same bits at every count)
   std::string stop_reason;        ///< "duration", "converged" or "jammed"
 };
 
@@ -76,6 +77,8 @@ class SceneRunner {
   /// The run's initial state (fresh runs only; empty after a resume).
   const Particles& initial() const { return initial_; }
   double stepping_seconds() const { return stepping_; }
+  /// Threads inside the run from the next advance() on (Engine::set_threads; the same bits).
+  void set_threads(int threads) { engine_->set_threads(threads); }
 
   std::vector<std::uint8_t> checkpoint() const;
   RunSummary summary() const;
@@ -104,6 +107,8 @@ struct RunHooks {
   std::function<void(const Engine&)> on_every;
   /// Progress reports on stderr about every this many wall seconds (0: silent).
   double progress_seconds = 0;
+  /// Threads inside the run (Engine::set_threads), on the calling TBB arena.
+  int threads = 1;
 };
 
 struct RunOutcome {

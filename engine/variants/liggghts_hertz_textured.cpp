@@ -1,0 +1,9 @@
+// The four Simulation variants (friction x species) of LiggghtsHertzLaw with a textured wall
+// (engine/simulation_factory.hpp says why each (law, texture) pair has its own file).
+#include "engine/contact/liggghts_hertz.hpp"
+#include "engine/simulation.hpp"
+
+namespace pipeflow {
+template std::unique_ptr<Engine> make_simulation<LiggghtsHertzLaw, true>(const Scene&, Particles, std::vector<TextureSphere>,
+                                                               double, SimdIsa, bool, bool);
+}  // namespace pipeflow
