@@ -76,8 +76,7 @@ class Simulation final : public Engine {
   /// only in encodings (the Release suite tests them against each other), and compiling three
   /// instrumented copies of 16 force loops was most of CI's sanitizer build.
   void advance(std::int64_t steps) override {
-    parallel_ = threads_ > 1 && p_.size() >= min_parallel_grains_;
-    if (parallel_) prepare_chunks();
+    if (threads_ > 1 && p_.size() >= min_parallel_grains_) return advance_parallel(steps);
 #ifndef PIPEFLOW_ONE_STEP_LOOP
     switch (simd_) {
       case SimdIsa::Avx512: return advance_avx512(steps);
@@ -112,7 +111,6 @@ class Simulation final : public Engine {
   /// (x_{n+1}, v_{n+1/2}). Mathematically the same scheme as LIGGGHTS nve/sphere; synchronised
   /// velocities v_n = v_{n-1/2} + dt/2 a_n come from Engine::velocity().
   [[gnu::always_inline]] void step() {
-    if (parallel_) return step_parallel();
     const double L = scene_.pipe.length;
     if (kick_drift_and_check(L)) nl_.build(p_);
     const double fw_old = counters_.wall_force_z;
@@ -233,6 +231,7 @@ class Simulation final : public Engine {
       if constexpr (F::friction) a.tau.sub(j, torque_j);
     }
     void fixed_force_z(double fz) { this->c.wall_force_z += fz; }
+    static void apart(std::uint32_t /*j*/, std::uint32_t /*k*/) {}
     [[gnu::always_inline]] static void own(const GrainArrays& a, std::size_t i, const GrainSums& g) {
       if (g.touched) {
         a.f.add(i, g.f);
@@ -240,26 +239,50 @@ class Simulation final : public Engine {
       }
     }
   };
-  /// A chunk of grains on one of several threads: nothing outside the chunk's own grains and list
-  /// entries is written. A pair's reaction is kept per list entry k, grain i's own sums per grain,
-  /// a fixed body's force along z in the chunk's sequence; gather_range and reduce_chunks apply
-  /// them afterwards in the serial loop's order, so the bits do not depend on the threads.
+  /// A pair's reaction on its partner grain j: force and torque [N, N m] (one entry's 48 bytes
+  /// together: the gather reads them by entry index).
+  struct Reaction {
+    Vec3 f, tau;
+  };
+  /// A chunk of grains on one of several threads. A grain whose pairs are all listed by grains
+  /// of its own chunk (interior: most of them, the grains being sorted by cell, z-major) is
+  /// written by that chunk only, as the serial loop writes it: reactions as the owners come, then
+  /// its own sums. A boundary grain (some pair listed by a grain of another chunk) is written by
+  /// no chunk: the reaction of each of its entries is kept in its slot for that entry (a grain's
+  /// slots are contiguous, in list order) and its own sums per grain, and gather_range applies
+  /// them afterwards in the serial loop's order. A fixed body's force along z goes into the
+  /// chunk's sequence (reduce_chunks). So the bits do not depend on the chunks or the threads.
+  ///
+  /// The gather needs no test: a slot holds +0 while its entry is apart (zeroed at the list build
+  /// and when the entry separates), and x - (+0) is x for every double x, -0 included. The own
+  /// sums are kept negated, -g when some contact touched i, else +0, and subtracted: f - (-g) is
+  /// f + g exactly (IEEE negation is exact), and f - (+0) is f, where adding an untouched +0 would
+  /// turn a -0 into +0.
   struct ChunkSums : StepSums {
-    Vec3Ptr<double> rf, rt;           ///< per list entry: reaction force, torque on j
-    Vec3Ptr<double> gf, gt;           ///< per grain: own force and torque sums
-    std::uint8_t* touched;            ///< per grain: g.touched
+    Reaction* reaction;               ///< per slot: the reaction on the partner grain
+    const std::uint32_t* slot;        ///< per list entry: its slot
+    const std::uint8_t* boundary;     ///< per grain: 1 for a boundary grain
+    Vec3Ptr<double> ng, nt;           ///< per boundary grain: minus its own force and torque sums, or +0
     std::vector<double>* fixed_fz;    ///< the chunk's fixed-body forces along z, in loop order
-    [[gnu::always_inline]] void react(const GrainArrays&, std::uint32_t /*j*/, std::uint32_t k, const Vec3& force,
+    [[gnu::always_inline]] void react(const GrainArrays& a, std::uint32_t j, std::uint32_t k, const Vec3& force,
                                       const Vec3& torque_j) const {
-      rf.set(k, force);
-      if constexpr (F::friction) rt.set(k, torque_j);
+      if (!boundary[j]) return SerialSums::react(a, j, k, force, torque_j);
+      Reaction& r = reaction[slot[k]];
+      r.f = force;
+      if constexpr (F::friction) r.tau = torque_j;
+    }
+    void apart(std::uint32_t j, std::uint32_t k) const {
+      if (boundary[j]) reaction[slot[k]] = Reaction{Vec3::Zero(), Vec3::Zero()};
     }
     void fixed_force_z(double fz) { fixed_fz->push_back(fz); }
-    [[gnu::always_inline]] void own(const GrainArrays&, std::size_t i, const GrainSums& g) const {
-      touched[i] = g.touched;
+    [[gnu::always_inline]] void own(const GrainArrays& a, std::size_t i, const GrainSums& g) const {
+      if (!boundary[i]) return SerialSums::own(a, i, g);
       if (g.touched) {
-        gf.set(i, g.f);
-        if constexpr (F::friction) gt.set(i, g.tau);
+        ng.set(i, -g.f);
+        if constexpr (F::friction) nt.set(i, -g.tau);
+      } else {
+        ng.set(i, Vec3::Zero());
+        if constexpr (F::friction) nt.set(i, Vec3::Zero());
       }
     }
   };
@@ -313,7 +336,10 @@ class Simulation final : public Engine {
         const double rsum = F::poly ? ri + radius[j] : 2 * ri;
         const double r2 = dx * dx + dy * dy + dz * dz;
         if (r2 >= rsum * rsum) {
-          if (touch[k]) separate(touch[k], spring[k]);
+          if (touch[k]) {
+            separate(touch[k], spring[k]);
+            sums.apart(j, k);
+          }
           continue;
         }
         if (!touch[k]) pair_onset(touch[k], i, j, onsets);
@@ -472,6 +498,7 @@ class Simulation final : public Engine {
     StepSums sums{};
     std::vector<ContactOnsets> onsets;
     std::vector<double> fixed_fz;
+    std::vector<std::uint32_t> boundary;  ///< the chunk's boundary grains, ascending
     RebuildCheck check;
   };
 
@@ -486,24 +513,35 @@ class Simulation final : public Engine {
     for (ChunkOut& o : chunks_) o.onsets.assign(scene_.species.size(), ContactOnsets{});
     own_f_.resize(n);
     own_tau_.resize(n);
-    own_touched_.assign(n, 0);
     list_partners_of();
     select_chunk_kernels();
   }
 
-  /// For every grain k, the list entries whose partner is k, in list order (a counting sort of
-  /// `partner`): the order the serial loop subtracts their reactions from k. Redone after every
-  /// list build; also sizes the per-entry reaction buffers.
+  /// Slots: for every grain k, the list entries whose partner is k, in list order (a counting
+  /// sort of `partner`), which is the order the serial loop subtracts their reactions from k.
+  /// Redone after every list build (and at each advance(): serial steps do not keep the slots);
+  /// every slot starts at +0.
   void list_partners_of() {
     const std::size_t n = p_.size(), np = nl_.partner.size();
     in_start_.assign(n + 1, 0);
     for (std::size_t k = 0; k < np; ++k) ++in_start_[nl_.partner[k] + 1];
     for (std::size_t i = 0; i < n; ++i) in_start_[i + 1] += in_start_[i];
-    in_entry_.resize(np);
+    slot_.resize(np);
     fill_.assign(in_start_.begin(), in_start_.end() - 1);
-    for (std::size_t k = 0; k < np; ++k) in_entry_[fill_[nl_.partner[k]]++] = static_cast<std::uint32_t>(k);
-    reaction_f_.resize(np);
-    if constexpr (F::friction) reaction_tau_.resize(np);
+    for (std::size_t k = 0; k < np; ++k) slot_[k] = fill_[nl_.partner[k]]++;
+    reaction_.assign(np, Reaction{Vec3::Zero(), Vec3::Zero()});
+    // Boundary grains: partner of an entry listed by a grain of another chunk.
+    boundary_.assign(n, 0);
+    for (std::size_t c = 0; c + 1 < bound_.size(); ++c)
+      for (std::size_t k = nl_.start[bound_[c]]; k < nl_.start[bound_[c + 1]]; ++k) {
+        const std::uint32_t j = nl_.partner[k];
+        if (j < bound_[c] || j >= bound_[c + 1]) boundary_[j] = 1;
+      }
+    for (std::size_t c = 0; c + 1 < bound_.size(); ++c) {
+      chunks_[c].boundary.clear();
+      for (std::size_t i = bound_[c]; i < bound_[c + 1]; ++i)
+        if (boundary_[i]) chunks_[c].boundary.push_back(static_cast<std::uint32_t>(i));
+    }
   }
 
   /// Runs body(c) for every chunk on the threads of the calling arena. isolate: a thread waiting
@@ -516,36 +554,51 @@ class Simulation final : public Engine {
     });
   }
 
-  [[gnu::noinline]] void step_parallel() {
+  /// advance() on chunks. One step is kick/drift, rebuild check, force loop (phase A: chunks in
+  /// parallel), gather (phase B: chunks in parallel); the gather of one step and the kick/drift of
+  /// the next touch the same grains only, so they run as one pass: two hand-offs per step.
+  [[gnu::noinline]] void advance_parallel(std::int64_t steps) {
+    prepare_chunks();
     switch (nl_.criterion) {
-      case RebuildCriterion::BulkRelative: return step_parallel_with<RebuildCriterion::BulkRelative>();
-      case RebuildCriterion::BulkRelativeTextured: return step_parallel_with<RebuildCriterion::BulkRelativeTextured>();
+      case RebuildCriterion::BulkRelative: return advance_parallel_with<RebuildCriterion::BulkRelative>(steps);
+      case RebuildCriterion::BulkRelativeTextured:
+        return advance_parallel_with<RebuildCriterion::BulkRelativeTextured>(steps);
       case RebuildCriterion::Absolute: break;
     }
-    step_parallel_with<RebuildCriterion::Absolute>();
+    advance_parallel_with<RebuildCriterion::Absolute>(steps);
   }
 
   template <RebuildCriterion C>
-  void step_parallel_with() {
+  void kick_drift_chunk(std::size_t c, double L) {
+    const std::size_t i0 = bound_[c], i1 = bound_[c + 1];
+    chunks_[c].check = simd_ == SimdIsa::Scalar
+                           ? kick_drift_scalar<C>(i0, i1)
+                           : kick_drift_[static_cast<int>(C)](kick_drift_arrays(i0, i1 - i0), dt_, L);
+  }
+
+  template <RebuildCriterion C>
+  void advance_parallel_with(std::int64_t steps) {
+    if (steps <= 0) return;
     const double L = scene_.pipe.length;
-    for_each_chunk([this, L](std::size_t c) {
-      const std::size_t i0 = bound_[c], i1 = bound_[c + 1];
-      chunks_[c].check = simd_ == SimdIsa::Scalar
-                             ? kick_drift_scalar<C>(i0, i1)
-                             : kick_drift_[static_cast<int>(C)](kick_drift_arrays(i0, i1 - i0), dt_, L);
-    });
-    RebuildCheck check = chunks_[0].check;
-    for (std::size_t c = 1; c < chunks_.size(); ++c) check.merge(chunks_[c].check);
-    if (check.needed<C>(nl_.skin(), L)) {
-      nl_.build(p_);
-      list_partners_of();
+    for_each_chunk([this, L](std::size_t c) { kick_drift_chunk<C>(c, L); });
+    for (std::int64_t s = 0; s < steps; ++s) {
+      RebuildCheck check = chunks_[0].check;
+      for (std::size_t c = 1; c < chunks_.size(); ++c) check.merge(chunks_[c].check);
+      if (check.needed<C>(nl_.skin(), L)) {
+        nl_.build(p_);
+        list_partners_of();
+      }
+      const double fw_old = counters_.wall_force_z;
+      for_each_chunk([this](std::size_t c) { (this->*force_chunk_)(c); });
+      const bool next = s + 1 < steps;
+      for_each_chunk([this, L, next](std::size_t c) {
+        gather(chunks_[c].boundary);
+        if (next) kick_drift_chunk<C>(c, L);  // the next step's opening pass on the same grains
+      });
+      reduce_chunks();
+      wall_impulse_z_ += 0.5 * dt_ * (fw_old + counters_.wall_force_z);
+      ++step_;
     }
-    const double fw_old = counters_.wall_force_z;
-    for_each_chunk([this](std::size_t c) { (this->*force_chunk_)(c); });
-    for_each_chunk([this](std::size_t c) { gather_range(bound_[c], bound_[c + 1]); });
-    reduce_chunks();
-    wall_impulse_z_ += 0.5 * dt_ * (fw_old + counters_.wall_force_z);
-    ++step_;
   }
 
   /// The force loop over chunk c into its ChunkOut and the per-entry and per-grain buffers.
@@ -554,7 +607,7 @@ class Simulation final : public Engine {
     o.fixed_fz.clear();
     std::fill(o.onsets.begin(), o.onsets.end(), ContactOnsets{});
     ChunkSums s{{StepCounters{}, max_overlap_ratio_, max_approach_speed_},
-                reaction_f_.ptr(), reaction_tau_.ptr(), own_f_.ptr(), own_tau_.ptr(), own_touched_.data(),
+                reaction_.data(), slot_.data(), boundary_.data(), own_f_.ptr(), own_tau_.ptr(),
                 &o.fixed_fz};
     force_range(bound_[c], bound_[c + 1], s, o.onsets.data());
     o.sums = s;
@@ -572,23 +625,27 @@ class Simulation final : public Engine {
 #endif
   }
 
-  /// Grains i0 <= k < i1: the reactions of the entries with partner k, in list order, then k's own
-  /// sums: what the serial loop adds to f_k and tau_k, in its order.
-  void gather_range(std::size_t i0, std::size_t i1) {
+  /// The boundary grains k of a chunk: the reactions in k's slots, in list order, then k's own
+  /// sums: what the serial loop adds to f_k and tau_k, in its order (see ChunkSums for why no
+  /// test is needed).
+  void gather(const std::vector<std::uint32_t>& grains) {
     const Vec3Ptr<double> f = p_.f.ptr(), tau = p_.tau.ptr();
-    const Vec3Ptr<const double> rf = std::as_const(reaction_f_).ptr(), rt = std::as_const(reaction_tau_).ptr();
-    const Vec3Ptr<const double> gf = std::as_const(own_f_).ptr(), gt = std::as_const(own_tau_).ptr();
-    const std::uint8_t* __restrict touch = nl_.touch.data();
-    for (std::size_t k = i0; k < i1; ++k) {
-      for (std::uint32_t q = in_start_[k]; q < in_start_[k + 1]; ++q) {
-        const std::uint32_t e = in_entry_[q];
-        if (!touch[e]) continue;  // not in contact at this evaluation: no reaction
-        f.sub(k, rf.get(e));
-        if constexpr (F::friction) tau.sub(k, rt.get(e));
+    const Reaction* __restrict reaction = reaction_.data();
+    const Vec3Ptr<const double> ng = std::as_const(own_f_).ptr(), nt = std::as_const(own_tau_).ptr();
+    const std::uint32_t* __restrict in_start = in_start_.data();
+    for (const std::uint32_t k : grains) {
+      double fx = f.x[k], fy = f.y[k], fz = f.z[k], tx = 0, ty = 0, tz = 0;
+      if constexpr (F::friction) tx = tau.x[k], ty = tau.y[k], tz = tau.z[k];
+      for (std::uint32_t q = in_start[k]; q < in_start[k + 1]; ++q) {
+        const Reaction& r = reaction[q];
+        fx -= r.f.x(), fy -= r.f.y(), fz -= r.f.z();
+        if constexpr (F::friction) tx -= r.tau.x(), ty -= r.tau.y(), tz -= r.tau.z();
       }
-      if (own_touched_[k]) {
-        f.add(k, gf.get(k));
-        if constexpr (F::friction) tau.add(k, gt.get(k));
+      fx -= ng.x[k], fy -= ng.y[k], fz -= ng.z[k];
+      f.x[k] = fx, f.y[k] = fy, f.z[k] = fz;
+      if constexpr (F::friction) {
+        tx -= nt.x[k], ty -= nt.y[k], tz -= nt.z[k];
+        tau.x[k] = tx, tau.y[k] = ty, tau.z[k] = tz;
       }
     }
   }
@@ -616,12 +673,12 @@ class Simulation final : public Engine {
     max_approach_speed_ = max_approach;
   }
 
-  bool parallel_ = false;  ///< this advance() steps on chunks (threads_ > 1, enough grains)
   std::vector<std::size_t> bound_;
   std::vector<ChunkOut> chunks_;
-  Vec3Array own_f_, own_tau_, reaction_f_, reaction_tau_;
-  std::vector<std::uint8_t> own_touched_;
-  std::vector<std::uint32_t> in_start_, in_entry_, fill_;
+  Vec3Array own_f_, own_tau_;       ///< per grain: minus its own sums, or +0 (ChunkSums)
+  std::vector<Reaction> reaction_;  ///< per slot
+  std::vector<std::uint32_t> in_start_, slot_, fill_;
+  std::vector<std::uint8_t> boundary_;  ///< per grain (ChunkSums)  ///< grain k's slots: in_start_[k] ..; entry k's slot
   void (Simulation::*force_chunk_)(std::size_t) = &Simulation::force_chunk;
 
   std::vector<Params> pair_, wall_, texture_params_;
