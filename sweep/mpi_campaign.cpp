@@ -483,7 +483,9 @@ class Mailbox {
 /// The worker's sink: checkpoints and progress go to rank 0 through the mailbox.
 class MailboxSink : public RunSink {
  public:
-  MailboxSink(Mailbox& mail, const std::string& id) : mail_(mail), id_(id) {}
+  MailboxSink(Mailbox& mail, const std::string& id, std::function<int()> threads)
+      : mail_(mail), id_(id), threads_(std::move(threads)) {}
+  int threads() override { return threads_(); }
   void checkpoint(std::int64_t step, std::vector<std::uint8_t> blob) override {
     wire::Writer w;
     w.str(id_).i64(step).bytes(blob);
@@ -498,14 +500,16 @@ class MailboxSink : public RunSink {
  private:
   Mailbox& mail_;
   const std::string& id_;
+  std::function<int()> threads_;
 };
 
 /// One run on an engine thread, from its checkpoint if it has one; everything goes to `mail`.
 void run_engine(int rank, const std::string& id, const std::string& params, const wire::Bytes& checkpoint,
-                const SchedulerOptions& opt, const std::function<bool()>& halted, Mailbox& mail) {
+                const SchedulerOptions& opt, const std::function<bool()>& halted, Mailbox& mail,
+                const std::function<int()>& threads) {
   try {
     const Scene scene = scene_from_json(parse_json_text(params, "run " + id));
-    MailboxSink sink(mail, id);
+    MailboxSink sink(mail, id, threads);
     const RunEnd end = drive_run(id, scene, checkpoint, opt, halted, sink, "pipeflow[rank " + std::to_string(rank) + "]");
     wire::Writer w;
     if (end.finished) {
@@ -536,6 +540,10 @@ bool work(int rank, const SchedulerOptions& opt) {
   std::atomic<bool> stop{false};
   const std::function<bool()> halted = [&stop] { return stop.load() || stop_requested(); };
   bool asked = false, no_more = false, said_bye = false, a_rank_died = false;
+  // Threads inside the runs: one each until rank 0 has no more runs for this rank, then the
+  // rank's engine threads shared among its running runs (threads_per_run).
+  std::atomic<bool> none_left{false};
+  const std::function<int()> share = [&] { return threads_per_run(threads, engines.load(), !none_left.load()); };
   long runs = 0;
   auto last_sent = Clock::now();
   while (true) {
@@ -573,6 +581,7 @@ bool work(int rank, const SchedulerOptions& opt) {
     if (m.tag == kNone) {
       asked = false;
       no_more = true;
+      none_left = true;
     } else if (m.tag == kStop) {
       stop = true;
     } else if (m.tag == kRun) {
@@ -590,7 +599,7 @@ bool work(int rank, const SchedulerOptions& opt) {
       ++engines;
       ++runs;
       arena.enqueue([&, rank, id = std::move(id), params = std::move(params), ck = std::move(ck)] {
-        run_engine(rank, id, params, ck, opt, halted, mail);
+        run_engine(rank, id, params, ck, opt, halted, mail, share);
         --engines;
       });
     }

@@ -34,7 +34,9 @@ RunEnd drive_run(const std::string& run_id, const Scene& scene, const std::vecto
   auto last_checkpoint = Clock::now(), last_progress = Clock::now();
   std::int64_t counted = runner->engine().step_count();
   RunEnd end;
-  while (runner->advance()) {
+  while (true) {
+    runner->set_threads(sink.threads());
+    if (!runner->advance()) break;
     const std::int64_t step = runner->engine().step_count();
     sink.advanced(grains * static_cast<double>(step - counted));
     counted = step;
@@ -57,6 +59,11 @@ RunEnd drive_run(const std::string& run_id, const Scene& scene, const std::vecto
   end.finished = true;
   end.results = results_of(*runner, scene);
   return end;
+}
+
+int threads_per_run(int threads, long running, bool runs_waiting) {
+  if (runs_waiting || running <= 0 || threads <= 1) return 1;
+  return static_cast<int>((threads + running - 1) / running);
 }
 
 std::vector<QueuedRun> prepare_queue(db::Store& store, const std::string& campaign, const SchedulerOptions& opt,

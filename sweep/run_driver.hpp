@@ -28,7 +28,15 @@ class RunSink {
   virtual void progress(double fraction) = 0;
   /// Grain-steps done since the last call (for a progress line's rate and ETA).
   virtual void advanced(double /*particle_steps*/) {}
+  /// Threads the run may step on until the next sample (threads_per_run; asked before each).
+  virtual int threads() { return 1; }
 };
+
+/// The scheduler's hand-out rule (docs/performance.md, "Threads inside a run"): while some run
+/// waits for a thread, one thread per run, as before; once none waits, the pool's `threads` are
+/// shared among the `running` runs, ceil(threads / running) each (a run below
+/// kParallelMinGrains grains steps serially anyway). The result changes no bit of any run.
+int threads_per_run(int threads, long running, bool runs_waiting);
 
 /// How a driven run ended: finished (with its results) or interrupted (with its last state).
 struct RunEnd {
@@ -39,8 +47,9 @@ struct RunEnd {
 };
 
 /// Runs `scene` from `checkpoint` (empty: from the start; an unusable one is reported on stderr
-/// with `log_prefix` and the run restarts) until it ends or `halted()` says stop. Exceptions of
-/// the run (a diverged engine, ...) and of the sink propagate to the caller.
+/// with `log_prefix` and the run restarts) until it ends or `halted()` says stop, on
+/// sink.threads() threads of the calling TBB arena, asked again before every sample. Exceptions
+/// of the run (a diverged engine, ...) and of the sink propagate to the caller.
 RunEnd drive_run(const std::string& run_id, const Scene& scene, const std::vector<std::uint8_t>& checkpoint,
                  const SchedulerOptions& opt, const std::function<bool()>& halted, RunSink& sink,
                  const std::string& log_prefix = "pipeflow");

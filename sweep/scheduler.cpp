@@ -155,6 +155,7 @@ class LocalCampaign {
         if (t.joinable()) t.join();
       }
     } join_reporter{*this, reporter};
+    threads_ = threads;
     tbb::global_control gc(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
     tbb::task_arena arena(threads);
     arena.execute([&] {
@@ -210,6 +211,10 @@ class LocalCampaign {
       });
     }
     void advanced(double particle_steps) override { c_.particle_steps_ += static_cast<long long>(particle_steps); }
+    int threads() override {
+      const bool waiting = c_.started_.load() < static_cast<long>(c_.queue_.size());
+      return threads_per_run(c_.threads_, c_.running_.load(), waiting);
+    }
 
    private:
     LocalCampaign& c_;
@@ -218,6 +223,7 @@ class LocalCampaign {
 
   void run_one(const QueuedRun& q) {
     const std::string& id = q.info.run_id;
+    ++started_;
     if (halted()) return count(&SchedulerReport::skipped);
     bool claimed = false;
     try {
@@ -295,6 +301,8 @@ class LocalCampaign {
   std::atomic<bool> store_broken_{false};  // before the writer, whose jobs use it
   Writer writer_;
   std::atomic<long> done_{0}, failed_{0}, running_{0};
+  std::atomic<long> started_{0};  ///< runs taken from the queue (threads_per_run: are any waiting?)
+  int threads_ = 1;
   std::atomic<long long> particle_steps_{0};  // done in this process
   double total_work_ = 0;                     // particle-steps of all runs to do in this process
   std::atomic<bool> reporter_stop_{false};
