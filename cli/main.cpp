@@ -6,6 +6,7 @@
 
 #include "engine/scene_error.hpp"
 #include "cli/commands.hpp"
+#include "engine/engine.hpp"
 #include "engine/simd.hpp"
 
 int main(int argc, char** argv) {
@@ -24,6 +25,7 @@ int main(int argc, char** argv) {
     // The environment's SIMD cap is read before any command runs: a bad PIPEFLOW_SIMD is an
     // input error of the whole process, not a failure of the runs it would start.
     pipeflow::simd_isa();
+    pipeflow::parallel_min_grains();  // and PIPEFLOW_THREAD_MIN_GRAINS
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;

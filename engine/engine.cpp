@@ -1,7 +1,9 @@
 #include "engine/engine.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 
 #include <istream>
 #include <ostream>
@@ -43,6 +45,21 @@ void Engine::set_time_step(double dt, double t) {
   dt_ = dt;
   t0_ = t;
   step0_ = step_;
+}
+
+std::size_t parallel_min_grains() {
+  static const std::size_t n = [] {
+    const char* v = std::getenv("PIPEFLOW_THREAD_MIN_GRAINS");
+    if (!v || !*v) return kParallelMinGrains;
+    char* end = nullptr;
+    errno = 0;
+    const unsigned long long x = std::strtoull(v, &end, 10);
+    if (*v == '-' || *end != '\0' || errno == ERANGE)
+      throw std::invalid_argument(std::string("PIPEFLOW_THREAD_MIN_GRAINS = '") + v +
+                                  "': expected a non-negative whole number of grains");
+    return static_cast<std::size_t>(x);
+  }();
+  return n;
 }
 
 RebuildCriterion Engine::rebuild_criterion() const { return neighbors().criterion; }

@@ -40,6 +40,11 @@ struct EngineVariant {
 /// Below this many grains a run steps serially whatever its thread count: the chunks' hand-offs
 /// would cost more than they share (measured: docs/performance.md, "Threads inside a run").
 inline constexpr std::size_t kParallelMinGrains = 4000;
+/// The size from which a run uses its threads: kParallelMinGrains, or the environment's
+/// PIPEFLOW_THREAD_MIN_GRAINS (a non-negative integer; 0 threads every run, as the
+/// reproducibility scripts do). A bad value throws std::invalid_argument naming it (the CLI
+/// exits 2 before any command runs). Read once.
+std::size_t parallel_min_grains();
 /// Chunks per thread of a threaded step (the chunking changes no bit; only the balance).
 inline constexpr std::size_t kChunksPerThread = 1;
 
@@ -103,7 +108,7 @@ class Engine {
   /// share; the results are the serial step's bits whatever the count (simulation.hpp, "threads
   /// inside a run"). The caller chooses the arena: the scheduler's pool, or `simulate --threads`.
   /// min_grains: the size from which threads are used (tests pass 0 to thread small scenes).
-  void set_threads(int threads, std::size_t min_grains = kParallelMinGrains) {
+  void set_threads(int threads, std::size_t min_grains = parallel_min_grains()) {
     threads_ = threads < 1 ? 1 : threads;
     min_parallel_grains_ = min_grains;
   }
@@ -132,7 +137,7 @@ class Engine {
   std::vector<ContactOnsets> onsets_;  ///< per species
   SimdIsa simd_;
   int threads_ = 1;
-  std::size_t min_parallel_grains_ = kParallelMinGrains;
+  std::size_t min_parallel_grains_ = parallel_min_grains();
   struct NeighborState;
   virtual class NeighborList& neighbors() = 0;
   virtual const class NeighborList& neighbors() const = 0;

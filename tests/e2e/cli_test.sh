@@ -30,6 +30,25 @@ PIPEFLOW_SIMD=sse2 "$bin" simulate "$root/campaigns/scenes/quickstart.json" --qu
   --set time.duration=0.03 --set time.transient=0 >/dev/null 2>&1 &&
   grep -q '"engine_simd": "sse2"' "$tmp/out-sse2/summary.json" && ok || bad "PIPEFLOW_SIMD=sse2 not reported"
 
+# Threads inside a run (docs/performance.md, "Threads inside a run"): a bad PIPEFLOW_THREAD_MIN_GRAINS
+# is refused like a bad SIMD cap; `simulate --threads 2` on a run threaded whatever its size (the
+# variable at 0) reports 2 threads and writes the 1-thread run's files byte for byte.
+PIPEFLOW_THREAD_MIN_GRAINS=lots "$bin" simulate "$root/campaigns/scenes/quickstart.json" --out "$tmp/out-tmg" \
+  >"$tmp/stdout" 2>"$tmp/stderr"; rc=$?
+if [ $rc -eq 2 ] && grep -qF "PIPEFLOW_THREAD_MIN_GRAINS = 'lots'" "$tmp/stderr" && [ ! -e "$tmp/out-tmg" ]; then ok
+else bad "PIPEFLOW_THREAD_MIN_GRAINS=lots: rc $rc, $(cat "$tmp/stderr")"; fi
+for t in 1 2; do
+  PIPEFLOW_THREAD_MIN_GRAINS=0 "$bin" simulate "$root/campaigns/scenes/quickstart.json" --quiet --threads $t \
+    --out "$tmp/out-t$t" --set time.duration=0.05 --set time.transient=0 >/dev/null 2>&1 || bad "simulate --threads $t"
+done
+grep -q '"engine_threads": 2' "$tmp/out-t2/summary.json" && ok || bad "simulate --threads 2: engine_threads not 2"
+same=1
+for f in "$tmp"/out-t1/*; do
+  case "$(basename "$f")" in summary.json) continue;; esac  # it holds the wall time
+  cmp -s "$f" "$tmp/out-t2/$(basename "$f")" || { same=0; bad "simulate --threads 2: $(basename "$f") differs"; }
+done
+[ $same -eq 1 ] && ok
+
 for sub in "" simulate collide calibrate; do
   if "$bin" $sub --help >"$tmp/help" 2>&1 && grep -q -i "usage" "$tmp/help"; then ok; else bad "--help for '$sub'"; fi
 done

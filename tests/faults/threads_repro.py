@@ -9,6 +9,10 @@
 must give bit-identical results, series and maps (B, C, D compared with A through `pipeflow query`
 and bitwise through sqlite3). Kills at many more moments: kill_resume.py.
 
+Every run here is threaded inside once fewer runs are left than threads (PIPEFLOW_THREAD_MIN_GRAINS
+= 0: these runs are far below the size at which threads pay), so the tails of B, C and D step on
+2 or 3 threads, and D's resumes continue runs at other thread counts than their checkpoints had.
+
 usage: threads_repro.py PIPEFLOW_BIN [SEEDS]   (the campaign has 6 x SEEDS runs; default 2)"""
 
 import os
@@ -28,6 +32,7 @@ def main():
         print(__doc__)
         return 2
     b = os.path.abspath(sys.argv[1])
+    os.environ["PIPEFLOW_THREAD_MIN_GRAINS"] = "0"
     seeds = int(sys.argv[2]) if len(sys.argv) > 2 else 2
     tmp = tempfile.mkdtemp(prefix="pf-threads-")
     t = fl.Tally()
