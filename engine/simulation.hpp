@@ -3,6 +3,7 @@
 // compiled out: the template is chosen once per run by make_engine(), never branched per pair.
 #pragma once
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <utility>
 
@@ -547,12 +548,27 @@ class Simulation final : public Engine {
   /// Runs body(c) for every chunk on the threads of the calling arena. isolate: a thread waiting
   /// for this step's chunks takes no other work meanwhile (no other run's task, whose end it would
   /// then wait for).
+  ///
+  /// phase_ states the ordering TBB gives for ThreadSanitizer, which cannot see it inside the
+  /// uninstrumented libtbb: everything before the call happens before every chunk, and every chunk
+  /// before everything after. (One atomic add per chunk per phase; no cost that measures.) Any
+  /// race TSan reports is then one between chunks of one phase (scripts/sanitize.sh thread).
   template <class Body>
   void for_each_chunk(const Body& body) {
+    phase_.fetch_add(1, std::memory_order_acq_rel);
     tbb::this_task_arena::isolate([&] {
-      tbb::parallel_for(std::size_t{0}, chunks_.size(), [&](std::size_t c) { body(c); }, tbb::simple_partitioner{});
+      tbb::parallel_for(
+          std::size_t{0}, chunks_.size(),
+          [&](std::size_t c) {
+            phase_.load(std::memory_order_acquire);
+            body(c);
+            phase_.fetch_add(1, std::memory_order_acq_rel);
+          },
+          tbb::simple_partitioner{});
     });
+    phase_.load(std::memory_order_acquire);
   }
+  std::atomic<std::uint64_t> phase_{0};
 
   /// advance() on chunks. One step is kick/drift, rebuild check, force loop (phase A: chunks in
   /// parallel), gather (phase B: chunks in parallel); the gather of one step and the kick/drift of

@@ -8,7 +8,8 @@
 #                                              timeout (SANITIZE_QUICK=1: ctest -L unit only,
 #                                              without e2e_mpi; what .ci/run runs)
 #   scripts/sanitize.sh thread                 TSan (-DPIPEFLOW_SANITIZE=thread) in build-tsan; the
-#                                              scheduler end to end: tests/e2e/campaign_test.sh and a
+#                                              scheduler end to end: tests/e2e/campaign_test.sh, a
+#                                              one-run simulate --threads 3 (threads inside a run), a
 #                                              2-thread campaign with frequent checkpoints, Ctrl-C,
 #                                              resume and status/query while it runs
 # Environment: PIPEFLOW_SANITIZE_BUILD (build folder), JOBS (parallel jobs, default: cores).
@@ -108,6 +109,9 @@ cat >"$tmp/spec.json" <<'J'
   "time": {"duration": 0.03, "transient": 0.01, "sample_interval": 0.002}},
  "grid": {"volume_fraction": [0.15, 0.25], "initial.seed": [1, 2, 3]}}
 J
+# Every run threaded inside once fewer runs are left than threads (the variable at 0: these runs
+# are far below the size at which threads pay), so the tail steps on chunks shared by the pool.
+export PIPEFLOW_THREAD_MIN_GRAINS=0
 run "$bin" run "$tmp/spec.json" --db "$tmp/t.sqlite" --threads 2 --checkpoint-every 0.02 >"$tmp/run.log" 2>&1 &
 pid=$!
 sleep 4
@@ -118,6 +122,12 @@ wait $pid || true
 run "$bin" resume --db "$tmp/t.sqlite" --threads 2 --checkpoint-every 0.02 >>"$tmp/run.log" 2>&1 || { rc=1; tail -5 "$tmp/run.log"; }
 n=$(run "$bin" query --db "$tmp/t.sqlite" --sql "SELECT count(*) FROM runs WHERE state = 'done'" --format csv | tail -1)
 [ "$n" = "6" ] || { echo "sanitize thread: only $n of 6 runs done"; rc=1; }
+echo "sanitize thread: threads inside one run (simulate --threads 3, helix, two species)"
+run "$bin" simulate "$root/campaigns/scenes/helix50-D5-phi0.2.json" --quiet --threads 3 --out "$tmp/sim" \
+  --set time.duration=0.01 --set time.transient=0 --set pipe.length=0.1 \
+  --set 'species=[{"diameter":0.0024,"volume_share":0.5},{"diameter":0.0018,"volume_share":0.5}]' \
+  >"$tmp/sim.log" 2>&1 || { rc=1; tail -5 "$tmp/sim.log"; }
+grep -q '"engine_threads": 3' "$tmp/sim/summary.json" 2>/dev/null || { echo "sanitize thread: simulate did not step on 3 threads"; rc=1; }
 t2=$(date +%s)
 reports=$(cat "$logs"/tsan.* 2>/dev/null | grep -c "WARNING: ThreadSanitizer" || true)
 echo "sanitize thread: $reports ThreadSanitizer reports (in $logs); runs took $((t2 - t1)) s; build + runs $((t2 - t0)) s"

@@ -5,7 +5,12 @@
 // state moves on (early free fall with the first wall and pair contacts, as in a run's start).
 // BM_StepWarm/<0|1>: the same on scene A (3125 grains) from a state after 0.05 s of flow, with
 // the Brilliantov (0) or the liggghts-hertz (1) law: the contact-rich step.
+// BM_StepThreads/<grains>/<mode>: 200 steps per iteration on the plain scene; mode 0 the serial
+// step, 1 the chunked step (Engine::set_threads(2)) run on an arena of one thread (the chunked
+// code's own cost, docs/performance.md "Threads inside a run"), 2 the chunked step on 2 threads.
 #include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
 
 #include <map>
 
@@ -70,7 +75,24 @@ void BM_StepWarm(benchmark::State& state) {
       n, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
+void BM_StepThreads(benchmark::State& state) {
+  const Scene s = bench::plain_scene(state.range(0));
+  const int mode = static_cast<int>(state.range(1));
+  auto e = make_engine(s, bench::initial_state(s), bench::texture_of(s));
+  e->advance(100);
+  if (mode > 0) e->set_threads(2, 0);
+  tbb::global_control allow(tbb::global_control::max_allowed_parallelism, 2);
+  tbb::task_arena arena(mode == 2 ? 2 : 1);
+  for (auto _ : state) arena.execute([&] { e->advance(200); });
+  const double n = static_cast<double>(e->particles().size());
+  state.SetLabel(mode == 0 ? "serial" : mode == 1 ? "chunked, 1 thread" : "chunked, 2 threads");
+  state.counters["grains"] = n;
+  state.counters["t_per_grain_step"] = benchmark::Counter(
+      200 * n, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
 }  // namespace
 
+BENCHMARK(BM_StepThreads)->ArgsProduct({{16000, 100000}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Step)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_StepWarm)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
