@@ -515,22 +515,14 @@ class Simulation final : public Engine {
     own_f_.resize(n);
     own_tau_.resize(n);
     list_partners_of();
-    select_chunk_kernels();
   }
 
-  /// Slots: for every grain k, the list entries whose partner is k, in list order (a counting
-  /// sort of `partner`), which is the order the serial loop subtracts their reactions from k.
-  /// Redone after every list build (and at each advance(): serial steps do not keep the slots);
-  /// every slot starts at +0.
+  /// The boundary grains of each chunk and their slots: for every boundary grain k, the list
+  /// entries whose partner is k, in list order, which is the order the serial loop subtracts
+  /// their reactions from k. Redone after every list build (and at each advance(): serial steps
+  /// do not keep the slots); every slot starts at +0.
   void list_partners_of() {
     const std::size_t n = p_.size(), np = nl_.partner.size();
-    in_start_.assign(n + 1, 0);
-    for (std::size_t k = 0; k < np; ++k) ++in_start_[nl_.partner[k] + 1];
-    for (std::size_t i = 0; i < n; ++i) in_start_[i + 1] += in_start_[i];
-    slot_.resize(np);
-    fill_.assign(in_start_.begin(), in_start_.end() - 1);
-    for (std::size_t k = 0; k < np; ++k) slot_[k] = fill_[nl_.partner[k]]++;
-    reaction_.assign(np, Reaction{Vec3::Zero(), Vec3::Zero()});
     // Boundary grains: partner of an entry listed by a grain of another chunk.
     boundary_.assign(n, 0);
     for (std::size_t c = 0; c + 1 < bound_.size(); ++c)
@@ -543,6 +535,17 @@ class Simulation final : public Engine {
       for (std::size_t i = bound_[c]; i < bound_[c + 1]; ++i)
         if (boundary_[i]) chunks_[c].boundary.push_back(static_cast<std::uint32_t>(i));
     }
+    // Slots for the entries whose partner is a boundary grain only (the others are written
+    // directly): a counting sort of those entries by partner, in list order.
+    in_start_.assign(n + 1, 0);
+    for (std::size_t k = 0; k < np; ++k)
+      if (boundary_[nl_.partner[k]]) ++in_start_[nl_.partner[k] + 1];
+    for (std::size_t i = 0; i < n; ++i) in_start_[i + 1] += in_start_[i];
+    slot_.resize(np);
+    fill_.assign(in_start_.begin(), in_start_.end() - 1);
+    for (std::size_t k = 0; k < np; ++k)
+      if (boundary_[nl_.partner[k]]) slot_[k] = fill_[nl_.partner[k]]++;
+    reaction_.assign(in_start_[n], Reaction{Vec3::Zero(), Vec3::Zero()});
   }
 
   /// Runs body(c) for every chunk on the threads of the calling arena. isolate: a thread waiting
@@ -605,7 +608,7 @@ class Simulation final : public Engine {
         list_partners_of();
       }
       const double fw_old = counters_.wall_force_z;
-      for_each_chunk([this](std::size_t c) { (this->*force_chunk_)(c); });
+      for_each_chunk([this](std::size_t c) { force_chunk_for_isa(c); });
       const bool next = s + 1 < steps;
       for_each_chunk([this, L, next](std::size_t c) {
         gather(chunks_[c].boundary);
@@ -633,12 +636,13 @@ class Simulation final : public Engine {
   __attribute__((target("avx2"))) void force_chunk_avx2(std::size_t c) { force_chunk_body(c); }
   __attribute__((target("avx512f"))) void force_chunk_avx512(std::size_t c) { force_chunk_body(c); }
 #endif
-  void select_chunk_kernels() {
-    force_chunk_ = &Simulation::force_chunk;
+  /// The chunk's force loop compiled for the run's instruction set (one branch per chunk).
+  void force_chunk_for_isa(std::size_t c) {
 #ifndef PIPEFLOW_ONE_STEP_LOOP
-    if (simd_ == SimdIsa::Avx512) force_chunk_ = &Simulation::force_chunk_avx512;
-    if (simd_ == SimdIsa::Avx2) force_chunk_ = &Simulation::force_chunk_avx2;
+    if (simd_ == SimdIsa::Avx512) return force_chunk_avx512(c);
+    if (simd_ == SimdIsa::Avx2) return force_chunk_avx2(c);
 #endif
+    force_chunk(c);
   }
 
   /// The boundary grains k of a chunk: the reactions in k's slots, in list order, then k's own
@@ -695,7 +699,6 @@ class Simulation final : public Engine {
   std::vector<Reaction> reaction_;  ///< per slot
   std::vector<std::uint32_t> in_start_, slot_, fill_;
   std::vector<std::uint8_t> boundary_;  ///< per grain (ChunkSums)  ///< grain k's slots: in_start_[k] ..; entry k's slot
-  void (Simulation::*force_chunk_)(std::size_t) = &Simulation::force_chunk;
 
   std::vector<Params> pair_, wall_, texture_params_;
   NeighborList nl_;

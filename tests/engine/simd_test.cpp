@@ -11,6 +11,7 @@
 #include "engine/init.hpp"
 #include "engine/simulation.hpp"
 #include "engine/texture.hpp"
+#include "test_support.hpp"
 
 namespace pipeflow {
 namespace {
@@ -21,21 +22,6 @@ template <class F>
 std::unique_ptr<Engine> at_width(const Scene& s, const InitialState& init, const std::vector<TextureSphere>& tex,
                                  SimdIsa isa) {
   return std::make_unique<Simulation<LiggghtsHertzLaw, F>>(s, init.particles, tex, 0.0, isa);
-}
-
-void expect_same_state(const Engine& a, const Engine& b, const std::string& at) {
-  const Particles &p = a.particles(), &q = b.particles();
-  EXPECT_TRUE(p.x == q.x && p.v == q.v && p.omega == q.omega && p.f == q.f && p.tau == q.tau) << at;
-  EXPECT_EQ(p.id, q.id) << at;
-  EXPECT_EQ(p.wall_touch, q.wall_touch) << at;
-  EXPECT_EQ(0, std::memcmp(p.wall_spring.data(), q.wall_spring.data(), p.size() * sizeof(Vec3))) << at;
-  EXPECT_EQ(a.neighbor_builds(), b.neighbor_builds()) << at;
-  ASSERT_EQ(a.contact_onsets().size(), b.contact_onsets().size());
-  for (std::size_t k = 0; k < a.contact_onsets().size(); ++k) {
-    EXPECT_EQ(a.contact_onsets()[k].grain, b.contact_onsets()[k].grain) << at;
-    EXPECT_EQ(a.contact_onsets()[k].wall, b.contact_onsets()[k].wall) << at;
-    EXPECT_EQ(a.contact_onsets()[k].texture, b.contact_onsets()[k].texture) << at;
-  }
 }
 
 template <class F>
@@ -58,13 +44,13 @@ void check_scene(const char* text) {
     if (!cpu_supports(isa)) continue;
     auto e = at_width<F>(s, init, tex, isa);
     e->advance(3000);
-    expect_same_state(*e, *scalar, to_string(isa) + " " + text);
+    test_support::expect_same_grains(*e, *scalar, to_string(isa) + " " + text);
     // Resumed at this width from the scalar run's checkpoint at step 2000.
     auto r = at_width<F>(s, init, tex, isa);
     std::stringstream in(ckp.str());
     r->restore(in);
     r->advance(1000);
-    expect_same_state(*r, *scalar, "resumed at " + to_string(isa) + " " + text);
+    test_support::expect_same_grains(*r, *scalar, "resumed at " + to_string(isa) + " " + text);
     ++compared;
   }
   EXPECT_GE(compared, 1);  // SSE2 runs everywhere

@@ -14,6 +14,7 @@
 #include "engine/engine.hpp"
 #include "engine/init.hpp"
 #include "engine/texture.hpp"
+#include "test_support.hpp"
 
 namespace pipeflow {
 namespace {
@@ -21,12 +22,7 @@ namespace {
 Scene parse(const std::string& text) { return scene_from_json(Json::parse(text)); }
 
 void expect_same_state(const Engine& a, const Engine& b, const std::string& at) {
-  const Particles &p = a.particles(), &q = b.particles();
-  EXPECT_TRUE(p.x == q.x && p.v == q.v && p.omega == q.omega && p.f == q.f && p.tau == q.tau) << at;
-  EXPECT_EQ(p.id, q.id) << at;
-  EXPECT_EQ(p.wall_touch, q.wall_touch) << at;
-  EXPECT_EQ(0, std::memcmp(p.wall_spring.data(), q.wall_spring.data(), p.size() * sizeof(Vec3))) << at;
-  EXPECT_EQ(a.neighbor_builds(), b.neighbor_builds()) << at;
+  test_support::expect_same_grains(a, b, at);
   // The whole checkpoint: histories, touch flags, lists, clock, counters, onsets.
   std::stringstream sa, sb;
   a.save(sa);
