@@ -556,22 +556,21 @@ class Simulation final : public Engine {
   /// uninstrumented libtbb: everything before the call happens before every chunk, and every chunk
   /// before everything after. (One atomic add per chunk per phase; no cost that measures.) Any
   /// race TSan reports is then one between chunks of one phase (scripts/sanitize.sh thread).
+  /// (The chunk's closure is built before the release, and phase_ is static, so that a chunk
+  /// reads nothing of the caller's before its acquire.)
   template <class Body>
   void for_each_chunk(const Body& body) {
+    const auto chunk = [&body](std::size_t c) {
+      phase_.load(std::memory_order_acquire);
+      body(c);
+      phase_.fetch_add(1, std::memory_order_acq_rel);
+    };
+    const std::size_t n = chunks_.size();
     phase_.fetch_add(1, std::memory_order_acq_rel);
-    tbb::this_task_arena::isolate([&] {
-      tbb::parallel_for(
-          std::size_t{0}, chunks_.size(),
-          [&](std::size_t c) {
-            phase_.load(std::memory_order_acquire);
-            body(c);
-            phase_.fetch_add(1, std::memory_order_acq_rel);
-          },
-          tbb::simple_partitioner{});
-    });
+    tbb::this_task_arena::isolate([&] { tbb::parallel_for(std::size_t{0}, n, chunk, tbb::simple_partitioner{}); });
     phase_.load(std::memory_order_acquire);
   }
-  std::atomic<std::uint64_t> phase_{0};
+  static inline std::atomic<std::uint64_t> phase_{0};
 
   /// advance() on chunks. One step is kick/drift, rebuild check, force loop (phase A: chunks in
   /// parallel), gather (phase B: chunks in parallel); the gather of one step and the kick/drift of
