@@ -77,7 +77,7 @@ class Simulation final : public Engine {
   /// only in encodings (the Release suite tests them against each other), and compiling three
   /// instrumented copies of 16 force loops was most of CI's sanitizer build.
   void advance(std::int64_t steps) override {
-    if (threads_ > 1 && p_.size() >= min_parallel_grains_) return advance_parallel(steps);
+    if (threads_ > 1 && p_.size() >= std::max<std::size_t>(min_parallel_grains_, 1)) return advance_parallel(steps);
 #ifndef PIPEFLOW_ONE_STEP_LOOP
     switch (simd_) {
       case SimdIsa::Avx512: return advance_avx512(steps);
@@ -552,25 +552,26 @@ class Simulation final : public Engine {
   /// for this step's chunks takes no other work meanwhile (no other run's task, whose end it would
   /// then wait for).
   ///
-  /// phase_ states the ordering TBB gives for ThreadSanitizer, which cannot see it inside the
-  /// uninstrumented libtbb: everything before the call happens before every chunk, and every chunk
-  /// before everything after. (One atomic add per chunk per phase; no cost that measures.) Any
-  /// race TSan reports is then one between chunks of one phase (scripts/sanitize.sh thread).
-  /// (The chunk's closure is built before the release, and phase_ is static, so that a chunk
-  /// reads nothing of the caller's before its acquire.)
+  /// phase_start_ and phase_end_ state the ordering TBB gives for ThreadSanitizer, which cannot
+  /// see it inside the uninstrumented libtbb: the caller's release on phase_start_ before the
+  /// phase, each chunk's acquire of it; each chunk's release on phase_end_, the caller's acquire
+  /// after. No chunk acquires what another chunk releases, so two chunks of one phase stay
+  /// unordered for TSan and a race between them is reported (scripts/sanitize.sh thread). Static,
+  /// and the chunk's closure built before the release, so that a chunk reads nothing of the
+  /// caller's before its acquire. (A few atomic operations per phase; no cost that measures.)
   template <class Body>
   void for_each_chunk(const Body& body) {
     const auto chunk = [&body](std::size_t c) {
-      phase_.load(std::memory_order_acquire);
+      phase_start_.load(std::memory_order_acquire);
       body(c);
-      phase_.fetch_add(1, std::memory_order_acq_rel);
+      phase_end_.fetch_add(1, std::memory_order_release);
     };
     const std::size_t n = chunks_.size();
-    phase_.fetch_add(1, std::memory_order_acq_rel);
+    phase_start_.fetch_add(1, std::memory_order_release);
     tbb::this_task_arena::isolate([&] { tbb::parallel_for(std::size_t{0}, n, chunk, tbb::simple_partitioner{}); });
-    phase_.load(std::memory_order_acquire);
+    phase_end_.load(std::memory_order_acquire);
   }
-  static inline std::atomic<std::uint64_t> phase_{0};
+  static inline std::atomic<std::uint64_t> phase_start_{0}, phase_end_{0};
 
   /// advance() on chunks. One step is kick/drift, rebuild check, force loop (phase A: chunks in
   /// parallel), gather (phase B: chunks in parallel); the gather of one step and the kick/drift of

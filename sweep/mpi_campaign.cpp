@@ -540,9 +540,13 @@ bool work(int rank, const SchedulerOptions& opt) {
   std::atomic<bool> stop{false};
   const std::function<bool()> halted = [&stop] { return stop.load() || stop_requested(); };
   bool asked = false, no_more = false, said_bye = false, a_rank_died = false;
-  // Threads inside the runs: one each until rank 0 has no more runs for this rank, then the
-  // rank's engine threads shared among its running runs (threads_per_run).
+  // Threads inside the runs: one each while rank 0 has runs for this rank, then the rank's engine
+  // threads shared among its running runs (threads_per_run). Rank 0 answers NONE only once no run
+  // is out anywhere (a refinement round may still come), so "no more runs" is also a request left
+  // unanswered for kStarvedAfter: nothing is queued now. A run arriving later takes the share back.
+  constexpr double kStarvedAfter = 1.0;  // [s]; rank 0 answers a request within milliseconds
   std::atomic<bool> none_left{false};
+  auto asked_at = Clock::now();
   const std::function<int()> share = [&] { return threads_per_run(threads, engines.load(), !none_left.load()); };
   long runs = 0;
   auto last_sent = Clock::now();
@@ -561,7 +565,9 @@ bool work(int rank, const SchedulerOptions& opt) {
     if (!asked && !no_more && engines.load() < threads) {
       out.send(0, kRequest);
       asked = true;
+      asked_at = Clock::now();
     }
+    if (asked && since(asked_at) >= kStarvedAfter) none_left = true;
     // Done: no engine running (checked first: an engine posts its last message, then ends) and
     // nothing left to send.
     if (!said_bye && no_more && !asked && engines.load() == 0 && mail.empty()) {
@@ -586,6 +592,7 @@ bool work(int rank, const SchedulerOptions& opt) {
       stop = true;
     } else if (m.tag == kRun) {
       asked = false;
+      none_left = false;
       wire::Reader rd(m.bytes, "run from rank 0");
       std::string id = rd.str(), params = rd.str();
       wire::Bytes ck = rd.bytes();

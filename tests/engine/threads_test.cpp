@@ -61,8 +61,11 @@ void check_scene(const char* text, EngineChoice choice) {
       const std::string at = std::to_string(threads) + " threads, " + what;
       auto e = make_engine(s, init.particles, tex, choice);
       e->set_threads(threads, 0);  // 0: thread this small scene too
-      e->advance(1200);            // three calls: the chunks are set up again at each
-      e->advance(800);
+      e->advance(1200);            // several calls: the chunks are set up again at each
+      e->set_threads(1);           // a share can fall back to one thread, and rise again
+      e->advance(400);
+      e->set_threads(threads, 0);
+      e->advance(400);
       std::stringstream ckp;
       e->save(ckp);
       e->advance(1000);
@@ -96,7 +99,10 @@ TEST(Threads, PlainRunsGiveTheSerialBits) {
   check_scene(kPlain, EngineChoice::General);
 }
 TEST(Threads, HelixRunsGiveTheSerialBits) { check_scene(kHelix, EngineChoice::Specialized); }
-TEST(Threads, BinaryRunsGiveTheSerialBits) { check_scene(kBinary, EngineChoice::Specialized); }
+TEST(Threads, BinaryRunsGiveTheSerialBits) {
+  check_scene(kBinary, EngineChoice::Specialized);
+  check_scene(kBinary, EngineChoice::General);
+}
 TEST(Threads, FrictionlessRunsGiveTheSerialBits) { check_scene(kFrictionless, EngineChoice::Specialized); }
 
 TEST(Threads, SmallScenesStaySerial) {
@@ -108,6 +114,9 @@ TEST(Threads, SmallScenesStaySerial) {
   e->set_threads(4);
   EXPECT_EQ(e->threads(), 4);
   EXPECT_LT(e->particles().size(), kParallelMinGrains);
+  EXPECT_EQ(e->threads_used(), 1);  // below the default threshold: serial
+  e->set_threads(4, 0);
+  EXPECT_EQ(e->threads_used(), 4);
   e->set_threads(0);
   EXPECT_EQ(e->threads(), 1);  // at least one
 }

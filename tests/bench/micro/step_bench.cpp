@@ -93,6 +93,6 @@ void BM_StepThreads(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_StepThreads)->ArgsProduct({{16000, 100000}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StepThreads)->ArgsProduct({{16000, 100000}, {0, 1, 2}})->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Step)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_StepWarm)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
