@@ -486,13 +486,13 @@ class Simulation final : public Engine {
 
   // ------------------------------------------------------------------ threads inside a run
   // The step on several threads (Engine::set_threads), with the serial step's bits: the grains are
-  // cut into fixed chunks; the kick/drift pass and the force loop run chunk by chunk, nothing a
-  // chunk computes is written outside its own grains and list entries, and what the serial loop
-  // adds to other grains (a pair's reaction on j) or sums over all grains (the wall's force along
-  // z, contact counts, onsets, maxima) is applied afterwards in the serial loop's order: per grain
-  // k, the reactions of its pairs in list order (every pair of k with k as partner has i < k, so
-  // all of them come before k's own sums, docs/performance.md "Threads inside a run"), then its
-  // own sums. The chunking therefore changes no bit, whatever the thread count.
+  // cut into fixed chunks and the kick/drift pass and the force loop run chunk by chunk. Interior
+  // grains are written by their own chunk in the serial order; what the serial loop adds to a
+  // boundary grain (its pairs' reactions, then its own sums) is kept per slot and applied in that
+  // order by the gather; what it sums over all grains (the wall's force along z, contact counts,
+  // onsets, maxima) is reduced in chunk order (ChunkSums; docs/performance.md "Issue 16"). Every
+  // pair of k with k as partner has i < k, so all its reactions come before k's own sums. The
+  // chunking therefore changes no bit, whatever the thread count.
 
   /// One chunk's outputs; aligned so that two chunks never share a cache line.
   struct alignas(64) ChunkOut {
