@@ -38,7 +38,7 @@ struct EngineVariant {
 };
 
 /// Below this many grains a run steps serially whatever its thread count: the chunks' hand-offs
-/// would cost more than they share (measured: docs/performance.md, "Threads inside a run").
+/// would cost more than they share (measured: docs/performance.md, "Issue 16: threads inside a run").
 inline constexpr std::size_t kParallelMinGrains = 4000;
 /// The size from which a run uses its threads: kParallelMinGrains, or the environment's
 /// PIPEFLOW_THREAD_MIN_GRAINS (a non-negative integer; 0 threads every run, as the

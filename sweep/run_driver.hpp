@@ -32,7 +32,7 @@ class RunSink {
   virtual int threads() { return 1; }
 };
 
-/// The scheduler's hand-out rule (docs/performance.md, "Threads inside a run"): while some run
+/// The scheduler's hand-out rule (docs/performance.md, "Issue 16: threads inside a run"): while some run
 /// waits for a thread, one thread per run, as before; once none waits, the pool's `threads` are
 /// shared among the `running` runs, ceil(threads / running) each (a run below
 /// kParallelMinGrains grains steps serially anyway). The result changes no bit of any run.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Threads inside a run (docs/performance.md, "Threads inside a run"): one run on 1 and on 2
+# Threads inside a run (docs/performance.md, "Issue 16: threads inside a run"): one run on 1 and on 2
 # threads, and a campaign's tail, side by side with a previous build.
 # Usage: tests/bench/threads.sh [--runs R] [--previous BIN] [--skip-fig2] [BIN]
 #   BIN             the pipeflow binary (default build/pipeflow)

@@ -30,7 +30,7 @@ PIPEFLOW_SIMD=sse2 "$bin" simulate "$root/campaigns/scenes/quickstart.json" --qu
   --set time.duration=0.03 --set time.transient=0 >/dev/null 2>&1 &&
   grep -q '"engine_simd": "sse2"' "$tmp/out-sse2/summary.json" && ok || bad "PIPEFLOW_SIMD=sse2 not reported"
 
-# Threads inside a run (docs/performance.md, "Threads inside a run"): a bad PIPEFLOW_THREAD_MIN_GRAINS
+# Threads inside a run (docs/performance.md, "Issue 16: threads inside a run"): a bad PIPEFLOW_THREAD_MIN_GRAINS
 # is refused like a bad SIMD cap; `simulate --threads 2` on a run threaded whatever its size (the
 # variable at 0) reports 2 threads and writes the 1-thread run's files byte for byte.
 PIPEFLOW_THREAD_MIN_GRAINS=lots "$bin" simulate "$root/campaigns/scenes/quickstart.json" --out "$tmp/out-tmg" \

@@ -7,7 +7,7 @@
 // the Brilliantov (0) or the liggghts-hertz (1) law: the contact-rich step.
 // BM_StepThreads/<grains>/<mode>: 200 steps per iteration on the plain scene; mode 0 the serial
 // step, 1 the chunked step (Engine::set_threads(2)) run on an arena of one thread (the chunked
-// code's own cost, docs/performance.md "Threads inside a run"), 2 the chunked step on 2 threads.
+// code's own cost, docs/performance.md "Issue 16: threads inside a run"), 2 the chunked step on 2 threads.
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
