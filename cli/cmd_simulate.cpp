@@ -1,15 +1,14 @@
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
 
-#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <thread>
 
 #include "engine/texture.hpp"
 #include "cli/commands.hpp"
 #include "cli/run_files.hpp"
+#include "sweep/run_driver.hpp"
 #include "sweep/scene_run.hpp"
 
 namespace pipeflow {
@@ -41,7 +40,9 @@ void add_simulate_command(CLI::App& app) {
       throw InputError({{"--vtk-every", std::to_string(o->vtk_every), "needs --out DIR for the snapshots"}});
     RunHooks hooks;
     hooks.progress_seconds = o->quiet ? 0 : 10;
-    hooks.threads = o->threads > 0 ? o->threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    SchedulerOptions threads;  // 0: every core, as `run --threads 0`
+    threads.threads = o->threads;
+    hooks.threads = engine_threads(threads);
     if (o->vtk_every > 0) {
       std::filesystem::create_directories(o->out + "/vtk");
       hooks.every_steps = o->vtk_every;

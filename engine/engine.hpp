@@ -113,8 +113,8 @@ class Engine {
     min_parallel_grains_ = min_grains;
   }
   int threads() const { return threads_; }
-  /// Threads the step actually uses: threads(), or 1 below the size threshold.
-  int threads_used() const { return p_.size() >= min_parallel_grains_ ? threads_ : 1; }
+  /// Threads the step actually uses: threads(), or 1 below the size threshold (and for no grains).
+  int threads_used() const { return p_.size() > 0 && p_.size() >= min_parallel_grains_ ? threads_ : 1; }
 
   /// Bit-exact checkpoint of the full dynamic state (particles, histories, neighbour list).
   void save(std::ostream& out) const;

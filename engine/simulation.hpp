@@ -77,7 +77,7 @@ class Simulation final : public Engine {
   /// only in encodings (the Release suite tests them against each other), and compiling three
   /// instrumented copies of 16 force loops was most of CI's sanitizer build.
   void advance(std::int64_t steps) override {
-    if (threads_ > 1 && p_.size() >= std::max<std::size_t>(min_parallel_grains_, 1)) return advance_parallel(steps);
+    if (threads_used() > 1) return advance_parallel(steps);
 #ifndef PIPEFLOW_ONE_STEP_LOOP
     switch (simd_) {
       case SimdIsa::Avx512: return advance_avx512(steps);
@@ -135,10 +135,15 @@ class Simulation final : public Engine {
 
   template <RebuildCriterion C>
   bool kick_drift_with(double L) {
-    const RebuildCheck check = simd_ == SimdIsa::Scalar
-                                   ? kick_drift_scalar<C>()
-                                   : kick_drift_[static_cast<int>(C)](kick_drift_arrays(), dt_, L);
-    return check.needed<C>(nl_.skin(), L);
+    return kick_drift_range<C>(0, p_.size(), L).template needed<C>(nl_.skin(), L);
+  }
+
+  /// The kick/drift pass over grains i0 <= i < i1 (the run's kernel, or the scalar reference
+  /// when the run is scalar) and its rebuild reduction.
+  template <RebuildCriterion C>
+  RebuildCheck kick_drift_range(std::size_t i0, std::size_t i1, double L) {
+    return simd_ == SimdIsa::Scalar ? kick_drift_scalar<C>(i0, i1)
+                                    : kick_drift_[static_cast<int>(C)](kick_drift_arrays(i0, i1 - i0), dt_, L);
   }
 
   /// The kick/drift pass one grain at a time on 3-vectors: the reference of the vectorised
@@ -589,10 +594,7 @@ class Simulation final : public Engine {
 
   template <RebuildCriterion C>
   void kick_drift_chunk(std::size_t c, double L) {
-    const std::size_t i0 = bound_[c], i1 = bound_[c + 1];
-    chunks_[c].check = simd_ == SimdIsa::Scalar
-                           ? kick_drift_scalar<C>(i0, i1)
-                           : kick_drift_[static_cast<int>(C)](kick_drift_arrays(i0, i1 - i0), dt_, L);
+    chunks_[c].check = kick_drift_range<C>(bound_[c], bound_[c + 1], L);
   }
 
   template <RebuildCriterion C>
