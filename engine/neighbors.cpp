@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "engine/parallel.hpp"
+
 namespace pipeflow {
 
 void NeighborList::configure(const NeighborSettings& s, const std::vector<TextureSphere>& tex) {
@@ -111,22 +113,36 @@ void NeighborList::collect_history(const Particles& p) {
 
 // The steps of build after collect_history, declared [[gnu::always_inline]] (neighbors.hpp).
 
-void NeighborList::sort_by_cell(Particles& p) {
-  // Counting sort of the particles by cell, then reorder all particle arrays.
-  const std::size_t n = p.size();
+namespace {
+constexpr std::uint32_t kNotFinite = 0xffffffffu;  // cell_of_ of a grain with a non-finite position
+}  // namespace
+
+void NeighborList::cells_of(const Particles& p, std::size_t i0, std::size_t i1) {
   const double R = s_.pipe_radius;
-  const int ncells = ncx_ * ncx_ * ncz_;
-  cell_of_.resize(n);
-  count_.assign(ncells + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = i0; i < i1; ++i) {
     const Vec3 x = p.x[i];
-    if (!x.allFinite())
-      throw std::runtime_error("simulation unstable: grain " + std::to_string(p.id[i]) +
-                               " has a non-finite position (time step too large for this stiffness?)");
+    if (!x.allFinite()) {
+      cell_of_[i] = kNotFinite;
+      continue;
+    }
     int cx = std::clamp(static_cast<int>((x.x() + R) / cell_x_), 0, ncx_ - 1);
     int cy = std::clamp(static_cast<int>((x.y() + R) / cell_x_), 0, ncx_ - 1);
     int cz = std::clamp(static_cast<int>(x.z() / cell_z_), 0, ncz_ - 1);
     cell_of_[i] = static_cast<std::uint32_t>((cz * ncx_ + cy) * ncx_ + cx);
+  }
+}
+
+void NeighborList::sort_by_cell(Particles& p, std::size_t blocks) {
+  // Counting sort of the particles by cell, then reorder all particle arrays.
+  const std::size_t n = p.size();
+  const int ncells = ncx_ * ncx_ * ncz_;
+  cell_of_.resize(n);
+  for_each_block(blocks, [&](std::size_t b) { cells_of(p, block_bound(n, blocks, b), block_bound(n, blocks, b + 1)); });
+  count_.assign(ncells + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (cell_of_[i] == kNotFinite)
+      throw std::runtime_error("simulation unstable: grain " + std::to_string(p.id[i]) +
+                               " has a non-finite position (time step too large for this stiffness?)");
     ++count_[cell_of_[i] + 1];
   }
   for (int c = 0; c < ncells; ++c) count_[c + 1] += count_[c];
@@ -136,25 +152,22 @@ void NeighborList::sort_by_cell(Particles& p) {
     std::vector<std::uint32_t> fill(count_.begin(), count_.end() - 1);
     for (std::size_t i = 0; i < n; ++i) order_[fill[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
   }
-  p.permute(order_);
+  p.permute(order_, scratch_, blocks);
 }
 
-void NeighborList::list_pairs(const Particles& p) {
+std::size_t NeighborList::pairs_of_cells(const Particles& p, std::size_t c0, std::size_t c1,
+                                         std::vector<std::uint32_t>& out) {
   // Pair list over each cell's stencil runs (configure), j > i by slot, in slot order. Every
   // candidate is written and the count advanced only when it is within the cut-off: no branch on
   // the distance test (about half the candidates pass, an unpredictable branch).
-  const std::size_t n = p.size();
   const double L = s_.length, halfL = 0.5 * L;
-  const int ncells = ncx_ * ncx_ * ncz_;
-  start.assign(n + 1, 0);
-  spring.clear();
   const double skin = s_.skin;
   const double* px = p.x.x();
   const double* py = p.x.y();
   const double* pz = p.x.z();
   const double* radius = p.radius.data();
-  std::size_t count = 0;  // partner keeps last build's size as a start; it grows as needed
-  for (int c = 0; c < ncells; ++c) {
+  std::size_t count = 0;  // `out` keeps the last build's size as a start; it grows as needed
+  for (std::size_t c = c0; c < c1; ++c) {
     const std::uint32_t* first = stencil_.data() + stencil_start_[c];
     const std::uint32_t* last = stencil_.data() + stencil_start_[c + 1];
     std::size_t candidates = 0;  // slots in the cell's runs: at most this many pairs per grain
@@ -162,8 +175,8 @@ void NeighborList::list_pairs(const Particles& p) {
       candidates += cell_start_[run[1] + 1] - cell_start_[run[0]];
     for (std::uint32_t i = cell_start_[c]; i < cell_start_[c + 1]; ++i) {
       start[i] = static_cast<std::uint32_t>(count);
-      if (count + candidates > partner.size()) partner.resize(2 * (count + candidates));
-      std::uint32_t* out = partner.data();
+      if (count + candidates > out.size()) out.resize(2 * (count + candidates));
+      std::uint32_t* o = out.data();
       const double xi = px[i], yi = py[i], zi = pz[i], ri = radius[i] + skin;
       for (const std::uint32_t* run = first; run != last; run += 2) {
         // Slots of the cells run[0] .. run[1]; the own cell (first) from i + 1 on.
@@ -174,27 +187,65 @@ void NeighborList::list_pairs(const Particles& p) {
           if (dz > halfL) dz -= L;
           else if (dz < -halfL) dz += L;
           const double rc = ri + radius[j];
-          out[count] = j;
+          o[count] = j;
           count += dx * dx + dy * dy + dz * dz < rc * rc;
         }
       }
     }
   }
-  partner.resize(count);
+  return count;
+}
+
+void NeighborList::join_blocks(std::size_t blocks, const std::vector<std::size_t>& grain_bound,
+                               std::vector<std::vector<std::uint32_t>>& lists,
+                               const std::vector<std::size_t>& sizes, std::vector<std::uint32_t>& first,
+                               std::vector<std::uint32_t>& joined) {
+  std::vector<std::size_t> offset(blocks + 1, 0);
+  for (std::size_t b = 0; b < blocks; ++b) offset[b + 1] = offset[b] + sizes[b];
+  joined.resize(offset[blocks]);
+  for_each_block(blocks, [&](std::size_t b) {
+    for (std::size_t i = grain_bound[b]; i < grain_bound[b + 1]; ++i)
+      first[i] += static_cast<std::uint32_t>(offset[b]);
+    std::copy_n(lists[b].begin(), sizes[b], joined.begin() + static_cast<std::ptrdiff_t>(offset[b]));
+  });
+}
+
+void NeighborList::list_pairs(const Particles& p, std::size_t blocks) {
+  const std::size_t n = p.size();
+  const std::size_t ncells = static_cast<std::size_t>(ncx_) * ncx_ * ncz_;
+  start.assign(n + 1, 0);
+  if (blocks <= 1) {
+    partner.resize(pairs_of_cells(p, 0, ncells, partner));
+  } else {
+    // Blocks of whole cells, about n / blocks grains each.
+    std::vector<std::size_t> cell_bound(blocks + 1, ncells);
+    block_grain_.assign(blocks + 1, n);
+    for (std::size_t b = 0; b < blocks; ++b) {
+      const auto t = static_cast<std::uint32_t>(block_bound(n, blocks, b));
+      cell_bound[b] = static_cast<std::size_t>(
+          std::lower_bound(cell_start_.begin(), cell_start_.begin() + static_cast<std::ptrdiff_t>(ncells), t) -
+          cell_start_.begin());
+      block_grain_[b] = cell_start_[cell_bound[b]];
+    }
+    block_list_.resize(blocks);
+    block_size_.resize(blocks);
+    for_each_block(blocks, [&](std::size_t b) {
+      block_size_[b] = pairs_of_cells(p, cell_bound[b], cell_bound[b + 1], block_list_[b]);
+    });
+    join_blocks(blocks, block_grain_, block_list_, block_size_, start, partner);
+  }
   start[n] = static_cast<std::uint32_t>(partner.size());
   spring.assign(partner.size(), Vec3::Zero());
   touch.assign(partner.size(), 0);
 }
 
-void NeighborList::list_texture(const Particles& p) {
+void NeighborList::texture_of(const Particles& p, std::size_t i0, std::size_t i1, std::vector<std::uint32_t>& out) {
   // Grain-texture list: only grains within reach of the wall look at the texture bins.
-  const std::size_t n = p.size();
   const double R = s_.pipe_radius, L = s_.length, halfL = 0.5 * L;
-  tstart.assign(n + 1, 0);
-  tpartner.clear();
   const int br = tbins_ >= 3 ? 1 : 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    tstart[i] = static_cast<std::uint32_t>(tpartner.size());
+  out.clear();
+  for (std::size_t i = i0; i < i1; ++i) {
+    tstart[i] = static_cast<std::uint32_t>(out.size());
     if (texture_.empty()) continue;
     const Vec3 xi = p.x[i];
     // Distance from the axis; the 1e-12 m margin of the test below covers its rounding.
@@ -209,22 +260,39 @@ void NeighborList::list_texture(const Particles& p) {
         if (d.z() > halfL) d.z() -= L;
         else if (d.z() < -halfL) d.z() += L;
         const double rc = p.radius[i] + texture_[t].radius + s_.skin;
-        if (d.squaredNorm() < rc * rc) tpartner.push_back(t);
+        if (d.squaredNorm() < rc * rc) out.push_back(t);
       }
     }
-    std::sort(tpartner.begin() + tstart[i], tpartner.end());
+    std::sort(out.begin() + tstart[i], out.end());
+  }
+}
+
+void NeighborList::list_texture(const Particles& p, std::size_t blocks) {
+  const std::size_t n = p.size();
+  tstart.assign(n + 1, 0);
+  if (blocks <= 1 || texture_.empty()) {
+    texture_of(p, 0, n, tpartner);
+  } else {
+    block_grain_.resize(blocks + 1);
+    for (std::size_t b = 0; b <= blocks; ++b) block_grain_[b] = block_bound(n, blocks, b);
+    block_list_.resize(blocks);
+    block_size_.resize(blocks);
+    for_each_block(blocks, [&](std::size_t b) {
+      texture_of(p, block_grain_[b], block_grain_[b + 1], block_list_[b]);
+      block_size_[b] = block_list_[b].size();
+    });
+    join_blocks(blocks, block_grain_, block_list_, block_size_, tstart, tpartner);
   }
   tstart[n] = static_cast<std::uint32_t>(tpartner.size());
   tspring.assign(tpartner.size(), Vec3::Zero());
   ttouch.assign(tpartner.size(), 0);
 }
 
-void NeighborList::carry_history(const Particles& p) {
+void NeighborList::carry_of(const Particles& p, std::size_t i0, std::size_t i1) {
   // What collect_history gathered from the old list, onto the new entries of the same two
   // bodies (grains by permanent id): history and touch flag.
-  const std::size_t n = p.size();
   if (!hist_.empty())
-    for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t i = i0; i < i1; ++i)
       for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
         const std::uint32_t a = p.id[i], b = p.id[partner[k]];
         const std::uint32_t lo = std::min(a, b), hi = std::max(a, b);
@@ -236,7 +304,7 @@ void NeighborList::carry_history(const Particles& p) {
           }
       }
   if (!thist_.empty())
-    for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t i = i0; i < i1; ++i)
       for (std::uint32_t k = tstart[i]; k < tstart[i + 1]; ++k) {
         const std::uint32_t a = p.id[i];
         for (std::uint32_t h = thist_start_[a]; h < thist_start_[a + 1]; ++h)
@@ -248,12 +316,20 @@ void NeighborList::carry_history(const Particles& p) {
       }
 }
 
-void NeighborList::build(Particles& p) {
+void NeighborList::carry_history(const Particles& p, std::size_t blocks) {
+  const std::size_t n = p.size();
+  for_each_block(blocks, [&](std::size_t b) { carry_of(p, block_bound(n, blocks, b), block_bound(n, blocks, b + 1)); });
+}
+
+void NeighborList::build(Particles& p) { build(p, 1); }
+
+void NeighborList::build(Particles& p, std::size_t blocks) {
+  if (blocks < 1) blocks = 1;
   collect_history(p);
-  sort_by_cell(p);
-  list_pairs(p);
-  list_texture(p);
-  carry_history(p);
+  sort_by_cell(p, blocks);
+  list_pairs(p, blocks);
+  list_texture(p, blocks);
+  carry_history(p, blocks);
   x_at_build = p.x;
   ++builds;
 }

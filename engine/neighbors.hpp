@@ -40,6 +40,12 @@ class NeighborList {
   /// carries every contact (touch flag set) and every non-zero tangential history over to the
   /// new entries: a contact that persists across a rebuild stays one contact.
   void build(Particles& p);
+  /// The same, with the per-grain passes (cells, reordering, pair and texture lists, histories
+  /// carried over) cut into `blocks` ranges run on the calling TBB arena (engine/parallel.hpp):
+  /// each block lists its own grains, and the blocks' lists are joined in block order, so the
+  /// lists are the serial build's, whatever `blocks` is. Gathering the old histories and the
+  /// counting sort itself stay serial.
+  void build(Particles& p, std::size_t blocks);
 
   /// Grain pairs (i < j by slot): entries start[i] .. start[i+1].
   std::vector<std::uint32_t> start, partner;
@@ -69,10 +75,22 @@ class NeighborList {
   void collect_history(const Particles& p);
   // The further steps of build, in this order (engine/neighbors.cpp). Always inlined: build stays
   // one function as before the split, and its inner pair loop the same instructions.
-  [[gnu::always_inline]] inline void sort_by_cell(Particles& p);         // cell_start_; permutes p
-  [[gnu::always_inline]] inline void list_pairs(const Particles& p);     // start, partner, spring, touch
-  [[gnu::always_inline]] inline void list_texture(const Particles& p);   // tstart, tpartner, tspring, ttouch
-  [[gnu::always_inline]] inline void carry_history(const Particles& p);  // histories onto the new entries
+  [[gnu::always_inline]] inline void sort_by_cell(Particles& p, std::size_t blocks);   // cell_start_; permutes p
+  [[gnu::always_inline]] inline void list_pairs(const Particles& p, std::size_t blocks);  // start, partner, ...
+  [[gnu::always_inline]] inline void list_texture(const Particles& p, std::size_t blocks);  // tstart, tpartner, ...
+  [[gnu::always_inline]] inline void carry_history(const Particles& p, std::size_t blocks);  // onto the new entries
+  // Their work on one range (grains by slot, or cells), shared by the serial and blocked builds.
+  [[gnu::always_inline]] inline void cells_of(const Particles& p, std::size_t i0, std::size_t i1);
+  [[gnu::always_inline]] inline std::size_t pairs_of_cells(const Particles& p, std::size_t c0, std::size_t c1,
+                                                           std::vector<std::uint32_t>& out);
+  [[gnu::always_inline]] inline void texture_of(const Particles& p, std::size_t i0, std::size_t i1,
+                                                std::vector<std::uint32_t>& out);
+  [[gnu::always_inline]] inline void carry_of(const Particles& p, std::size_t i0, std::size_t i1);
+  /// Joins per-block lists (grains [grain_bound[b], grain_bound[b+1]) listed in lists[b] from
+  /// 0, their first entries in first[]) into one CSR list, in block order.
+  void join_blocks(std::size_t blocks, const std::vector<std::size_t>& grain_bound,
+                   std::vector<std::vector<std::uint32_t>>& lists, const std::vector<std::size_t>& sizes,
+                   std::vector<std::uint32_t>& first, std::vector<std::uint32_t>& joined);
   NeighborSettings s_{};
   std::vector<TextureSphere> texture_;
   std::vector<std::uint32_t> tbin_start_;  // texture spheres sorted by z bin
@@ -81,6 +99,9 @@ class NeighborList {
   int ncx_ = 1, ncz_ = 1;
   double cell_x_ = 1, cell_z_ = 1;
   std::vector<std::uint32_t> cell_start_, cell_of_, order_, count_;
+  Particles scratch_;  // the old order during a build (its storage reused)
+  std::vector<std::vector<std::uint32_t>> block_list_;  // the blocked build's per-block lists
+  std::vector<std::size_t> block_size_, block_grain_;
   // Per cell (CSR): runs [first, last] of consecutive neighbour cells with index >= its own.
   std::vector<std::uint32_t> stencil_start_, stencil_;
   // History by permanent id (CSR): pair history stored under the smaller id, value as seen by it.

@@ -7,15 +7,12 @@
 #include <cmath>
 #include <utility>
 
-#include <tbb/parallel_for.h>
-#include <tbb/partitioner.h>
-#include <tbb/task_arena.h>
-
 #include "engine/contact/kinematics.hpp"
 #include "engine/engine.hpp"
 #include "engine/kernels/kick_drift.hpp"
 #include "engine/material.hpp"
 #include "engine/neighbors.hpp"
+#include "engine/parallel.hpp"
 #include "engine/simulation_factory.hpp"
 
 namespace pipeflow {
@@ -505,6 +502,7 @@ class Simulation final : public Engine {
     std::vector<ContactOnsets> onsets;
     std::vector<double> fixed_fz;
     std::vector<std::uint32_t> boundary;  ///< the chunk's boundary grains, ascending
+    std::vector<std::uint32_t> to_boundary;  ///< its list entries whose partner is a boundary grain
     RebuildCheck check;
   };
 
@@ -527,56 +525,46 @@ class Simulation final : public Engine {
   /// their reactions from k. Redone after every list build (and at each advance(): serial steps
   /// do not keep the slots); every slot starts at +0.
   void list_partners_of() {
-    const std::size_t n = p_.size(), np = nl_.partner.size();
-    // Boundary grains: partner of an entry listed by a grain of another chunk.
+    const std::size_t n = p_.size();
+    const std::uint32_t* partner = nl_.partner.data();
+    // Boundary grains: partner of an entry listed by a grain of another chunk (several chunks
+    // may mark one grain: the same value, stored atomically).
     boundary_.assign(n, 0);
-    for (std::size_t c = 0; c + 1 < bound_.size(); ++c)
+    for_each_chunk([&](std::size_t c) {
       for (std::size_t k = nl_.start[bound_[c]]; k < nl_.start[bound_[c + 1]]; ++k) {
-        const std::uint32_t j = nl_.partner[k];
-        if (j < bound_[c] || j >= bound_[c + 1]) boundary_[j] = 1;
+        const std::uint32_t j = partner[k];
+        if (j < bound_[c] || j >= bound_[c + 1])
+          std::atomic_ref<std::uint8_t>(boundary_[j]).store(1, std::memory_order_relaxed);
       }
-    for (std::size_t c = 0; c + 1 < bound_.size(); ++c) {
-      chunks_[c].boundary.clear();
+    });
+    // Per chunk: its boundary grains, and its entries whose partner is a boundary grain.
+    for_each_chunk([&](std::size_t c) {
+      ChunkOut& o = chunks_[c];
+      o.boundary.clear();
       for (std::size_t i = bound_[c]; i < bound_[c + 1]; ++i)
-        if (boundary_[i]) chunks_[c].boundary.push_back(static_cast<std::uint32_t>(i));
-    }
-    // Slots for the entries whose partner is a boundary grain only (the others are written
-    // directly): a counting sort of those entries by partner, in list order.
+        if (boundary_[i]) o.boundary.push_back(static_cast<std::uint32_t>(i));
+      o.to_boundary.clear();
+      for (std::size_t k = nl_.start[bound_[c]]; k < nl_.start[bound_[c + 1]]; ++k)
+        if (boundary_[partner[k]]) o.to_boundary.push_back(static_cast<std::uint32_t>(k));
+    });
+    // Slots for those entries only (the others are written directly): a counting sort of them by
+    // partner, in list order (chunk by chunk).
     in_start_.assign(n + 1, 0);
-    for (std::size_t k = 0; k < np; ++k)
-      if (boundary_[nl_.partner[k]]) ++in_start_[nl_.partner[k] + 1];
+    for (const ChunkOut& o : chunks_)
+      for (const std::uint32_t k : o.to_boundary) ++in_start_[partner[k] + 1];
     for (std::size_t i = 0; i < n; ++i) in_start_[i + 1] += in_start_[i];
-    slot_.resize(np);
+    slot_.resize(nl_.partner.size());
     fill_.assign(in_start_.begin(), in_start_.end() - 1);
-    for (std::size_t k = 0; k < np; ++k)
-      if (boundary_[nl_.partner[k]]) slot_[k] = fill_[nl_.partner[k]]++;
+    for (const ChunkOut& o : chunks_)
+      for (const std::uint32_t k : o.to_boundary) slot_[k] = fill_[partner[k]]++;
     reaction_.assign(in_start_[n], Reaction{Vec3::Zero(), Vec3::Zero()});
   }
 
-  /// Runs body(c) for every chunk on the threads of the calling arena. isolate: a thread waiting
-  /// for this step's chunks takes no other work meanwhile (no other run's task, whose end it would
-  /// then wait for).
-  ///
-  /// phase_start_ and phase_end_ state the ordering TBB gives for ThreadSanitizer, which cannot
-  /// see it inside the uninstrumented libtbb: the caller's release on phase_start_ before the
-  /// phase, each chunk's acquire of it; each chunk's release on phase_end_, the caller's acquire
-  /// after. No chunk acquires what another chunk releases, so two chunks of one phase stay
-  /// unordered for TSan and a race between them is reported (scripts/sanitize.sh thread). Static,
-  /// and the chunk's closure built before the release, so that a chunk reads nothing of the
-  /// caller's before its acquire. (A few atomic operations per phase; no cost that measures.)
+  /// Runs body(c) for every chunk on the threads of the calling arena (engine/parallel.hpp).
   template <class Body>
   void for_each_chunk(const Body& body) {
-    const auto chunk = [&body](std::size_t c) {
-      phase_start_.load(std::memory_order_acquire);
-      body(c);
-      phase_end_.fetch_add(1, std::memory_order_release);
-    };
-    const std::size_t n = chunks_.size();
-    phase_start_.fetch_add(1, std::memory_order_release);
-    tbb::this_task_arena::isolate([&] { tbb::parallel_for(std::size_t{0}, n, chunk, tbb::simple_partitioner{}); });
-    phase_end_.load(std::memory_order_acquire);
+    for_each_block(chunks_.size(), body);
   }
-  static inline std::atomic<std::uint64_t> phase_start_{0}, phase_end_{0};
 
   /// advance() on chunks. One step is kick/drift, rebuild check, force loop (phase A: chunks in
   /// parallel), gather (phase B: chunks in parallel); the gather of one step and the kick/drift of
@@ -606,7 +594,7 @@ class Simulation final : public Engine {
       RebuildCheck check = chunks_[0].check;
       for (std::size_t c = 1; c < chunks_.size(); ++c) check.merge(chunks_[c].check);
       if (check.needed<C>(nl_.skin(), L)) {
-        nl_.build(p_);
+        nl_.build(p_, chunks_.size());  // the same lists as the serial build (neighbors.hpp)
         list_partners_of();
       }
       const double fw_old = counters_.wall_force_z;

@@ -3,6 +3,10 @@
 
 #include <cmath>
 #include <set>
+#include <stdexcept>
+#include <string>
+
+#include <tbb/task_arena.h>
 
 #include "engine/engine.hpp"
 #include "engine/init.hpp"
@@ -15,6 +19,25 @@ namespace {
 Scene small_scene() {
   return scene_from_json(Json::parse(
       R"({"volume_fraction":0.35,"pipe":{"length":0.1,"aspect_ratio":5,"texture":{"kind":"helix","pitch":0.02}}})"));
+}
+
+/// Every array of two particle sets and two lists, bit for bit (Vec3 == compares exactly).
+void expect_same(const Particles& a, const Particles& b, const NeighborList& la, const NeighborList& lb,
+                 const std::string& at) {
+  EXPECT_TRUE(a.x == b.x && a.v == b.v && a.omega == b.omega && a.f == b.f && a.tau == b.tau) << at;
+  EXPECT_TRUE(a.wall_spring == b.wall_spring && a.wall_touch == b.wall_touch) << at;
+  EXPECT_TRUE(a.radius == b.radius && a.mass == b.mass && a.inv_mass == b.inv_mass && a.inv_inertia == b.inv_inertia)
+      << at;
+  EXPECT_TRUE(a.species == b.species && a.id == b.id) << at;
+  EXPECT_EQ(la.start, lb.start) << at;
+  EXPECT_EQ(la.partner, lb.partner) << at;
+  EXPECT_EQ(la.spring, lb.spring) << at;
+  EXPECT_EQ(la.touch, lb.touch) << at;
+  EXPECT_EQ(la.tstart, lb.tstart) << at;
+  EXPECT_EQ(la.tpartner, lb.tpartner) << at;
+  EXPECT_EQ(la.tspring, lb.tspring) << at;
+  EXPECT_EQ(la.ttouch, lb.ttouch) << at;
+  EXPECT_TRUE(la.x_at_build == lb.x_at_build) << at;
 }
 }  // namespace
 
@@ -120,4 +143,59 @@ TEST(Neighbors, SkinGrowsAsTheSquareRootOfTheTimeStep) {
   EXPECT_DOUBLE_EQ(neighbor_skin(s), 0.2 * 0.0024);
   s.time.dt = 1e-7;  // below the anchor: never under 0.1 d
   EXPECT_DOUBLE_EQ(neighbor_skin(s), 0.1 * 0.0024);
+}
+
+// The blocked build (threads inside a run) gives the serial build's lists and order, including
+// the histories carried over, for any number of blocks; on a 3-thread arena so the blocks run
+// concurrently (TSan checks them in scripts/sanitize.sh thread).
+TEST(Neighbors, BlockedBuildGivesTheSerialListsWhateverTheBlocks) {
+  const Scene s = small_scene();
+  const auto tex = make_texture(s);
+  Particles p = make_initial_state(s, tex).particles;
+  NeighborList nl;
+  nl.configure({s.pipe_radius(), s.pipe.length, 0.0012, 0.3e-3}, tex);
+  nl.build(p);
+  // Histories and flags on every other entry, then every grain moved by up to 0.4 mm: grains
+  // change cells (a new order) and pairs enter and leave the list.
+  for (std::size_t k = 0; k < nl.partner.size(); k += 2) {
+    const auto q = static_cast<double>(k);
+    nl.spring[k] = Vec3(q, 1.0 / (q + 1), -2.0), nl.touch[k] = 1;
+  }
+  for (std::size_t k = 0; k < nl.tpartner.size(); k += 2) {
+    const auto q = static_cast<double>(k);
+    nl.tspring[k] = Vec3(q, 3, 1.0 / (q + 1)), nl.ttouch[k] = 1;
+  }
+  for (std::size_t i = 0; i < p.size(); ++i)
+    p.x[i] += 4e-4 * Vec3(std::sin(1.0 * p.id[i]), std::cos(3.0 * p.id[i]), std::sin(7.0 * p.id[i]));
+  NeighborList serial = nl;
+  Particles ps = p;
+  serial.build(ps);
+  std::size_t moved = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) moved += ps.id[i] != p.id[i];
+  ASSERT_GT(moved, p.size() / 10) << "the build should reorder the grains";
+  ASSERT_GT(serial.tpartner.size(), 10u);
+  tbb::task_arena arena(3);
+  for (const std::size_t blocks : {2, 3, 7, 64, 5000}) {
+    NeighborList blocked = nl;
+    Particles pb = p;
+    arena.execute([&] { blocked.build(pb, blocks); });
+    expect_same(ps, pb, serial, blocked, std::to_string(blocks) + " blocks");
+  }
+  // A non-finite position: the same error, naming the first such grain in slot order.
+  Particles bad = p;
+  bad.x[p.size() / 2] = Vec3(NAN, 0, 0);
+  bad.x[p.size() - 1] = Vec3(0, 0, INFINITY);
+  auto message = [&](std::size_t blocks) {
+    NeighborList l = nl;
+    Particles q = bad;
+    try {
+      arena.execute([&] { l.build(q, blocks); });
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string expected = "grain " + std::to_string(p.id[p.size() / 2]) + " has a non-finite position";
+  EXPECT_NE(message(1).find(expected), std::string::npos) << message(1);
+  EXPECT_EQ(message(3), message(1));
 }

@@ -2,10 +2,13 @@
 // D/d = 5, phi = 0.2 scene at 1e3, 1e4 and 1e5 grains (pipe length 0.32, 3.2 and 32 m).
 // Counter t_per_grain = wall time of one build / grains. Two cases: a rebuild of an already
 // cell-sorted state (what a run does: grains moved less than skin/2 since the last sort), and a
-// build from the placement order (the first build of a run).
+// build from the placement order (the first build of a run). BM_NeighborRebuildThreads: the
+// rebuild cut into blocks on an arena of T threads (threads inside a run), T = 1 the serial build.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+
+#include <tbb/task_arena.h>
 
 #include "engine/engine.hpp"
 #include "engine/neighbors.hpp"
@@ -56,7 +59,23 @@ void BM_NeighborFirstBuild(benchmark::State& state) {
   set_counters(state, p, nl);
 }
 
+void BM_NeighborRebuildThreads(benchmark::State& state) {
+  const Scene s = bench::plain_scene(state.range(0));
+  Particles p = bench::initial_state(s);
+  NeighborList nl = configured(s);
+  nl.build(p);
+  const auto threads = static_cast<int>(state.range(1));
+  tbb::task_arena arena(threads);
+  for (auto _ : state) {
+    if (threads == 1) nl.build(p);
+    else arena.execute([&] { nl.build(p, static_cast<std::size_t>(threads)); });
+    benchmark::DoNotOptimize(nl.partner.data());
+  }
+  set_counters(state, p, nl);
+}
+
 }  // namespace
 
 BENCHMARK(BM_NeighborRebuild)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NeighborRebuildThreads)->ArgsProduct({{10000, 100000}, {1, 2}})->UseRealTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_NeighborFirstBuild)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
