@@ -152,7 +152,7 @@ void NeighborList::sort_by_cell(Particles& p, std::size_t blocks) {
     std::vector<std::uint32_t> fill(count_.begin(), count_.end() - 1);
     for (std::size_t i = 0; i < n; ++i) order_[fill[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
   }
-  p.permute(order_, scratch_, blocks);
+  p.permute(order_, blocks);
 }
 
 std::size_t NeighborList::pairs_of_cells(const Particles& p, std::size_t c0, std::size_t c1,

@@ -99,7 +99,6 @@ class NeighborList {
   int ncx_ = 1, ncz_ = 1;
   double cell_x_ = 1, cell_z_ = 1;
   std::vector<std::uint32_t> cell_start_, cell_of_, order_, count_;
-  Particles scratch_;  // the old order during a build (its storage reused)
   std::vector<std::vector<std::uint32_t>> block_list_;  // the blocked build's per-block lists
   std::vector<std::size_t> block_size_, block_grain_;
   // Per cell (CSR): runs [first, last] of consecutive neighbour cells with index >= its own.

@@ -1,7 +1,5 @@
 #include "engine/particles.hpp"
 
-#include <utility>
-
 #include "engine/parallel.hpp"
 
 namespace pipeflow {
@@ -24,60 +22,57 @@ void Particles::add(const Vec3& pos, const Vec3& vel, double r, double density,
   id.push_back(static_cast<std::uint32_t>(id.size()));
 }
 
-void Particles::resize(std::size_t n) {
-  for (Vec3Array* a : {&x, &v, &omega, &f, &tau}) a->resize(n);
-  wall_spring.resize(n);
-  wall_touch.resize(n);
-  for (std::vector<double>* a : {&radius, &mass, &inv_mass, &inv_inertia}) a->resize(n);
-  species.resize(n);
-  id.resize(n);
-}
-
 namespace {
 
-/// to[k] = from[order[k]] for the slots k of [k0, k1).
+/// a[k] = a[order[k]] for every slot k, through tmp (which is left holding a's old storage), the
+/// slots gathered in `blocks` ranges.
 template <class T>
-void gather(const std::vector<T>& from, const std::vector<std::uint32_t>& order, std::vector<T>& to,
-            std::size_t k0, std::size_t k1) {
-  for (std::size_t k = k0; k < k1; ++k) to[k] = from[order[k]];
+void apply(std::vector<T>& a, const std::vector<std::uint32_t>& order, std::vector<T>& tmp, std::size_t blocks) {
+  const std::size_t n = order.size();
+  tmp.resize(a.size());
+  for_each_block(blocks, [&](std::size_t b) {
+    for (std::size_t k = block_bound(n, blocks, b); k < block_bound(n, blocks, b + 1); ++k) tmp[k] = a[order[k]];
+  });
+  a.swap(tmp);
 }
 
-void gather(const Vec3Array& from, const std::vector<std::uint32_t>& order, Vec3Array& to, std::size_t k0,
-            std::size_t k1) {
-  for (int c = 0; c < 3; ++c) {
-    const double* a = from.component(c);
-    double* b = to.component(c);
-    for (std::size_t k = k0; k < k1; ++k) b[k] = a[order[k]];
-  }
+void apply(Vec3Array& a, const std::vector<std::uint32_t>& order, Vec3Array& tmp, std::size_t blocks) {
+  const std::size_t n = order.size();
+  tmp.resize(a.size());
+  for_each_block(blocks, [&](std::size_t b) {
+    for (int c = 0; c < 3; ++c) {
+      const double* from = a.component(c);
+      double* to = tmp.component(c);
+      for (std::size_t k = block_bound(n, blocks, b); k < block_bound(n, blocks, b + 1); ++k) to[k] = from[order[k]];
+    }
+  });
+  std::swap(a, tmp);
 }
 
 }  // namespace
 
-void Particles::permute(const std::vector<std::uint32_t>& order) {
-  Particles scratch;
-  permute(order, scratch, 1);
-}
+void Particles::permute(const std::vector<std::uint32_t>& order) { permute(order, 1); }
 
-void Particles::permute(const std::vector<std::uint32_t>& order, Particles& scratch, std::size_t blocks) {
-  const std::size_t n = size();
-  scratch.resize(n);
-  for_each_block(blocks, [&](std::size_t b) {
-    const std::size_t k0 = block_bound(n, blocks, b), k1 = block_bound(n, blocks, b + 1);
-    gather(x, order, scratch.x, k0, k1);
-    gather(v, order, scratch.v, k0, k1);
-    gather(omega, order, scratch.omega, k0, k1);
-    gather(f, order, scratch.f, k0, k1);
-    gather(tau, order, scratch.tau, k0, k1);
-    gather(wall_spring, order, scratch.wall_spring, k0, k1);
-    gather(wall_touch, order, scratch.wall_touch, k0, k1);
-    gather(radius, order, scratch.radius, k0, k1);
-    gather(mass, order, scratch.mass, k0, k1);
-    gather(inv_mass, order, scratch.inv_mass, k0, k1);
-    gather(inv_inertia, order, scratch.inv_inertia, k0, k1);
-    gather(species, order, scratch.species, k0, k1);
-    gather(id, order, scratch.id, k0, k1);
-  });
-  std::swap(*this, scratch);
+void Particles::permute(const std::vector<std::uint32_t>& order, std::size_t blocks) {
+  Vec3Array c3;
+  std::vector<Vec3> t3;
+  std::vector<double> t1;
+  apply(x, order, c3, blocks);
+  apply(v, order, c3, blocks);
+  apply(omega, order, c3, blocks);
+  apply(f, order, c3, blocks);
+  apply(tau, order, c3, blocks);
+  apply(wall_spring, order, t3, blocks);
+  apply(radius, order, t1, blocks);
+  apply(mass, order, t1, blocks);
+  apply(inv_mass, order, t1, blocks);
+  apply(inv_inertia, order, t1, blocks);
+  std::vector<std::uint8_t> t8;
+  apply(wall_touch, order, t8, blocks);
+  std::vector<std::uint16_t> ts;
+  apply(species, order, ts, blocks);
+  std::vector<std::uint32_t> ti;
+  apply(id, order, ti, blocks);
 }
 
 }  // namespace pipeflow

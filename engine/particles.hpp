@@ -31,13 +31,12 @@ struct Particles {
   void add(const Vec3& pos, const Vec3& vel, double r, double density, std::uint16_t sp);
   /// Reorders every array so that new slot k holds old slot order[k].
   void permute(const std::vector<std::uint32_t>& order);
-  /// The same through `scratch`, whose storage the caller keeps so that it is reused (it is left
-  /// holding the old order), with the new slots cut into `blocks` ranges gathered on the calling
-  /// TBB arena (engine/parallel.hpp). The result does not depend on `blocks`.
-  void permute(const std::vector<std::uint32_t>& order, Particles& scratch, std::size_t blocks);
-
- private:
-  void resize(std::size_t n);  ///< every array to n elements (values unspecified)
+  /// The same, with each array's slots cut into `blocks` ranges gathered on the calling TBB arena
+  /// (engine/parallel.hpp). The result does not depend on `blocks`. Each array is gathered into
+  /// a temporary that then takes its place, the temporary keeping the replaced storage for the
+  /// next array, as the serial reorder always did: one kept scratch set swapped whole measured
+  /// 11 % slower on the 2-thread step of scene C (the arrays' placement; docs/performance.md).
+  void permute(const std::vector<std::uint32_t>& order, std::size_t blocks);
 };
 
 /// A fixed sphere of the wall texture.
