@@ -34,8 +34,8 @@ struct Particles {
   /// The same, with each array's slots cut into `blocks` ranges gathered on the calling TBB arena
   /// (engine/parallel.hpp). The result does not depend on `blocks`. Each array is gathered into
   /// a temporary that then takes its place, the temporary keeping the replaced storage for the
-  /// next array, as the serial reorder always did: one kept scratch set swapped whole measured
-  /// 11 % slower on the 2-thread step of scene C (the arrays' placement; docs/performance.md).
+  /// next array, as the serial reorder always did. (One kept scratch set swapped whole instead
+  /// measured 0.89 of the previous build's 2-thread step on scene C: the arrays' placement.)
   void permute(const std::vector<std::uint32_t>& order, std::size_t blocks);
 };
 
