@@ -11,7 +11,9 @@
 #                                              scheduler end to end: tests/e2e/campaign_test.sh, a
 #                                              one-run simulate --threads 3 (threads inside a run), a
 #                                              2-thread campaign with frequent checkpoints, Ctrl-C,
-#                                              resume and status/query while it runs
+#                                              resume and status/query while it runs, and the
+#                                              engine's Neighbors and Threads tests (the blocked
+#                                              neighbour build, whole threaded runs)
 # Environment: PIPEFLOW_SANITIZE_BUILD (build folder), JOBS (parallel jobs, default: cores).
 # Exit status 0 only if the build succeeded and nothing was reported.
 set -euo pipefail
@@ -36,7 +38,7 @@ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPIPEFLOW_SANITI
       -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DPIPEFLOW_EXECUTABLE_FLAGS=-O0 \
       -DPIPEFLOW_BUILD_BENCH=OFF >/dev/null
 if [ "$sanitizers" = thread ]; then
-  cmake --build "$build" -j "$jobs" --target pipeflow
+  cmake --build "$build" -j "$jobs" --target pipeflow engine_unit_tests
 elif [ "${SANITIZE_QUICK:-0}" != 0 ]; then
   cmake --build "$build" -j "$jobs" --target pipeflow_quick_tests  # what ctest -L unit runs
 else
@@ -128,6 +130,8 @@ run "$bin" simulate "$root/campaigns/scenes/helix50-D5-phi0.2.json" --quiet --th
   --set 'species=[{"diameter":0.0024,"volume_share":0.5},{"diameter":0.0018,"volume_share":0.5}]' \
   >"$tmp/sim.log" 2>&1 || { rc=1; tail -5 "$tmp/sim.log"; }
 grep -q '"engine_threads": 3' "$tmp/sim/summary.json" 2>/dev/null || { echo "sanitize thread: simulate did not step on 3 threads"; rc=1; }
+echo "sanitize thread: the blocked neighbour build (2..5,000 blocks) and the threaded runs on 3-thread arenas"
+run "$build/tests/engine_unit_tests" --gtest_filter='Neighbors.*:Threads.*' >"$tmp/unit.log" 2>&1 || { rc=1; tail -20 "$tmp/unit.log"; }
 t2=$(date +%s)
 reports=$(cat "$logs"/tsan.* 2>/dev/null | grep -c "WARNING: ThreadSanitizer" || true)
 echo "sanitize thread: $reports ThreadSanitizer reports (in $logs); runs took $((t2 - t1)) s; build + runs $((t2 - t0)) s"
