@@ -621,10 +621,18 @@ class Simulation final : public Engine {
     force_range(bound_[c], bound_[c + 1], s, o.onsets.data());
     o.sums = s;
   }
+  // flatten: every call inside inlined. Without it GCC left three of Eigen's assignment loops
+  // out of line in the chunk's force loop once this file grew (a call per contact): the chunked
+  // step on one thread cost +14 % / +12 % over the serial loop at 16,000 / 100,000 grains, and
+  // +4.5 % / -0.5 % with it (BM_StepThreads; docs/performance.md, "The neighbour build on
+  // threads"). Release compile time unchanged (15.3 s per variant file); under ASan it doubled
+  // (53 -> 109 s), so sanitizer builds, which run the same code, go without.
+#ifdef PIPEFLOW_ONE_STEP_LOOP
   void force_chunk(std::size_t c) { force_chunk_body(c); }
-#ifndef PIPEFLOW_ONE_STEP_LOOP
-  __attribute__((target("avx2"))) void force_chunk_avx2(std::size_t c) { force_chunk_body(c); }
-  __attribute__((target("avx512f"))) void force_chunk_avx512(std::size_t c) { force_chunk_body(c); }
+#else
+  [[gnu::flatten]] void force_chunk(std::size_t c) { force_chunk_body(c); }
+  __attribute__((target("avx2"), flatten)) void force_chunk_avx2(std::size_t c) { force_chunk_body(c); }
+  __attribute__((target("avx512f"), flatten)) void force_chunk_avx512(std::size_t c) { force_chunk_body(c); }
 #endif
   /// The chunk's force loop compiled for the run's instruction set (one branch per chunk).
   void force_chunk_for_isa(std::size_t c) {
