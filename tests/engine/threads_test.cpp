@@ -10,6 +10,7 @@
 
 #include <cstring>
 #include <sstream>
+#include <vector>
 
 #include "engine/engine.hpp"
 #include "engine/init.hpp"
@@ -56,8 +57,15 @@ void check_scene(const char* text, EngineChoice choice) {
   // Three threads even on a 2-core machine (TBB's default allows cores - 1 workers).
   tbb::global_control allow(tbb::global_control::max_allowed_parallelism, 3);
   tbb::task_arena arena(3);
+  // Sanitizer builds (the CI quick pass) run 2 and 7 (7 chunks on 3 threads); 3 adds little there
+  // and cost 8 s of ASan time on the binary scene alone (29 -> 21 s). The Release suite runs all three.
+#ifdef PIPEFLOW_ONE_STEP_LOOP
+  const std::vector<int> counts{2, 7};
+#else
+  const std::vector<int> counts{2, 3, 7};
+#endif
   arena.execute([&] {
-    for (int threads : {2, 3, 7}) {
+    for (int threads : counts) {
       const std::string at = std::to_string(threads) + " threads, " + what;
       auto e = make_engine(s, init.particles, tex, choice);
       e->set_threads(threads, 0);  // 0: thread this small scene too
