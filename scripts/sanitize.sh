@@ -131,7 +131,10 @@ run "$bin" simulate "$root/campaigns/scenes/helix50-D5-phi0.2.json" --quiet --th
   >"$tmp/sim.log" 2>&1 || { rc=1; tail -5 "$tmp/sim.log"; }
 grep -q '"engine_threads": 3' "$tmp/sim/summary.json" 2>/dev/null || { echo "sanitize thread: simulate did not step on 3 threads"; rc=1; }
 echo "sanitize thread: the blocked neighbour build (2..5,000 blocks) and the threaded runs on 3-thread arenas"
-run "$build/tests/engine_unit_tests" --gtest_filter='Neighbors.*:Threads.*' >"$tmp/unit.log" 2>&1 || { rc=1; tail -20 "$tmp/unit.log"; }
+# Without the campaign's PIPEFLOW_THREAD_MIN_GRAINS=0: the tests set their sizes themselves, and
+# one checks the default threshold.
+run env -u PIPEFLOW_THREAD_MIN_GRAINS "$build/tests/engine_unit_tests" --gtest_filter='Neighbors.*:Threads.*' \
+  >"$tmp/unit.log" 2>&1 || { rc=1; tail -20 "$tmp/unit.log"; }
 t2=$(date +%s)
 reports=$(cat "$logs"/tsan.* 2>/dev/null | grep -c "WARNING: ThreadSanitizer" || true)
 echo "sanitize thread: $reports ThreadSanitizer reports (in $logs); runs took $((t2 - t1)) s; build + runs $((t2 - t0)) s"
