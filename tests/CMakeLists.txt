@@ -27,7 +27,7 @@ pipeflow_test(db_unit_tests unit pipeflow_db db/sqlite_test.cpp db/store_test.cp
 # End-to-end: the binary itself (bad input, --help, JSON output).
 add_test(NAME e2e_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/cli_test.sh $<TARGET_FILE:pipeflow>
          ${PROJECT_SOURCE_DIR})
-set_tests_properties(e2e_cli PROPERTIES LABELS unit)
+set_tests_properties(e2e_cli PROPERTIES LABELS unit COST 55)
 pipeflow_test(sweep_unit_tests unit pipeflow_sweep sweep/spec_test.cpp sweep/scene_run_test.cpp sweep/wire_test.cpp
   sweep/adaptive_step_test.cpp
   sweep/run_results_test.cpp sweep/run_driver_test.cpp)
@@ -38,7 +38,7 @@ pipeflow_test(analysis_unit_tests unit pipeflow_analysis analysis/flux_regime_te
   analysis/run_analysis_test.cpp analysis/radial_segregation_test.cpp analysis/growth_test.cpp)
 pipeflow_test(plot_unit_tests unit pipeflow_plot analysis/plot_test.cpp)
 add_test(NAME e2e_analysis COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/analysis_test.sh $<TARGET_FILE:pipeflow>)
-set_tests_properties(e2e_analysis PROPERTIES LABELS unit TIMEOUT 600)
+set_tests_properties(e2e_analysis PROPERTIES LABELS unit TIMEOUT 600 COST 30)
 
 # End-to-end: a campaign killed with SIGKILL and resumed equals an uninterrupted one.
 add_test(NAME e2e_campaign COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/campaign_test.sh $<TARGET_FILE:pipeflow>)
@@ -50,7 +50,10 @@ set_tests_properties(e2e_cluster PROPERTIES LABELS unit TIMEOUT 300)
 # Bad input (issue 6): every malformed scene or spec of tests/bad_input/cases.tsv exits 2 with its
 # error naming the field, and writes nothing (docs/bad-input.md).
 add_test(NAME bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input/run_cases.sh $<TARGET_FILE:pipeflow>)
-set_tests_properties(bad_input PROPERTIES LABELS unit TIMEOUT 600)
+set_tests_properties(bad_input PROPERTIES LABELS unit TIMEOUT 600 COST 70)
+# COST: ctest -j starts the costliest tests first (a clean clone has no timing data yet). These
+# three are the longest of the unit label (ASan quick pass, 18 Dec: 71, 55 and 28 s) and came
+# last in test order, so bad_input ran alone for its last 44 s while one core idled.
 
 # ---- Fault injection (issue 6; docs/faults.md), label stress: SIGKILL at >= 20 random moments and
 # inside checkpoint writes / result commits (gdb) with resumes; disk full, read-only file, two
