@@ -77,5 +77,8 @@ void BM_NeighborRebuildThreads(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_NeighborRebuild)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_NeighborRebuildThreads)->ArgsProduct({{10000, 100000}, {1, 2}})->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NeighborRebuildThreads)
+    ->ArgsProduct({{10000, 100000}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_NeighborFirstBuild)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
