@@ -21,6 +21,16 @@ Scene small_scene() {
       R"({"volume_fraction":0.35,"pipe":{"length":0.1,"aspect_ratio":5,"texture":{"kind":"helix","pitch":0.02}}})"));
 }
 
+/// small_scene's initial grains in p, and a list (skin 0.3 mm) built over them.
+NeighborList built_list(const Scene& s, Particles& p) {
+  const auto tex = make_texture(s);
+  p = make_initial_state(s, tex).particles;
+  NeighborList nl;
+  nl.configure({s.pipe_radius(), s.pipe.length, 0.0012, 0.3e-3}, tex);
+  nl.build(p);
+  return nl;
+}
+
 /// Every array of two particle sets and two lists, bit for bit (Vec3 == compares exactly).
 void expect_same(const Particles& a, const Particles& b, const NeighborList& la, const NeighborList& lb,
                  const std::string& at) {
@@ -76,11 +86,8 @@ TEST(Neighbors, ListHoldsExactlyThePairsWithinTheCutoff) {
 
 TEST(Neighbors, HistoryFollowsTheGrainsAcrossRebuilds) {
   const Scene s = small_scene();
-  const auto tex = make_texture(s);
-  Particles p = make_initial_state(s, tex).particles;
-  NeighborList nl;
-  nl.configure({s.pipe_radius(), s.pipe.length, 0.0012, 0.3e-3}, tex);
-  nl.build(p);
+  Particles p;
+  NeighborList nl = built_list(s, p);
   // Tag every entry with a value derived from the ids, as seen from the first body; it is
   // antisymmetric, tag(a, b) = -tag(b, a), as a tangential history is.
   auto tag = [](std::uint32_t a, std::uint32_t b) {
@@ -150,11 +157,8 @@ TEST(Neighbors, SkinGrowsAsTheSquareRootOfTheTimeStep) {
 // concurrently (TSan checks them in scripts/sanitize.sh thread).
 TEST(Neighbors, BlockedBuildGivesTheSerialListsWhateverTheBlocks) {
   const Scene s = small_scene();
-  const auto tex = make_texture(s);
-  Particles p = make_initial_state(s, tex).particles;
-  NeighborList nl;
-  nl.configure({s.pipe_radius(), s.pipe.length, 0.0012, 0.3e-3}, tex);
-  nl.build(p);
+  Particles p;
+  NeighborList nl = built_list(s, p);
   // Histories and flags on every other entry, then every grain moved by up to 0.4 mm: grains
   // change cells (a new order) and pairs enter and leave the list.
   for (std::size_t k = 0; k < nl.partner.size(); k += 2) {
