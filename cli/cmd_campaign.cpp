@@ -321,7 +321,7 @@ void print_status(const Json& campaigns) {
 }
 
 void add_status_command(CLI::App& app) {
-  struct O { std::string db; bool json = false, all_done = false; };
+  struct O { std::string db; bool json = false, all_done = false, all_final = false; };
   auto o = std::make_shared<O>();
   auto* cmd = app.add_subcommand("status", "Counts of pending, running, done and failed runs per campaign");
   cmd->add_option("--db", o->db, "Results database")->required();
@@ -329,6 +329,9 @@ void add_status_command(CLI::App& app) {
   cmd->add_flag("--all-done", o->all_done,
                 "Exit 1 unless every run of the file is done (for scripts, e.g. after mpirun --enable-recovery, "
                 "whose own exit status is always 0)");
+  cmd->add_flag("--all-final", o->all_final,
+                "Exit 1 unless every run of the file is final: done, or failed with its attempts used (for "
+                "scripts that resubmit shards, docs/cluster.md)");
   cmd->callback([o]() {
     db::Reader store = open_results_to_read(o->db);
     Json j = Json::array();
@@ -349,6 +352,9 @@ void add_status_command(CLI::App& app) {
     for (const auto& c : j)
       not_done += c["pending"].get<long long>() + c["running"].get<long long>() + c["failed"].get<long long>();
     if (o->all_done && not_done > 0) throw CLI::RuntimeError(1);
+    if (o->all_final)
+      for (const auto& r : store.runs())
+        if (!run_is_final(r, SchedulerOptions{}.max_attempts)) throw CLI::RuntimeError(1);
   });
 }
 

@@ -4,12 +4,13 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "db/store.hpp"
 #include "cli/commands.hpp"
 #include "cli/common.hpp"
-#include "sweep/campaign_runs.hpp"
+#include "sweep/refine_runs.hpp"
 #include "sweep/scheduler.hpp"
 #include "sweep/spec.hpp"
 
@@ -24,30 +25,46 @@ std::string shell_quote(const std::string& s) {
 }
 
 void add_shard_command(CLI::App& app) {
-  struct O { std::string spec, db; long shards = 1, index = 0; int threads = 0; double ck = 60; };
+  struct O { std::string spec, db, from; long shards = 1, index = 0; int threads = 0; double ck = 60; };
   auto o = std::make_shared<O>();
   auto* cmd = app.add_subcommand("shard", "Run the I-th of K disjoint slices of a campaign into its own database");
   cmd->add_option("spec", o->spec, "Campaign spec (JSON)")->required();
   cmd->add_option("--shards", o->shards, "Number of slices K")->required()->check(CLI::PositiveNumber);
   cmd->add_option("--index", o->index, "This slice, 0 <= I < K")->required()->check(CLI::NonNegativeNumber);
   cmd->add_option("--db", o->db, "Results database of this slice")->required();
+  cmd->add_option("--from", o->from,
+                  "Merged results file whose results decide the next rounds of refinement and replicates "
+                  "(its final runs are not run again)")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--threads", o->threads, "Engines at once (default: all cores)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--checkpoint-every", o->ck, "Wall seconds between checkpoints of a run")->check(CLI::PositiveNumber);
   cmd->callback([o]() {
     if (o->index >= o->shards)
       throw InputError({{"--index", std::to_string(o->index), "must be below --shards " + std::to_string(o->shards)}});
     const Campaign c = load_campaign(o->spec);
-    const auto runs = shard_runs(c, o->shards, o->index);
-    const auto lock = lock_results(o->db);
-    {
-      db::Store store = create_results(o->db);
-      register_campaign(store, c, o->shards, o->index);
-    }
-    std::fprintf(stderr, "pipeflow: shard %ld of %ld: %zu of %zu runs\n", o->index, o->shards, runs.size(), c.runs.size());
-    install_stop_handlers();
     SchedulerOptions opt;
     opt.threads = o->threads;
     opt.checkpoint_every = o->ck;
+    // The slice is decided before this file is touched: a bad --from writes nothing.
+    std::optional<db::Reader> from;
+    if (!o->from.empty()) {
+      if (std::filesystem::exists(o->db) && std::filesystem::equivalent(o->from, o->db))
+        throw InputError({{"--from", o->from, "is this shard's own --db; give the file the shards were merged into"}});
+      from.emplace(open_results_to_read(o->from, "--from"));
+    }
+    const DecidedRuns all = decided_runs(c, from ? &*from : nullptr, opt.max_attempts);
+    const DecidedRuns slice = shard_of_decided(c, from ? &*from : nullptr, o->shards, o->index, opt.max_attempts);
+    const auto lock = lock_results(o->db);
+    {
+      db::Store store = create_results(o->db);
+      store.register_campaign(c.name, c.spec.dump(), slice.axes, slice.runs);
+    }
+    std::fprintf(stderr, "pipeflow: shard %ld of %ld: %zu runs to do of the %zu decided%s\n", o->index, o->shards,
+                 slice.runs.size(), all.runs.size(), from ? (" (runs final in " + o->from + " left out)").c_str() : "");
+    if (!all.complete)
+      std::fprintf(stderr, "pipeflow: more rounds (refinement or replicates) follow from these runs' results: merge the "
+                   "shards, then run each shard again with --from the merged file\n");
+    install_stop_handlers();
     const SchedulerReport r = run_campaign(o->db, c.name, opt);
     if (int code = finish_report(r, o->db)) throw CLI::RuntimeError(code);
   });
@@ -68,6 +85,10 @@ void add_merge_command(CLI::App& app) {
       std::printf("merged %s: %lld new runs, %lld runs' results copied\n", src.c_str(),
                   static_cast<long long>(r.runs_added), static_cast<long long>(r.results_copied));
     }
+    // The merged results may decide further rounds of refinement or replicates: registered here
+    // (pending), as a local `run` would have them, for `shard --from` and `status`.
+    if (register_next_rounds(store, "", SchedulerOptions{}.max_attempts))
+      std::printf("registered the runs of the next round (refinement or replicates) that the merged results decide\n");
     for (const auto& c : store.counts())
       std::printf("%s: %lld pending, %lld running, %lld done, %lld failed\n", c.campaign.c_str(),
                   static_cast<long long>(c.pending), static_cast<long long>(c.running),
@@ -91,17 +112,27 @@ void add_slurm_command(CLI::App& app) {
     const Campaign c = load_campaign(o->spec);  // validated now, not on the cluster
     std::string bin = o->pipeflow;
     if (bin.empty()) bin = std::filesystem::canonical("/proc/self/exe").string();
-    const std::string spec = std::filesystem::absolute(o->spec).string();
-    const std::string dir = o->dir + "/" + c.name;
+    const std::string dir = std::filesystem::absolute(o->dir + "/" + c.name).string();
+    const std::string merged = dir + "/" + c.name + ".sqlite";
+    // The merge job submits the script again for the next round: it needs the script's path.
+    const std::string script = o->out.empty() ? std::string() : std::filesystem::absolute(o->out).string();
+    const bool rounds = c.spec.contains("refine") || c.spec.contains("replicates");
+    if (rounds && script.empty())
+      std::fprintf(stderr, "pipeflow: warning: without --out the merge job cannot submit this script again for the "
+                   "next round of refinement or replicates; submit it by hand after each merge (sbatch SCRIPT)\n");
     std::filesystem::create_directories(dir);  // Slurm opens the --output files before the script runs
+    const std::string partition = o->partition.empty() ? std::string() : " --partition=" + o->partition;
     std::ostringstream s;
     s << "#!/bin/bash\n"
-      << "# pipeflow campaign '" << c.name << "': " << c.runs.size() << " runs in " << o->shards
-      << " shards. Submit with: sbatch THIS_SCRIPT\n"
-      << "# Each array task runs one shard into its own SQLite file; a dependent job merges them\n"
-      << "# into " << dir << "/" << c.name << ".sqlite.\n"
-      << "# A task that dies (time limit, node failure) is resubmitted with: sbatch --array=I THIS_SCRIPT\n"
-      << "# and continues from its checkpoints.\n"
+      << "# pipeflow campaign '" << c.name << "': " << c.runs.size() << " runs" << (rounds ? " in the base grid" : "")
+      << " in " << o->shards << " shards. Submit with: sbatch THIS_SCRIPT\n"
+      << "# Each array task runs one shard into its own SQLite file; a dependent job merges them into\n"
+      << "# " << merged << ".\n"
+      << "# While the merged file has runs that are not final (a task that died, or the next round of\n"
+      << "# refinement or replicates that the merged results decide) and the merge brought progress,\n"
+      << "# the merge job submits this script again; each task then continues its shard from its\n"
+      << "# checkpoints, or takes its slice of the next round (shard --from the merged file).\n"
+      << "# By hand: sbatch --array=I THIS_SCRIPT runs task I again.\n"
       << "#SBATCH --job-name=pf-" << c.name << "\n"
       << "#SBATCH --array=0-" << o->shards - 1 << "\n"
       << "#SBATCH --ntasks=1\n"
@@ -111,24 +142,41 @@ void add_slurm_command(CLI::App& app) {
     if (o->cpus > 0) s << "#SBATCH --cpus-per-task=" << o->cpus << "\n";
     s << "#SBATCH --output=" << dir << "/shard-%a.log\n"
       << "set -uo pipefail\n"
-      << "mkdir -p " << shell_quote(dir) << "\n"
-      << "db=" << shell_quote(dir) << "/shard-${SLURM_ARRAY_TASK_ID}.sqlite\n"
+      << "bin=" << shell_quote(bin) << "\n"
+      << "dir=" << shell_quote(dir) << "\n"
+      << "merged=" << shell_quote(merged) << "\n"
+      << "script=" << shell_quote(script) << "\n"
+      << "if [ \"${1:-}\" = merge ]; then\n"
+      << "  # The merge job (bash THIS_SCRIPT merge): merge, then submit the array again while runs are\n"
+      << "  # left and this merge brought progress (runs registered, done, or failed attempts).\n"
+      << "  progress() { [ -e \"$merged\" ] && \"$bin\" query --db \"$merged\" --format csv --sql \\\n"
+      << "    \"SELECT count(*), sum(state = 'done'), total(CASE WHEN state = 'failed' THEN attempts END) FROM runs\" | tail -1; }\n"
+      << "  before=$(progress)\n"
+      << "  \"$bin\" merge --into \"$merged\" \"$dir\"/shard-*.sqlite || exit 1\n"
+      << "  if \"$bin\" status --db \"$merged\" --all-final >/dev/null; then echo \"pipeflow: campaign complete: $merged\"; exit 0; fi\n"
+      << "  if [ \"$(progress)\" = \"$before\" ]; then\n"
+      << "    echo \"pipeflow: runs are left but this merge brought no progress; not submitting again (see the shard logs)\"; exit 1\n"
+      << "  fi\n"
+      << "  if [ -z \"$script\" ]; then echo \"pipeflow: runs are left: submit the script again (sbatch SCRIPT)\"; exit 0; fi\n"
+      << "  exec sbatch \"$script\"\n"
+      << "fi\n"
+      << "db=\"$dir/shard-${SLURM_ARRAY_TASK_ID}.sqlite\"\n"
       << "threads=${SLURM_CPUS_PER_TASK:-0}\n"
-      << "# Task 0 queues the merge, to run once every task of the array has ended (merging is\n"
-      << "# idempotent, so a resubmitted task 0 queuing it again is harmless).\n"
-      << "if [ \"$SLURM_ARRAY_TASK_ID\" = 0 ]; then\n"
-      << "  sbatch --dependency=afterany:\"$SLURM_ARRAY_JOB_ID\" --job-name=pf-" << c.name << "-merge"
-      << (o->partition.empty() ? std::string() : " --partition=" + o->partition)
-      << " --output=" << shell_quote(dir + "/merge.log") << " --wrap \""
-      << bin << " merge --into " << dir << "/" << c.name << ".sqlite " << dir << "/shard-*.sqlite\"\n"
-      << "fi\n"
-      << "# --signal=B:INT@120 gives the engines two minutes to checkpoint before the time limit.\n"
-      << "if [ -e \"$db\" ]; then\n"
-      << "  " << shell_quote(bin) << " resume --db \"$db\" --threads \"$threads\" &\n"
-      << "else\n"
-      << "  " << shell_quote(bin) << " shard " << shell_quote(spec) << " --shards " << o->shards
-      << " --index \"$SLURM_ARRAY_TASK_ID\" --db \"$db\" --threads \"$threads\" &\n"
-      << "fi\n"
+      << "from=()\n"
+      << "[ -e \"$merged\" ] && from=(--from \"$merged\")  # a later round: the merged results decide it\n"
+      << "# Task 0 queues the merge, to run once every task of the array has ended.\n"
+      << "if [ \"$SLURM_ARRAY_TASK_ID\" = 0 ]; then\n";
+    if (script.empty())
+      s << "  sbatch --dependency=afterany:\"$SLURM_ARRAY_JOB_ID\" --job-name=pf-" << c.name << "-merge" << partition
+        << " --output=\"$dir/merge.log\" --wrap \"$(printf '%q ' \"$bin\" merge --into \"$merged\") $(printf '%q' \"$dir\")/shard-*.sqlite\"\n";
+    else
+      s << "  sbatch --dependency=afterany:\"$SLURM_ARRAY_JOB_ID\" --job-name=pf-" << c.name << "-merge" << partition
+        << " --output=\"$dir/merge.log\" --open-mode=append --wrap \"bash $(printf '%q' \"$script\") merge\"\n";
+    s << "fi\n"
+      << "# --signal=B:INT@120 gives the engines two minutes to checkpoint before the time limit. On an\n"
+      << "# existing shard file `shard` continues it (interrupted runs from their checkpoints).\n"
+      << "\"$bin\" shard " << shell_quote(std::filesystem::absolute(o->spec).string()) << " --shards " << o->shards
+      << " --index \"$SLURM_ARRAY_TASK_ID\" --db \"$db\" --threads \"$threads\" ${from[@]+\"${from[@]}\"} &\n"
       << "pid=$!\n"
       << "trap 'kill -INT $pid' INT TERM\n"
       << "wait $pid; rc=$?\n"

@@ -29,13 +29,22 @@ Store::MergeReport Store::merge_from(const std::string& source) {
             "ON m.run_id = s.run_id WHERE s.state = 'done' AND (m.run_id IS NULL OR m.state <> 'done')");
     db.exec("INSERT INTO main.campaigns SELECT * FROM src.campaigns WHERE true ON CONFLICT (name) DO NOTHING");
     db.exec("INSERT OR IGNORE INTO main.campaign_axes SELECT * FROM src.campaign_axes");
+    // A failed run keeps its state, attempts and error (so that a round of refinement or replicates
+    // decided from this file counts it as final once its attempts are used, as the shard did); a
+    // pending or running one arrives fresh, without another file's progress or checkpoints.
     db.exec("INSERT INTO main.runs (run_id, state, params_json, attempts, error, stop_reason, progress, wall_seconds, "
             "engine_version, created_at, started_at, finished_at) "
-            "SELECT run_id, CASE WHEN state = 'done' THEN 'done' ELSE 'pending' END, params_json, "
-            "CASE WHEN state = 'done' THEN attempts ELSE 0 END, NULL, stop_reason, "
+            "SELECT run_id, CASE WHEN state IN ('done', 'failed') THEN state ELSE 'pending' END, params_json, "
+            "CASE WHEN state IN ('done', 'failed') THEN attempts ELSE 0 END, "
+            "CASE WHEN state = 'failed' THEN error END, stop_reason, "
             "CASE WHEN state = 'done' THEN progress ELSE 0 END, wall_seconds, engine_version, created_at, "
             "started_at, finished_at FROM src.runs WHERE true ON CONFLICT (run_id) DO NOTHING");
     report.runs_added = static_cast<std::int64_t>(db.changes());
+    // A run failed there with more attempts than it has here (pending: none), and not done here,
+    // takes that failure.
+    db.exec("UPDATE main.runs SET (state, attempts, error) = (SELECT 'failed', s.attempts, s.error FROM src.runs AS s "
+            "WHERE s.run_id = main.runs.run_id) WHERE state IN ('pending', 'failed') AND EXISTS (SELECT 1 FROM src.runs "
+            "AS s WHERE s.run_id = main.runs.run_id AND s.state = 'failed' AND s.attempts > main.runs.attempts)");
     db.exec("UPDATE main.runs SET (state, attempts, error, stop_reason, progress, wall_seconds, engine_version, "
             "started_at, finished_at) = (SELECT 'done', s.attempts, NULL, s.stop_reason, s.progress, s.wall_seconds, "
             "s.engine_version, s.started_at, s.finished_at FROM src.runs AS s WHERE s.run_id = main.runs.run_id) "

@@ -82,7 +82,10 @@ class Store : public Reader {
   // --- merging (db/merge.cpp)
   /// Merges another results file (e.g. a shard) into this one, in one transaction: campaigns,
   /// axes, runs and links that are missing are added; a run done in `source` but not here takes
-  /// its state, results, series and maps from there; runs done here are never touched. Idempotent.
+  /// its state, results, series and maps from there; a run failed there with more attempts than
+  /// here (and not done here) takes that failure (state, attempts, error); a new run that is
+  /// pending or running there arrives pending and fresh; runs done here are never touched.
+  /// Idempotent.
   struct MergeReport {
     std::int64_t runs_added = 0;      ///< run rows new to this file
     std::int64_t results_copied = 0;  ///< runs whose results came from `source`

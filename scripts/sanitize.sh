@@ -66,7 +66,7 @@ if [ "$sanitizers" = address,undefined ]; then
   # paths the unit tests run, at longer lengths; the full run has it.
   labels="unit|validation"
   [ "${SANITIZE_QUICK:-0}" != 0 ] && labels="unit"
-  ctest --test-dir "$build" -L "$labels" -E "^e2e_(campaign|cluster|refine|replicates|report|mpi)$" \
+  ctest --test-dir "$build" -L "$labels" -E "^e2e_(campaign|cluster|cluster_rounds|refine|replicates|report|mpi)$" \
     --output-on-failure -j "$jobs" "$@" || rc=$?
   # e2e_mpi (when MPI is built) without leak detection: Open MPI leaks at exit, mostly from its
   # plugins, unloaded by then, so no suppression can name them (measured 17 Dec: ~120 kB in ~3,400
@@ -76,9 +76,9 @@ if [ "$sanitizers" = address,undefined ]; then
     ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0" ctest --test-dir "$build" -R "^e2e_mpi$" --output-on-failure || rc=$?
   fi
   t2=$(date +%s)
-  echo "sanitize address: ctest -L \"$labels\" (without e2e_campaign, e2e_cluster, e2e_refine, e2e_replicates, e2e_report, e2e_mpi) took $((t2 - t1)) s"
+  echo "sanitize address: ctest -L \"$labels\" (without e2e_campaign, e2e_cluster, e2e_cluster_rounds, e2e_refine, e2e_replicates, e2e_report, e2e_mpi) took $((t2 - t1)) s"
   if [ "${SANITIZE_QUICK:-0}" = 0 ]; then
-    for t in campaign cluster refine replicates report; do
+    for t in campaign cluster cluster_rounds refine replicates report; do
       s=$(date +%s)
       if [ -f "$root/tests/e2e/${t}_test.sh" ]; then
         bash "$root/tests/e2e/${t}_test.sh" "$build/pipeflow" || rc=1

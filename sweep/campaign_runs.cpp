@@ -2,22 +2,15 @@
 
 namespace pipeflow {
 
-std::vector<db::Store::NewRun> shard_runs(const Campaign& c, long shards, long index) {
+std::vector<db::Store::NewRun> grid_runs(const Campaign& c) {
   std::vector<db::Store::NewRun> out;
   for (std::size_t k = 0; k < c.runs.size(); ++k) {
-    if (static_cast<long>(k % static_cast<std::size_t>(shards)) != index) continue;
     const auto& r = c.runs[k];
     db::Store::NewRun n{r.run_id, r.params.dump(), {}, static_cast<std::int64_t>(k)};
     for (const auto& [path, value] : r.grid_values) n.grid_values[path] = value.dump();
     out.push_back(std::move(n));
   }
   return out;
-}
-
-void register_campaign(db::Store& store, const Campaign& c, long shards, long index) {
-  std::vector<std::string> axes;
-  for (const auto& a : c.axes) axes.push_back(a.path);
-  store.register_campaign(c.name, c.spec.dump(), axes, shard_runs(c, shards, index));
 }
 
 CostEstimate estimate_cost(const Campaign& c, long already_done, double measured_throughput, unsigned cores) {

@@ -1,19 +1,12 @@
-// A campaign's runs into the results file: the whole grid (`run`) or one shard of it (`shard`),
-// and what the planned work costs (`plan`).
+// A campaign's grid as runs to register, and what the planned work costs (`plan`).
 #pragma once
 #include "db/store.hpp"
 #include "sweep/spec.hpp"
 
 namespace pipeflow {
 
-/// Registers campaign `c` with its spec, axes and runs in one transaction (db::Store::
-/// register_campaign): every run, or with shards > 1 the runs whose grid position is `index`
-/// (mod `shards`), so that the slices are disjoint, cover the grid, and do not depend on where the
-/// jobs run. Each run keeps its position in the whole grid.
-void register_campaign(db::Store& store, const Campaign& c, long shards = 1, long index = 0);
-
-/// The runs of shard `index` of `shards` (as register_campaign registers them).
-std::vector<db::Store::NewRun> shard_runs(const Campaign& c, long shards, long index);
+/// Every run of campaign `c`'s grid, each with its position in the grid.
+std::vector<db::Store::NewRun> grid_runs(const Campaign& c);
 
 /// Single-core throughput assumed when a results file has no finished runs to measure it on
 /// (docs/performance.md: 3.8e7-5e7 particle-steps/s on this machine's scenes; the lower end).

@@ -155,12 +155,8 @@ RefinementPlan plan_refinement(const Campaign& c, const RefineSpec& s, const Ref
 RefineOutcome store_outcome(const db::Reader& store, const RefineSpec& s, int max_attempts) {
   return [&store, s, max_attempts](const std::string& id) -> std::optional<refine::Sample> {
     const auto info = store.run(id);
-    if (!info) return std::nullopt;
-    if (info->state == db::kFailed) {
-      if (info->attempts >= max_attempts) return refine::Sample{};
-      return std::nullopt;
-    }
-    if (info->state != db::kDone) return std::nullopt;
+    if (!info || !run_is_final(*info, max_attempts)) return std::nullopt;
+    if (info->state == db::kFailed) return refine::Sample{};
     const auto scalars = store.scalars(id);
     refine::Sample smp;
     if (s.categorical) {
@@ -175,47 +171,67 @@ RefineOutcome store_outcome(const db::Reader& store, const RefineSpec& s, int ma
   };
 }
 
-std::size_t register_campaign_refined(db::Store& store, const Campaign& c, int max_attempts) {
+DecidedRuns decided_runs(const Campaign& c, const db::Reader* results, int max_attempts) {
+  DecidedRuns d;
+  for (const auto& a : c.axes) d.axes.push_back(a.path);
   const auto spec = refine_of(c);
   const auto reps = replicates_of(c.spec);
   if (!spec && !reps) {
-    register_campaign(store, c);
-    return c.runs.size();
+    d.runs = grid_runs(c);
+    return d;
   }
-  std::vector<std::string> axes;
-  for (const auto& a : c.axes) axes.push_back(a.path);
   // The points: the base grid, and with a refine block every refined run decided so far.
   std::vector<CampaignRun> points;
-  bool points_final = true;
   if (spec) {
-    axes.push_back(kRefineRoundAxis);
-    RefinementPlan plan = plan_refinement(c, *spec, store_outcome(store, *spec, max_attempts));
+    d.axes.push_back(kRefineRoundAxis);
+    const RefineOutcome unknown = [](const std::string&) { return std::optional<refine::Sample>{}; };
+    RefinementPlan plan = plan_refinement(c, *spec, results ? store_outcome(*results, *spec, max_attempts) : unknown);
     for (auto& r : plan.runs) points.push_back(std::move(r.run));
-    points_final = plan.complete;
+    d.complete = plan.complete;
   } else {
     points = c.runs;
   }
   // Replicates begin once the refinement has decided its last round.
   std::vector<CampaignRun> seeds;
   if (reps) {
-    axes.push_back(kSeedAxis);
+    d.axes.push_back(kSeedAxis);
     const Json base = c.spec.contains("base") ? c.spec["base"] : Json::object();
-    if (points_final) seeds = plan_replicates(points, base, *reps, store_replicate_outcome(store, *reps, max_attempts)).runs;
-    else
+    if (d.complete) {
+      const ReplicateOutcome unknown = [](const std::string&) { return std::optional<std::optional<double>>{}; };
+      ReplicatePlan plan = plan_replicates(points, base, *reps,
+                                           results ? store_replicate_outcome(*results, *reps, max_attempts) : unknown);
+      seeds = std::move(plan.runs);
+      d.complete = plan.complete;
+    } else {
       for (auto& p : points) p.grid_values.emplace_back(kSeedAxis, p.scene.initial.seed);
+    }
   }
-  std::vector<db::Store::NewRun> runs;
   std::set<std::string> ids;
   auto add_run = [&](const CampaignRun& r) {
     if (!ids.insert(r.run_id).second) return;
-    db::Store::NewRun n{r.run_id, r.params.dump(), {}, static_cast<std::int64_t>(runs.size())};
+    db::Store::NewRun n{r.run_id, r.params.dump(), {}, static_cast<std::int64_t>(d.runs.size())};
     for (const auto& [path, value] : r.grid_values) n.grid_values[path] = value.dump();
-    runs.push_back(std::move(n));
+    d.runs.push_back(std::move(n));
   };
   for (const auto& r : points) add_run(r);
   for (const auto& r : seeds) add_run(r);
-  store.register_campaign(c.name, c.spec.dump(), axes, runs);
-  return runs.size();
+  return d;
+}
+
+DecidedRuns shard_of_decided(const Campaign& c, const db::Reader* results, long shards, long index, int max_attempts) {
+  DecidedRuns d = decided_runs(c, results, max_attempts);
+  std::erase_if(d.runs, [&](const db::Store::NewRun& r) {
+    if (r.position % shards != index) return true;
+    const auto info = results ? results->run(r.run_id) : std::nullopt;
+    return info && run_is_final(*info, max_attempts);
+  });
+  return d;
+}
+
+std::size_t register_campaign_refined(db::Store& store, const Campaign& c, int max_attempts) {
+  const DecidedRuns d = decided_runs(c, &store, max_attempts);
+  store.register_campaign(c.name, c.spec.dump(), d.axes, d.runs);
+  return d.runs.size();
 }
 
 namespace {
@@ -232,6 +248,10 @@ void add(SchedulerReport& total, const SchedulerReport& r) {
 
 bool register_next_rounds(const std::string& db_path, const std::string& campaign, int max_attempts) {
   db::Store store = db::Store::open(db_path);
+  return register_next_rounds(store, campaign, max_attempts);
+}
+
+bool register_next_rounds(db::Store& store, const std::string& campaign, int max_attempts) {
   const std::vector<std::string> names = campaign.empty() ? store.campaigns() : std::vector<std::string>{campaign};
   bool added = false;
   for (const auto& name : names) {

@@ -46,18 +46,35 @@ RefinementPlan plan_refinement(const Campaign& c, const RefineSpec& spec, const 
 /// still succeed, so it is not final).
 RefineOutcome store_outcome(const db::Reader& store, const RefineSpec& spec, int max_attempts);
 
-/// Registers campaign `c` (one transaction): without a refine or replicates block as
-/// register_campaign does; with a refine block, the base grid and every refined run the store's
-/// results already decide, each with its refine_round; with a replicates block (once the
-/// refinement is decided to its end) every seed the results decide (sweep/replicate_runs.hpp),
-/// each with its initial.seed. Returns the number of runs registered.
+/// A campaign's runs as far as results decide them: its axes (with refine_round and initial.seed
+/// where a block adds them) and its runs, each with its position in the whole list.
+struct DecidedRuns {
+  std::vector<std::string> axes;
+  std::vector<db::Store::NewRun> runs;
+  bool complete = true;  ///< no further round can add a run (false: later rounds wait for results)
+};
+
+/// The runs of campaign `c` that the results in `results` decide (nullptr: none known): without
+/// a refine or replicates block the grid; with a refine block the base grid and every refined run
+/// decided so far, each with its refine_round; with a replicates block (once the refinement is
+/// decided to its end) every seed decided so far (sweep/replicate_runs.hpp), each with its
+/// initial.seed.
+DecidedRuns decided_runs(const Campaign& c, const db::Reader* results, int max_attempts);
+
+/// Slice `index` of `shards` of decided_runs(c, results): the runs whose position is `index`
+/// (mod `shards`), so that the slices are disjoint and cover the list whatever machine computes
+/// them, less the runs final in `results` (they need no more work).
+DecidedRuns shard_of_decided(const Campaign& c, const db::Reader* results, long shards, long index, int max_attempts);
+
+/// Registers decided_runs(c, &store) in one transaction. Returns the number of runs registered.
 std::size_t register_campaign_refined(db::Store& store, const Campaign& c, int max_attempts = SchedulerOptions{}.max_attempts);
 
 /// Registers the next decided round (of refinement or replicates) of the campaign named (every
-/// campaign with such a block when empty), in its own connection and transaction; whether any
-/// run was added. The local loop below and rank 0 of an MPI session call it once nothing is left
-/// to run.
+/// campaign with such a block when empty), in one transaction (the first form on a connection of
+/// its own); whether any run was added. The local loop below and rank 0 of an MPI session call it
+/// once nothing is left to run, `merge` after merging shards.
 bool register_next_rounds(const std::string& db_path, const std::string& campaign, int max_attempts);
+bool register_next_rounds(db::Store& store, const std::string& campaign, int max_attempts);
 
 /// run_campaign, then, for the campaign named (every campaign when empty) that has a refine or a
 /// replicates block,

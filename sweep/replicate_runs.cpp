@@ -70,12 +70,8 @@ ReplicatePlan plan_replicates(std::vector<CampaignRun>& points, const Json& base
 ReplicateOutcome store_replicate_outcome(const db::Reader& store, const ReplicateSpec& spec, int max_attempts) {
   return [&store, spec, max_attempts](const std::string& id) -> std::optional<std::optional<double>> {
     const auto info = store.run(id);
-    if (!info) return std::nullopt;
-    if (info->state == db::kFailed) {
-      if (info->attempts >= max_attempts) return std::optional<double>{};
-      return std::nullopt;
-    }
-    if (info->state != db::kDone) return std::nullopt;
+    if (!info || !run_is_final(*info, max_attempts)) return std::nullopt;
+    if (info->state == db::kFailed) return std::optional<double>{};
     const auto scalars = store.scalars(id);
     const auto it = scalars.find(spec.result);
     if (it == scalars.end() || !std::isfinite(it->second)) return std::optional<double>{};

@@ -25,6 +25,12 @@ struct SchedulerReport {
   long unsaved = 0;      ///< the results database failed while writing their state: left for resume
 };
 
+/// Whether a run's state can no longer change: done, or failed with its `max_attempts` used
+/// (anything else is run, or retried, by the next session).
+inline bool run_is_final(const db::RunInfo& r, int max_attempts) {
+  return r.state == db::kDone || (r.state == db::kFailed && r.attempts >= max_attempts);
+}
+
 /// Runs every pending run of `campaign` (all campaigns when empty) in the database at `db_path`
 /// (failed runs with attempts left and stale `running` runs are requeued first). The caller must
 /// hold the database's run lock (see RunLock).

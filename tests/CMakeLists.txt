@@ -46,6 +46,8 @@ set_tests_properties(e2e_campaign PROPERTIES LABELS unit TIMEOUT 600)
 pipeflow_test(engine_stress_tests stress pipeflow_engine engine/stress_test.cpp)
 add_test(NAME e2e_cluster COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/cluster_test.sh $<TARGET_FILE:pipeflow>)
 set_tests_properties(e2e_cluster PROPERTIES LABELS unit TIMEOUT 300)
+add_test(NAME e2e_cluster_rounds COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/cluster_rounds_test.sh $<TARGET_FILE:pipeflow>)
+set_tests_properties(e2e_cluster_rounds PROPERTIES LABELS unit TIMEOUT 300)
 
 # Bad input (issue 6): every malformed scene or spec of tests/bad_input/cases.tsv exits 2 with its
 # error naming the field, and writes nothing (docs/bad-input.md).

@@ -1,6 +1,7 @@
 // Store::merge_from: shard files merged into one results file. Runs are matched by run_id; a run
-// done in the source and not here takes its results from there, a run done here is never
-// touched, missing campaigns, axes, runs and links are added, and merging again changes nothing.
+// done in the source and not here takes its results from there, a run failed there with more
+// attempts than here takes that failure, a run done here is never touched, missing campaigns,
+// axes, runs and links are added, and merging again changes nothing.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -119,20 +120,57 @@ TEST_F(MergeTest, AddsCampaignsAxesRunsAndLinks) {
   EXPECT_EQ(rows(target, "SELECT run_id, params_json, created_at FROM runs ORDER BY run_id"),
             rows(source, "SELECT run_id, params_json, created_at FROM runs ORDER BY run_id"));
 
-  // The done run arrives with its results; the others arrive as fresh pending runs: no
-  // attempts, error, progress or checkpoints of another file's unfinished work.
+  // The done run arrives with its results; the failed one with its attempts and error (a round
+  // of refinement decided from this file must see it as the shard did); the unfinished ones as
+  // fresh pending runs: no attempts, progress or checkpoints of another file's unfinished work.
   EXPECT_EQ(results_of(target, "s1"), results_of(source, "s1"));
-  for (const char* id : {"s2", "s3", "s4"}) {
+  for (const char* id : {"s2", "s4"}) {
     const RunInfo r = *target.run(id);
     EXPECT_EQ(r.state, kPending) << id;
     EXPECT_EQ(r.attempts, 0) << id;
     EXPECT_EQ(r.error, "") << id;
     EXPECT_EQ(r.progress, 0.0) << id;
   }
+  const RunInfo failed = *target.run("s3");
+  EXPECT_EQ(failed.state, kFailed);
+  EXPECT_EQ(failed.attempts, 1);
+  EXPECT_EQ(failed.error, "NaN in positions");
+  EXPECT_EQ(failed.progress, 0.0);
   EXPECT_EQ(count(target, "SELECT count(*) FROM checkpoints"), 0);
   EXPECT_EQ(count(target, "SELECT count(*) FROM results WHERE run_id <> 's1'"), 0);
-  EXPECT_EQ(target.counts().at(0).pending, 3);
+  EXPECT_EQ(target.counts().at(0).pending, 2);
+  EXPECT_EQ(target.counts().at(0).failed, 1);
   EXPECT_EQ(target.counts().at(0).done, 1);
+}
+
+/// Fails `run_id` in `file` until it has `attempts` attempts.
+void fail_times(Store& file, const std::string& run_id, int attempts) {
+  for (int k = 0; k < attempts; ++k) {
+    if (k > 0) file.requeue_failed(attempts);
+    ASSERT_TRUE(file.claim(run_id));
+    file.fail(run_id, "diverged " + std::to_string(k + 1));
+  }
+}
+
+TEST_F(MergeTest, TakesAFailureWithMoreAttemptsThanHereAndKeepsAFailureWithMore) {
+  const std::vector<Store::NewRun> runs = {new_run("r1", 0.1), new_run("r2", 0.2), new_run("r3", 0.3)};
+  for (Store* file : {&source, &target}) file->register_campaign("c", "{}", kAxes, runs);
+  fail_times(source, "r1", 3);  // pending here: takes the failure
+  fail_times(source, "r2", 3);  // failed once here: takes the later failure
+  fail_times(target, "r2", 1);
+  fail_times(source, "r3", 1);  // failed 3 times here: keeps its own
+  fail_times(target, "r3", 3);
+
+  target.merge_from(source_file.path());
+  for (const char* id : {"r1", "r2", "r3"}) {
+    const RunInfo r = *target.run(id);
+    EXPECT_EQ(r.state, kFailed) << id;
+    EXPECT_EQ(r.attempts, 3) << id;
+    EXPECT_EQ(r.error, "diverged 3") << id;
+  }
+  const auto once = everything(target);
+  target.merge_from(source_file.path());  // and again: nothing changes
+  EXPECT_EQ(everything(target), once);
 }
 
 TEST_F(MergeTest, AddsLinksAndAxesToACampaignBothHaveButKeepsThisFilesSpec) {

@@ -1,0 +1,95 @@
+#!/usr/bin/env bash
+# Shards across rounds (issue 13): a campaign with a refine and a replicates block run through the
+# script `pipeflow slurm` writes, on a stand-in for Slurm, gives the runs, grid values and results
+# of a local run byte for byte. Each array task runs its shard (the later rounds `shard --from` the
+# merged file), the merge job merges, registers the round the merged results decide, and submits
+# the script again until every run is final. Also: `shard --from` refuses its own --db, and a
+# merge that brought no progress does not submit again.
+# Usage: cluster_rounds_test.sh PIPEFLOW_BINARY
+set -uo pipefail
+bin="$1"
+tmp="$(mktemp -d)"; trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
+pass=0; fail=0
+ok()  { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+
+# 2 x 2 base grid, one round of refinement (3 more points), then 2 or 3 seeds per point: the
+# third seed depends on the first two's results, so the seeds are a round of their own.
+cat >"$tmp/spec.json" <<'J'
+{"name": "rounds", "base": {"pipe": {"length": 0.05}, "initial": {"radial_speed": 0.2},
+  "time": {"duration": 0.04, "transient": 0.01, "sample_interval": 0.002}},
+ "grid": {"volume_fraction": [0.15, 0.45], "pipe.aspect_ratio": [4, 6]},
+ "refine": {"axes": ["volume_fraction", "pipe.aspect_ratio"], "by": "mass_flux_mean", "rounds": 1, "max_runs": 3},
+ "replicates": {"result": "mass_flux_mean", "stderr_rel": 0.002, "min": 2, "max": 3}}
+J
+"$bin" run "$tmp/spec.json" --db "$tmp/local.sqlite" --threads 2 >"$tmp/local.log" 2>&1 || bad "local run: $(tail -3 "$tmp/local.log")"
+
+# The stand-in for Slurm: `sbatch` queues the job; the loop below runs the queue in order. An
+# array job runs its tasks at once (SLURM_ARRAY_TASK_ID 0..K-1) and ends when all have; a
+# --wrap job runs its command. --dependency=afterany on the array holds because the queue is
+# run in order and a job is taken only after the one before it has ended.
+mkdir -p "$tmp/fake"
+cat >"$tmp/fake/sbatch" <<'S'
+#!/usr/bin/env bash
+printf '%q ' "$@" >>"$QUEUE"; echo >>"$QUEUE"
+echo "Submitted batch job $(wc -l <"$QUEUE")"
+S
+chmod +x "$tmp/fake/sbatch"
+export QUEUE="$tmp/queue" PATH="$tmp/fake:$PATH"
+"$bin" slurm "$tmp/spec.json" --shards 2 --cpus 1 --dir "$tmp/slurm" --out "$tmp/job.sh" 2>"$tmp/slurm.log" &&
+  bash -n "$tmp/job.sh" && ok || bad "slurm script: $(cat "$tmp/slurm.log")"
+sbatch "$tmp/job.sh" >/dev/null
+jobs_run=0 arrays=0
+while [ "$jobs_run" -lt "$(wc -l <"$QUEUE")" ] && [ "$jobs_run" -lt 20 ]; do
+  jobs_run=$((jobs_run + 1))
+  eval "set -- $(sed -n "${jobs_run}p" "$QUEUE")"
+  wrap=""
+  while [ $# -gt 1 ]; do [ "$1" = --wrap ] && wrap="$2"; shift; done
+  if [ -n "$wrap" ]; then
+    bash -c "$wrap" >>"$tmp/slurm/rounds/merge.log" 2>&1
+  else
+    arrays=$((arrays + 1))
+    for i in 0 1; do
+      SLURM_ARRAY_TASK_ID=$i SLURM_ARRAY_JOB_ID=$jobs_run SLURM_CPUS_PER_TASK=1 bash "$1" \
+        >>"$tmp/slurm/rounds/shard-$i.log" 2>&1 &
+    done
+    wait
+  fi
+done
+merged="$tmp/slurm/rounds/rounds.sqlite"
+# Arrays: the base grid; the refined points and the second seed of every point (seeds begin
+# once the refinement has decided its last round; seeds 1..min at once); the third seeds of the
+# points whose error missed the target. Then the last merge finds every run final.
+[ "$arrays" = 3 ] && ok || bad "array submissions: $arrays (expected 3): $(cat "$tmp/slurm/rounds/merge.log")"
+grep -q "campaign complete" "$tmp/slurm/rounds/merge.log" && ok || bad "merge log: $(cat "$tmp/slurm/rounds/merge.log")"
+"$bin" status --db "$merged" --all-final >/dev/null && ok || bad "merged file not all final"
+n=$("$bin" query --db "$tmp/local.sqlite" --sql "SELECT count(*) FROM runs" --format csv | tail -1)
+[ "$n" -gt 14 ] && ok || bad "the local run has $n runs: no third seed, so the seed round is not tested"
+same_rows "$tmp/local.sqlite" "$merged" "merged differs from local" 15 \
+  "SELECT run_id, position, grid_json FROM campaign_runs ORDER BY run_id" \
+  "SELECT run_id, state, params_json FROM runs ORDER BY run_id" \
+  "SELECT run_id, name, value FROM results WHERE name NOT IN ('wall_seconds', 'setup_seconds', 'particle_steps_per_second') ORDER BY 1, 2" \
+  "SELECT run_id, name, hex(data) FROM series ORDER BY 1, 2"
+same_rows "$tmp/local.sqlite" "$merged" "merged axes differ from local" 4 "SELECT campaign, position, path FROM campaign_axes ORDER BY 1, 2"
+
+# A further merge brings nothing and submits nothing.
+lines=$(wc -l <"$QUEUE")
+bash "$tmp/job.sh" merge >"$tmp/again.log" 2>&1 && grep -q "campaign complete" "$tmp/again.log" &&
+  [ "$(wc -l <"$QUEUE")" = "$lines" ] && ok || bad "merge of a finished campaign: $(cat "$tmp/again.log")"
+# Runs left that no task runs (here a shard file of another campaign, registered but not run):
+# the merge that brings them in is progress and submits again; the next one brings nothing and
+# does not.
+sed 's/"name": "rounds"/"name": "other"/; s/"duration": 0.04/"duration": 0.05/' "$tmp/spec.json" >"$tmp/other.json"
+"$bin" run "$tmp/other.json" --db "$tmp/slurm/rounds/shard-9.sqlite" --max-runs 0 >/dev/null 2>&1
+bash "$tmp/job.sh" merge >"$tmp/left1.log" 2>&1
+[ "$(wc -l <"$QUEUE")" = $((lines + 1)) ] && ok || bad "runs left: no new submission: $(cat "$tmp/left1.log")"
+bash "$tmp/job.sh" merge >"$tmp/left2.log" 2>&1; rc=$?
+[ $rc -eq 1 ] && grep -q "brought no progress" "$tmp/left2.log" && [ "$(wc -l <"$QUEUE")" = $((lines + 1)) ] && ok ||
+  bad "no progress: exit $rc, submitted again: $(cat "$tmp/left2.log")"
+
+"$bin" shard "$tmp/spec.json" --shards 2 --index 0 --db "$merged" --from "$merged" >"$tmp/own.log" 2>&1; rc=$?
+[ $rc -eq 2 ] && grep -q "error: --from = .*is this shard's own --db" "$tmp/own.log" && ok || bad "--from its own db: exit $rc: $(cat "$tmp/own.log")"
+
+echo "$pass passed, $fail failed"
+[ $fail -eq 0 ]
