@@ -34,8 +34,7 @@ void add_shard_command(CLI::App& app) {
   cmd->add_option("--db", o->db, "Results database of this slice")->required();
   cmd->add_option("--from", o->from,
                   "Merged results file whose results decide the next rounds of refinement and replicates "
-                  "(its final runs are not run again)")
-      ->check(CLI::ExistingFile);
+                  "(its final runs are not run again)");
   cmd->add_option("--threads", o->threads, "Engines at once (default: all cores)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--checkpoint-every", o->ck, "Wall seconds between checkpoints of a run")->check(CLI::PositiveNumber);
   cmd->callback([o]() {
@@ -50,7 +49,11 @@ void add_shard_command(CLI::App& app) {
     if (!o->from.empty()) {
       if (std::filesystem::exists(o->db) && std::filesystem::equivalent(o->from, o->db))
         throw InputError({{"--from", o->from, "is this shard's own --db; give the file the shards were merged into"}});
-      from.emplace(open_results_to_read(o->from, "--from"));
+      try {
+        from.emplace(open_results_to_read(o->from, "--from"));
+      } catch (const db::StoreError& e) {  // not a results file, or of another schema version
+        throw InputError({{"--from", o->from, e.what()}});
+      }
     }
     const DecidedRuns all = decided_runs(c, from ? &*from : nullptr, opt.max_attempts);
     const DecidedRuns slice = shard_of_decided(c, from ? &*from : nullptr, o->shards, o->index, opt.max_attempts);

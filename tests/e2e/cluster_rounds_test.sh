@@ -3,8 +3,8 @@
 # script `pipeflow slurm` writes, on a stand-in for Slurm, gives the runs, grid values and results
 # of a local run byte for byte. Each array task runs its shard (the later rounds `shard --from` the
 # merged file), the merge job merges, registers the round the merged results decide, and submits
-# the script again until every run is final. Also: `shard --from` refuses its own --db, and a
-# merge that brought no progress does not submit again.
+# the script again until every run is final. Also: a merge that brought no progress does not
+# submit again, and a bad `shard --from` (its own --db, missing, not a results file) is refused.
 # Usage: cluster_rounds_test.sh PIPEFLOW_BINARY
 set -uo pipefail
 bin="$1"
@@ -88,8 +88,17 @@ bash "$tmp/job.sh" merge >"$tmp/left2.log" 2>&1; rc=$?
 [ $rc -eq 1 ] && grep -q "brought no progress" "$tmp/left2.log" && [ "$(wc -l <"$QUEUE")" = $((lines + 1)) ] && ok ||
   bad "no progress: exit $rc, submitted again: $(cat "$tmp/left2.log")"
 
-"$bin" shard "$tmp/spec.json" --shards 2 --index 0 --db "$merged" --from "$merged" >"$tmp/own.log" 2>&1; rc=$?
-[ $rc -eq 2 ] && grep -q "error: --from = .*is this shard's own --db" "$tmp/own.log" && ok || bad "--from its own db: exit $rc: $(cat "$tmp/own.log")"
+# A bad --from: exit 2, the option named, nothing written.
+echo "not a database, just text long enough to look like a header page to nobody at all" >"$tmp/text.sqlite"
+before=$(sha256sum "$merged")
+for c in "$merged|is this shard's own --db" "$tmp/missing.sqlite|no such results database" "$tmp/text.sqlite|not a database"; do
+  from="${c%%|*}" want="${c#*|}"
+  db="$merged"; [ "$from" = "$merged" ] || db="$tmp/new-shard.sqlite"
+  "$bin" shard "$tmp/spec.json" --shards 2 --index 0 --db "$db" --from "$from" >"$tmp/from.log" 2>&1; rc=$?
+  [ $rc -eq 2 ] && grep -q "error: --from = $from: .*$want" "$tmp/from.log" && [ ! -e "$tmp/new-shard.sqlite" ] && ok ||
+    bad "--from $from: exit $rc: $(cat "$tmp/from.log")"
+done
+[ "$(sha256sum "$merged")" = "$before" ] && ok || bad "a refused shard changed the merged file"
 
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ]
