@@ -44,26 +44,31 @@ void add_shard_command(CLI::App& app) {
     SchedulerOptions opt;
     opt.threads = o->threads;
     opt.checkpoint_every = o->ck;
-    // The slice is decided before this file is touched: a bad --from writes nothing.
-    std::optional<db::Reader> from;
-    if (!o->from.empty()) {
-      if (std::filesystem::exists(o->db) && std::filesystem::equivalent(o->from, o->db))
-        throw InputError({{"--from", o->from, "is this shard's own --db; give the file the shards were merged into"}});
-      try {
-        from.emplace(open_results_to_read(o->from, "--from"));
-      } catch (const db::StoreError& e) {  // not a results file, or of another schema version
-        throw InputError({{"--from", o->from, e.what()}});
+    // The slice is decided before this file is touched (a bad --from writes nothing), and the
+    // merged file is closed again before any run starts. It is read as a snapshot: no merge
+    // writes it while a round's shards run (the Slurm script merges after the array).
+    DecidedRuns all, slice;
+    {
+      std::optional<db::Reader> from;
+      if (!o->from.empty()) {
+        if (std::filesystem::exists(o->db) && std::filesystem::equivalent(o->from, o->db))
+          throw InputError({{"--from", o->from, "is this shard's own --db; give the file the shards were merged into"}});
+        try {
+          from.emplace(open_results_to_read(o->from, "--from", true));
+        } catch (const db::StoreError& e) {  // not a results file, or of another schema version
+          throw InputError({{"--from", o->from, e.what()}});
+        }
       }
+      all = decided_runs(c, from ? &*from : nullptr, opt.max_attempts);
+      slice = shard_slice(all, from ? &*from : nullptr, o->shards, o->index, opt.max_attempts);
     }
-    const DecidedRuns all = decided_runs(c, from ? &*from : nullptr, opt.max_attempts);
-    const DecidedRuns slice = shard_of_decided(c, from ? &*from : nullptr, o->shards, o->index, opt.max_attempts);
     const auto lock = lock_results(o->db);
     {
       db::Store store = create_results(o->db);
       store.register_campaign(c.name, c.spec.dump(), slice.axes, slice.runs);
     }
     std::fprintf(stderr, "pipeflow: shard %ld of %ld: %zu runs to do of the %zu decided%s\n", o->index, o->shards,
-                 slice.runs.size(), all.runs.size(), from ? (" (runs final in " + o->from + " left out)").c_str() : "");
+                 slice.runs.size(), all.runs.size(), !o->from.empty() ? (" (runs final in " + o->from + " left out)").c_str() : "");
     if (!all.complete)
       std::fprintf(stderr, "pipeflow: more rounds (refinement or replicates) follow from these runs' results: merge the "
                    "shards, then run each shard again with --from the merged file\n");

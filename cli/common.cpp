@@ -15,9 +15,9 @@ void require_file(const std::string& path, const std::string& option) {
 }
 }  // namespace
 
-db::Reader open_results_to_read(const std::string& path, const std::string& option) {
+db::Reader open_results_to_read(const std::string& path, const std::string& option, bool snapshot) {
   require_file(path, option);
-  return db::Reader::open(path);
+  return db::Reader::open(path, snapshot);
 }
 
 db::Store open_results_to_write(const std::string& path, const std::string& option) {

@@ -14,7 +14,7 @@ namespace pipeflow {
 
 /// An existing results file for reading (status, query, export, plot, plan): InputError naming
 /// `option` = path when there is no such file.
-db::Reader open_results_to_read(const std::string& path, const std::string& option = "--db");
+db::Reader open_results_to_read(const std::string& path, const std::string& option = "--db", bool snapshot = false);
 /// An existing results file for writing (analyze, resume): the same error when it is missing.
 db::Store open_results_to_write(const std::string& path, const std::string& option = "--db");
 /// A results file for writing, created (with its folder) when missing (run, shard, merge).

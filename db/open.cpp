@@ -65,7 +65,7 @@ int checked_version(const Database& db, const std::string& path) {
 
 // -------------------------------------------------------------------------------- Reader
 
-Reader Reader::open(const std::string& path) {
+Reader Reader::open(const std::string& path, bool snapshot) {
   const bool special = is_special(path);
   if (!special && !std::filesystem::exists(path)) throw StoreError(path + ": no such results file");
   int flags = SQLITE_OPEN_READONLY;
@@ -76,12 +76,19 @@ Reader Reader::open(const std::string& path) {
   // (tests/faults/faults.py read-only). Without -wal and -shm files the database file is complete
   // (pipeflow closed it cleanly), so it is then read as immutable: no -shm, no locks. (A writer
   // that starts later through a writable view of the folder would go unnoticed by this reader.)
+  // A snapshot (the caller's promise that nothing writes the file meanwhile) is read so too, in
+  // any folder.
   std::string open_path = path;
   if (!special) {
-    std::error_code e1, e2, e3;
+    std::error_code e1, e2, e3, e4;
     const auto file = std::filesystem::absolute(path, e1);
-    const bool side_files = std::filesystem::exists(path + "-wal", e2) || std::filesystem::exists(path + "-shm", e3);
-    if (!e1 && !side_files && ::access(file.parent_path().c_str(), W_OK) != 0) {
+    const bool wal = std::filesystem::exists(path + "-wal", e2);
+    const bool side_files = wal || std::filesystem::exists(path + "-shm", e3);
+    // A snapshot with an empty -wal (left by earlier readers: a read-only connection cannot
+    // delete it) is complete in the database file too.
+    const bool wal_empty = !wal || (std::filesystem::file_size(path + "-wal", e4) == 0 && !e4);
+    const bool complete = snapshot ? wal_empty : !side_files;
+    if (!e1 && complete && (snapshot || ::access(file.parent_path().c_str(), W_OK) != 0)) {
       open_path = immutable_uri(file);
       flags |= SQLITE_OPEN_URI;
     }

@@ -21,7 +21,10 @@ class Reader {
  public:
   /// Opens an existing results file read-only: no file is created, no migration applied (a file
   /// at an older schema version is refused: open it once with Store::open to migrate it).
-  static Reader open(const std::string& path);
+  /// `snapshot`: no process writes the file while this reader lives (e.g. the merged file the
+  /// shards of a round read, docs/cluster.md); a file whose -wal is absent or empty is then read
+  /// as immutable: no -shm and no locks, so many hosts can read it on a network file system.
+  static Reader open(const std::string& path, bool snapshot = false);
 
   Reader(Reader&&) noexcept;
   Reader& operator=(Reader&&) noexcept;

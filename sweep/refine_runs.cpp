@@ -218,8 +218,7 @@ DecidedRuns decided_runs(const Campaign& c, const db::Reader* results, int max_a
   return d;
 }
 
-DecidedRuns shard_of_decided(const Campaign& c, const db::Reader* results, long shards, long index, int max_attempts) {
-  DecidedRuns d = decided_runs(c, results, max_attempts);
+DecidedRuns shard_slice(DecidedRuns d, const db::Reader* results, long shards, long index, int max_attempts) {
   std::erase_if(d.runs, [&](const db::Store::NewRun& r) {
     if (r.position % shards != index) return true;
     const auto info = results ? results->run(r.run_id) : std::nullopt;

@@ -61,10 +61,10 @@ struct DecidedRuns {
 /// initial.seed.
 DecidedRuns decided_runs(const Campaign& c, const db::Reader* results, int max_attempts);
 
-/// Slice `index` of `shards` of decided_runs(c, results): the runs whose position is `index`
-/// (mod `shards`), so that the slices are disjoint and cover the list whatever machine computes
-/// them, less the runs final in `results` (they need no more work).
-DecidedRuns shard_of_decided(const Campaign& c, const db::Reader* results, long shards, long index, int max_attempts);
+/// Slice `index` of `shards` of `all` (decided_runs of `results`): the runs whose position is
+/// `index` (mod `shards`), so that the slices are disjoint and cover the list whatever machine
+/// computes them, less the runs final in `results` (they need no more work).
+DecidedRuns shard_slice(DecidedRuns all, const db::Reader* results, long shards, long index, int max_attempts);
 
 /// Registers decided_runs(c, &store) in one transaction. Returns the number of runs registered.
 std::size_t register_campaign_refined(db::Store& store, const Campaign& c, int max_attempts = SchedulerOptions{}.max_attempts);

@@ -99,6 +99,14 @@ for c in "$merged|is this shard's own --db" "$tmp/missing.sqlite|no such results
     bad "--from $from: exit $rc: $(cat "$tmp/from.log")"
 done
 [ "$(sha256sum "$merged")" = "$before" ] && ok || bad "a refused shard changed the merged file"
+# The shards read the merged file as a snapshot (immutable: no -shm, no locks, for many hosts on
+# a network file system), even after other readers (the merge job's status and query) have left
+# an empty -wal and a -shm behind.
+"$bin" status --db "$merged" >/dev/null
+rm -f "$merged-shm"
+"$bin" shard "$tmp/spec.json" --shards 2 --index 1 --db "$tmp/late.sqlite" --from "$merged" >"$tmp/late.log" 2>&1 &&
+  grep -q "shard 1 of 2: 0 runs to do of the 18 decided" "$tmp/late.log" && [ ! -e "$merged-shm" ] && ok ||
+  bad "shard --from read the merged file with a -shm: $(ls "$merged"* | tr '\n' ' '): $(cat "$tmp/late.log")"
 
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ]
