@@ -108,8 +108,14 @@ def main():
     snap = None
     session = 0
     finished_early = False
+    done_last = 0  # runs done at the last kill
     for what in plan:
         session += 1
+        # The delays follow the work left: the kills still planned cover about half of it, so that
+        # the campaign outlasts them whatever the machine's pace (with `mean` alone, a campaign of
+        # 30 runs in 10 s finished before the 20th kill in about 1 run in 6 on a 2-core VM, 18 Dec).
+        left = (total - done_last) / total
+        m = min(mean, max(0.1, 0.5 * t_ref * left / (len(plan) - session + 1)))
         threads = 1 if session % 5 == 0 else 2
         args = ["run", spec, "--db", db] if session == 1 else ["resume", "--db", db]
         cmd = [binary, *args, "--threads", str(threads), "--checkpoint-every", str(a.checkpoint_every)]
@@ -121,7 +127,7 @@ def main():
         if what == "sigint":
             # Ctrl-C, then SIGKILL while the engines write their last checkpoint and release their runs.
             rec["kind"] = "sigint+kill"
-            delay = rng.uniform(0.15, 2 * mean)
+            delay = rng.uniform(0.15, 2 * m)
             rec["delay"] = round(delay, 3)
             try:
                 proc.wait(timeout=delay)
@@ -146,7 +152,7 @@ def main():
         elif what == "in-tx":
             # After a random delay, wait for the next write transaction (the WAL write lock held, seen
             # in /proc/locks), freeze the process while it still holds it, and kill it there.
-            delay = rng.uniform(0.15, 2 * mean)
+            delay = rng.uniform(0.15, 2 * m)
             rec["delay"] = round(delay, 3)
             try:
                 proc.wait(timeout=delay)
@@ -176,7 +182,7 @@ def main():
             proc.wait()
         elif what == "random":
             # Mostly mid-work; every 7th kill very early (loading, opening, requeueing, claiming).
-            delay = rng.uniform(0.0, 0.06) if session % 7 == 3 else rng.uniform(0.15, 2 * mean)
+            delay = rng.uniform(0.0, 0.06) if session % 7 == 3 else rng.uniform(0.15, 2 * m)
             rec["delay"] = round(delay, 3)
             try:
                 proc.wait(timeout=delay)
@@ -248,6 +254,7 @@ def main():
         t.check(st.returncode == 0, f"kill {session}: status after the kill failed: {st.stderr.strip()}")
         rec["running"] = sum(1 for s in snap.values() if s[0] == "running")
         rec["done"] = sum(1 for s in snap.values() if s[0] == "done")
+        done_last = rec["done"]
         rec["ckpt_runs"] = sum(1 for s in snap.values() if s[0] == "running" and s[2] > 0)
         # Targeted: the hit transaction is either complete (killed after its commit frame) or absent.
         info = rec.get("gdb") or {}
