@@ -83,8 +83,17 @@ void add_merge_command(CLI::App& app) {
   auto o = std::make_shared<O>();
   auto* cmd = app.add_subcommand("merge", "Merge shard databases into one (idempotent, by run id)");
   cmd->add_option("--into", o->into, "Target database (created if missing)")->required();
-  cmd->add_option("sources", o->sources, "Shard databases")->required()->check(CLI::ExistingFile);
+  cmd->add_option("sources", o->sources, "Shard databases")->required();
   cmd->callback([o]() {
+    // Every source is checked before anything is written: a missing or foreign file is bad
+    // input (exit 2), and no other source is merged, nor the target created.
+    for (const auto& src : o->sources) {
+      try {
+        open_results_to_read(src, "sources");
+      } catch (const db::StoreError& e) {  // not a results file, or of another schema version
+        throw InputError({{"sources", src, e.what()}});
+      }
+    }
     const auto lock = lock_results(o->into);
     db::Store store = create_results(o->into);
     for (const auto& src : o->sources) {

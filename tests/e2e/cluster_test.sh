@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Shards and merge: a campaign run as K disjoint shards, each in its own database, merged into one
 # gives exactly the results of a local run (bit for bit); merging is idempotent; a killed shard
-# resumes; the Slurm script is valid shell.
+# resumes; a bad source is refused before anything is merged; the Slurm script is valid shell.
 # Usage: cluster_test.sh PIPEFLOW_BINARY
 set -uo pipefail
 bin="$1"
@@ -39,6 +39,13 @@ n=$(q "$tmp/shard-2.sqlite" "$running_with_checkpoint")
 n=0; for i in 0 1 2; do
   k=$("$bin" query --db "$tmp/shard-$i.sqlite" --sql "SELECT count(*) FROM runs" --format csv | tail -1); n=$((n + k)); done
 [ "$n" = 6 ] && ok || bad "shards are not a disjoint cover: $n runs"
+# A bad source (missing, not a results file): exit 2 naming it, no source merged, no target made.
+echo "not a database, just text long enough to look like a header page to nobody at all" >"$tmp/text.sqlite"
+for src in "$tmp/missing.sqlite|no such results database" "$tmp/text.sqlite|not a database"; do
+  "$bin" merge --into "$tmp/bad-target.sqlite" "$tmp/shard-0.sqlite" "${src%%|*}" >"$tmp/badmerge.log" 2>&1; rc=$?
+  [ $rc -eq 2 ] && grep -q "error: sources = ${src%%|*}: .*${src#*|}" "$tmp/badmerge.log" && [ ! -e "$tmp/bad-target.sqlite" ] && ok ||
+    bad "merge with a bad source ${src%%|*}: exit $rc: $(cat "$tmp/badmerge.log")"
+done
 "$bin" merge --into "$tmp/merged.sqlite" "$tmp"/shard-*.sqlite >"$tmp/merge.log" 2>&1 && grep -q "0 pending, 0 running, 6 done" "$tmp/merge.log" && ok || bad "merge: $(cat "$tmp/merge.log")"
 "$bin" merge --into "$tmp/merged.sqlite" "$tmp"/shard-*.sqlite >"$tmp/merge2.log" 2>&1 && ! grep -q "[1-9][0-9]* runs' results copied" "$tmp/merge2.log" && grep -q "6 done" "$tmp/merge2.log" && ok || bad "merge not idempotent: $(cat "$tmp/merge2.log")"
 same_rows "$tmp/local.sqlite" "$tmp/merged.sqlite" "merged differs from local" 6 \
