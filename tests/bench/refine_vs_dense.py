@@ -3,13 +3,19 @@
 Usage: refine_vs_dense.py OUT DENSE_WALL_SECONDS REFINED_WALL_SECONDS"""
 import sqlite3, sys
 out, t_dense, t_refined = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
-def points(name):
+runs = {}
+def points(name):  # (phi, D/d, free fall?) per point: the majority of its seeds (one without replicates)
     c = sqlite3.connect(f"{out}/{name}.sqlite")
     rows = c.execute(
         "SELECT json_extract(cr.grid_json, '$.volume_fraction'), json_extract(cr.grid_json, '$.\"pipe.aspect_ratio\"'), "
         "(SELECT value FROM results AS res WHERE res.run_id = cr.run_id AND res.name = 'regime') "
         "FROM campaign_runs AS cr JOIN runs AS r USING (run_id) WHERE r.state = 'done'").fetchall()
-    return [(float(p), float(d), None if g is None else int(round(g)) == 3) for p, d, g in rows]
+    runs[name] = len(rows)
+    votes = {}
+    for p, d, g in rows:
+        if g is not None:
+            votes.setdefault((float(p), float(d)), []).append(int(round(g)) == 3)
+    return [(p, d, 2 * sum(v) > len(v)) for (p, d), v in votes.items()]
 dense, refined = points("dense"), points("refined")
 phis = sorted({p for p, _, _ in dense}); dds = sorted({d for _, d, _ in dense})
 free = {(p, d): f for p, d, f in dense}
@@ -32,8 +38,9 @@ ours = edges(lambda i, j: nearest(phis[i], dds[j]))
 def directed(a, b):
     return max((min(max(abs(x - u), abs(y - v)) for u, v in b) for x, y in a), default=0.0)
 h = max(directed(ref, ours), directed(ours, ref)) if ref and ours else float("inf")
-print(f"dense:   {len(dense)} runs, {t_dense:.0f} s wall, {len(ref)} boundary edges")
-print(f"refined: {len(refined)} runs ({100 * len(refined) / len(dense):.1f} % of dense), {t_refined:.0f} s wall, {len(ours)} boundary edges")
+print(f"dense:   {len(dense)} points, {runs['dense']} runs, {t_dense:.0f} s wall, {len(ref)} boundary edges")
+print(f"refined: {len(refined)} points, {runs['refined']} runs ({100 * runs['refined'] / runs['dense']:.1f} % of dense), "
+      f"{t_refined:.0f} s wall, {len(ours)} boundary edges")
 print(f"boundary distance (Hausdorff, max norm, in h/4 steps): {h:.1f}  (goal <= 1: {'met' if h <= 1 else 'missed'})")
 near = lambda a, b: sum(1 for x, y in a if min(max(abs(x - u), abs(y - v)) for u, v in b) <= 1) if b else 0
 print(f"dense boundary edges within h/4 of the refined boundary: {near(ref, ours)} of {len(ref)}; "

@@ -17,30 +17,36 @@
 # the quick-start pipe, L = 0.1 m and 0.6 s (transient 0.2 s), where the plain pipe has the same
 # kind of boundary (free fall at low phi and large D/d, held flow at high phi and small D/d).
 #
-# Usage: tests/bench/refine_vs_dense.sh [--length L] [--duration T] [--threads N] [--out DIR] [--pipeflow BIN] [--plan]
+# Usage: tests/bench/refine_vs_dense.sh [--length L] [--duration T] [--seeds N] [--threads N] [--out DIR] [--pipeflow BIN] [--plan]
+#   --seeds N: N seeds at every point of both campaigns (a replicates block with min = max = N;
+#              the refinement still decides from seed 1), each point classed by the majority of
+#              its seeds (N odd), so that a single chaotic run does not make an island.
 #   --plan: print both campaigns' plans (runs, estimated time) and stop.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-length=0.1 duration=0.6 threads=2 out=/tmp/pipeflow_bench/refine_vs_dense pf="$ROOT/build/pipeflow" plan_only=0
+length=0.1 duration=0.6 seeds=1 threads=2 out=/tmp/pipeflow_bench/refine_vs_dense pf="$ROOT/build/pipeflow" plan_only=0
 while (($#)); do
   case "$1" in
     --length) length="$2"; shift 2;;
     --duration) duration="$2"; shift 2;;
+    --seeds) seeds="$2"; shift 2;;
     --threads) threads="$2"; shift 2;;
     --out) out="$2"; shift 2;;
     --pipeflow) pf="$2"; shift 2;;
     --plan) plan_only=1; shift;;
-    -h|--help) sed -n '2,22p' "$0"; exit 0;;
+    -h|--help) sed -n '2,25p' "$0"; exit 0;;
     *) echo "refine_vs_dense: unknown argument $1 (see --help)" >&2; exit 2;;
   esac
 done
+((seeds >= 1 && seeds % 2 == 1)) || { echo "refine_vs_dense: --seeds must be odd (a majority decides)" >&2; exit 2; }
 mkdir -p "$out"
 transient=$(python3 -c "print(round($duration / 3, 6))")
 
 # The specs: the same base, the dense grid, the coarse grid with its refine block.
-python3 - "$out" "$length" "$duration" "$transient" <<'P'
+python3 - "$out" "$length" "$duration" "$transient" "$seeds" <<'P'
 import json, sys
 out, length, duration, transient = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4])
+seeds = int(sys.argv[5])
 base = {"species": [{"diameter": 0.0024, "density": 2650, "volume_share": 1.0}],
         "pipe": {"length": length},
         "time": {"dt": "auto", "duration": duration, "transient": transient, "sample_interval": 0.001}}
@@ -62,6 +68,9 @@ budget = int(0.35 * n_dense) - len(phi_c) * len(dd_c)
 refined = {"name": "refined", "base": base, "grid": {"volume_fraction": phi_c, "pipe.aspect_ratio": dd_c},
            "refine": {"axes": ["volume_fraction", "pipe.aspect_ratio"], "by": "regime_name", "rounds": 2,
                       "max_runs": budget}}
+if seeds > 1:  # exactly `seeds` seeds a point: a target no pair of seeds meets, min = max
+    for c in (dense, refined):
+        c["replicates"] = {"result": "mass_flux_mean", "stderr_rel": 1e-9, "min": seeds, "max": seeds}
 json.dump(dense, open(f"{out}/dense.json", "w"), indent=1)
 json.dump(refined, open(f"{out}/refined.json", "w"), indent=1)
 P
@@ -85,6 +94,6 @@ for c in dense refined; do
     --boundary regime_name --out "$out/$c-regime.png" >/dev/null
 done
 
-echo "L = $length m, $duration s simulated (window from $transient s), $threads threads, $(nproc) cores" | tee "$out/summary.txt"
+echo "L = $length m, $duration s simulated (window from $transient s), $seeds seed(s) a point, $threads threads, $(nproc) cores" | tee "$out/summary.txt"
 python3 "$ROOT/tests/bench/refine_vs_dense.py" "$out" "$t_dense" "$t_refined" | tee -a "$out/summary.txt"
 echo "figures: $out/dense-regime.png $out/refined-regime.png"
