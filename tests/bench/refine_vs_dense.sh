@@ -68,7 +68,8 @@ budget = int(0.35 * n_dense) - len(phi_c) * len(dd_c)
 refined = {"name": "refined", "base": base, "grid": {"volume_fraction": phi_c, "pipe.aspect_ratio": dd_c},
            "refine": {"axes": ["volume_fraction", "pipe.aspect_ratio"], "by": "regime_name", "rounds": 2,
                       "max_runs": budget}}
-if seeds > 1:  # exactly `seeds` seeds a point: a target no pair of seeds meets, min = max
+if seeds > 1:  # exactly `seeds` seeds a point: min = max, and a target out of reach (the
+    # figures then outline every cell as "error target missed")
     for c in (dense, refined):
         c["replicates"] = {"result": "mass_flux_mean", "stderr_rel": 1e-9, "min": seeds, "max": seeds}
 json.dump(dense, open(f"{out}/dense.json", "w"), indent=1)
