@@ -51,7 +51,8 @@ void add_shard_command(CLI::App& app) {
     {
       std::optional<db::Reader> from;
       if (!o->from.empty()) {
-        if (std::filesystem::exists(o->db) && std::filesystem::equivalent(o->from, o->db))
+        std::error_code missing;  // either file may not exist yet: then they are not the same
+        if (std::filesystem::equivalent(o->from, o->db, missing))
           throw InputError({{"--from", o->from, "is this shard's own --db; give the file the shards were merged into"}});
         try {
           from.emplace(open_results_to_read(o->from, "--from", true));

@@ -94,6 +94,7 @@ before=$(sha256sum "$merged")
 for c in "$merged|is this shard's own --db" "$tmp/missing.sqlite|no such results database" "$tmp/text.sqlite|not a database"; do
   from="${c%%|*}" want="${c#*|}"
   db="$merged"; [ "$from" = "$merged" ] || db="$tmp/new-shard.sqlite"
+  [ "$from" = "$tmp/missing.sqlite" ] && db="$tmp/slurm/rounds/shard-0.sqlite"  # an existing shard file
   "$bin" shard "$tmp/spec.json" --shards 2 --index 0 --db "$db" --from "$from" >"$tmp/from.log" 2>&1; rc=$?
   [ $rc -eq 2 ] && grep -q "error: --from = $from: .*$want" "$tmp/from.log" && [ ! -e "$tmp/new-shard.sqlite" ] && ok ||
     bad "--from $from: exit $rc: $(cat "$tmp/from.log")"
