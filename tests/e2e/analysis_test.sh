@@ -5,9 +5,7 @@
 set -uo pipefail
 bin="$1"
 tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
-pass=0; fail=0
-ok()  { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 cat >"$tmp/spec.json" <<'J'
 {"name": "e2e-analysis", "base": {
@@ -98,5 +96,4 @@ expect2 "no_such_metric" plot across --db "$db" --campaigns e2e-analysis --x pip
 expect2 "--from" plot radial --db "$db" --run "$run" --from 1.5 --out "$tmp/bad11.png"
 ls "$tmp"/bad*.* >/dev/null 2>&1 && bad "a bad command wrote a file: $(ls "$tmp"/bad*)" || ok
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+e2e_verdict

@@ -8,9 +8,6 @@
 set -uo pipefail
 bin="$1"
 tmp="$(mktemp -d)"; trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
-pass=0; fail=0
-ok()  { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 cat >"$tmp/spec.json" <<'J'
@@ -85,5 +82,4 @@ if "$bin" run "$tmp/bad.json" --db "$tmp/bad.sqlite" 2>"$tmp/bad.err"; then bad 
 id=$("$bin" query --db "$tmp/kill.sqlite" --sql "SELECT run_id FROM runs LIMIT 1" --format csv | tail -1)
 "$bin" export --db "$tmp/kill.sqlite" --run "$id" --out "$tmp/export" >/dev/null && [ -s "$tmp/export/timeseries.csv" ] && [ -s "$tmp/export/density_s0.csv" ] && ok || bad "export"
 
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+e2e_verdict

@@ -5,9 +5,7 @@
 set -uo pipefail
 bin="$1"; root="$2"
 tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
-pass=0; fail=0
-ok()   { pass=$((pass + 1)); }
-bad()  { fail=$((fail + 1)); echo "FAIL: $*"; }
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 # expect_error NAME EXPECTED_TEXT -- ARGS...: non-zero exit, stderr contains the text, no output dir.
 expect_error() {
@@ -135,5 +133,4 @@ state="$("$bin" query --db "$tmp/two.sqlite" --format csv --sql "SELECT state ||
 "$bin" query --db "$tmp/done.sqlite" --columns state,nonesuch >/dev/null 2>"$tmp/cols.log"; rc=$?
 [ $rc = 2 ] && grep -q "^error: --columns = nonesuch: no such column" "$tmp/cols.log" && ok || bad "query --columns nonesuch: exit $rc: $(cat "$tmp/cols.log")"
 
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+e2e_verdict

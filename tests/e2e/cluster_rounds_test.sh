@@ -9,9 +9,6 @@
 set -uo pipefail
 bin="$1"
 tmp="$(mktemp -d)"; trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
-pass=0; fail=0
-ok()  { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 # 2 x 2 base grid, one round of refinement (3 more points), then 2 or 3 seeds per point: the
@@ -109,5 +106,4 @@ rm -f "$merged-shm"
   grep -q "shard 1 of 2: 0 runs to do of the 18 decided" "$tmp/late.log" && [ ! -e "$merged-shm" ] && ok ||
   bad "shard --from read the merged file with a -shm: $(ls "$merged"* | tr '\n' ' '): $(cat "$tmp/late.log")"
 
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+e2e_verdict

@@ -6,9 +6,7 @@
 set -uo pipefail
 bin="$1"
 tmp="$(mktemp -d)"; trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
-pass=0; fail=0
-ok()  { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 cat >"$tmp/spec.json" <<'J'
 {"name": "cl", "base": {"pipe": {"length": 0.05, "aspect_ratio": 4}, "initial": {"radial_speed": 0.2},
@@ -17,7 +15,6 @@ cat >"$tmp/spec.json" <<'J'
 J
 "$bin" run "$tmp/spec.json" --db "$tmp/local.sqlite" --threads 2 >"$tmp/local.log" 2>&1 || bad "local run"
 q() { "$bin" query --db "$1" --sql "$2" --format csv 2>/dev/null | tail -1; }
-source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 for i in 0 1 2; do
   "$bin" shard "$tmp/spec.json" --shards 3 --index $i --db "$tmp/shard-$i.sqlite" --threads 1 --checkpoint-every 0.1 \
     >"$tmp/s$i.log" 2>&1 &
@@ -53,5 +50,4 @@ same_rows "$tmp/local.sqlite" "$tmp/merged.sqlite" "merged differs from local" 6
   "SELECT run_id, name, hex(data) FROM maps ORDER BY 1, 2"
 "$bin" query --db "$tmp/merged.sqlite" --format csv | head -1 | grep -q "^run_id,initial.seed,volume_fraction,state" && ok || bad "merged campaign table"
 "$bin" slurm "$tmp/spec.json" --shards 3 --partition p --dir "$tmp/slurm" --out "$tmp/job.sh" 2>/dev/null && bash -n "$tmp/job.sh" && grep -q "#SBATCH --array=0-2" "$tmp/job.sh" && ok || bad "slurm script"
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+e2e_verdict

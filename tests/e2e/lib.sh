@@ -1,4 +1,11 @@
-# Shared by the end-to-end scripts (sourced after they set bin, tmp, ok and bad).
+# Shared by the end-to-end scripts, sourced right after they set bin and tmp.
+
+# The tally: ok counts a check that held, bad counts one that did not and prints why;
+# e2e_verdict prints the counts (and any words given) and is the script's exit status.
+pass=0; fail=0
+ok()  { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+e2e_verdict() { echo "$pass passed, $fail failed${1:+ $1}"; [ "$fail" -eq 0 ]; }
 
 # same_rows REF_DB DB LABEL MIN_ROWS SQL...: each query gives the same bytes from both files and at
 # least MIN_ROWS rows (a comparison of two empty answers proves nothing).

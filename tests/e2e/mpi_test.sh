@@ -12,13 +12,10 @@ export LC_ALL=C  # sort and SQLite order run ids alike
 bin="$1"
 mpiexec="${2:-mpirun}"
 tmp="$(mktemp -d)"; trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
-pass=0; fail=0
-ok()  { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 mpi=(timeout 120 "$mpiexec" --oversubscribe -n 3)  # timeout: a hung job fails the test instead of stalling ctest
 [ "$(id -u)" -eq 0 ] && mpi+=(--allow-run-as-root)   # containers often run tests as root
 q() { "$bin" query --db "$1" --sql "$2" --format csv | tail -1; }
-source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 cat >"$tmp/spec.json" <<'J'
 {"name": "mp", "base": {"pipe": {"length": 0.05, "aspect_ratio": 4}, "initial": {"radial_speed": 0.2},
@@ -144,5 +141,4 @@ rc=$?
 
 # 4. --help documents it.
 "$bin" run --help | grep -q -- "--mpi" && "$bin" resume --help | grep -q -- "--mpi" && ok || bad "--help does not document --mpi"
-echo "$pass passed, $fail failed ($((SECONDS - t0)) s)"
-[ $fail -eq 0 ]
+e2e_verdict "($((SECONDS - t0)) s)"

@@ -8,11 +8,8 @@
 set -uo pipefail
 bin="$1"
 tmp="$(mktemp -d)"; trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
-pass=0; fail=0
-ok()  { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-q() { "$bin" query --db "$1" --sql "$2" --format csv | tail -n +2; }
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+q() { "$bin" query --db "$1" --sql "$2" --format csv | tail -n +2; }
 
 cat >"$tmp/spec.json" <<'J'
 {"name": "refine-e2e", "base": {"pipe": {"length": 0.05},
@@ -81,5 +78,4 @@ sed 's/"rounds": 2/"rounds": 0/' "$tmp/spec.json" >"$tmp/bad.json"
 [ $rc -eq 2 ] && grep -q "error: refine.rounds = 0: must lie in" "$tmp/bad.log" && [ ! -e "$tmp/bad.sqlite" ] && ok ||
   bad "bad refine block: exit $rc: $(cat "$tmp/bad.log")"
 
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+e2e_verdict

@@ -9,11 +9,8 @@
 set -uo pipefail
 bin="$1"
 tmp="$(mktemp -d)"; trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
-pass=0; fail=0
-ok()  { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-q() { "$bin" query --db "$1" --sql "$2" --format csv | tail -n +2; }
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+q() { "$bin" query --db "$1" --sql "$2" --format csv | tail -n +2; }
 
 # 0.15 meets a 0.08 % target with its two seeds; 0.3 and 0.45 do not, and stop at five.
 cat >"$tmp/spec.json" <<'J'
@@ -97,5 +94,4 @@ sed 's/"max": 5/"max": 1/' "$tmp/spec.json" >"$tmp/bad.json"
 "$bin" query --db "$tmp/ref.sqlite" --aggregate --sql "SELECT 1" >"$tmp/agg.log" 2>&1; rc=$?
 [ $rc -eq 2 ] && grep -q "error: --aggregate" "$tmp/agg.log" && ok || bad "--aggregate --sql: exit $rc: $(cat "$tmp/agg.log")"
 
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+e2e_verdict

@@ -10,9 +10,7 @@ set -uo pipefail
 bin="$1"
 here="$(cd "$(dirname "$0")" && pwd)"
 tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
-pass=0; fail=0
-ok()  { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 cat >"$tmp/spec.json" <<'J'
 {"name": "report-e2e", "base": {"pipe": {"length": 0.05},
@@ -63,5 +61,4 @@ rm -f "$tmp/grid.png" "$tmp/cells.svg"
 [ $rc -eq 2 ] && grep -q "error: --campaign = nope" "$tmp/bad.log" && [ ! -e "$tmp/nope.html" ] && ok || bad "unknown campaign: $rc $(cat "$tmp/bad.log")"
 "$bin" report --help >"$tmp/help.log" 2>&1 && grep -q "self-contained HTML" "$tmp/help.log" && ok || bad "--help: $(cat "$tmp/help.log")"
 
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+e2e_verdict
