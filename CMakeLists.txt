@@ -24,6 +24,10 @@ endif()
 # No multiply-add contraction: with FMA units (-march=native, the AVX-512 grain loops of
 # engine/simd.hpp) a*b+c would round once instead of twice and the bits would depend on the CPU.
 add_compile_options(-ffp-contract=off)
+# sqrt sets no errno (nothing here reads it): a square root is then one instruction, and the
+# lane loops of engine/simd.hpp's simd::sqrt become one vector square root. The values are the
+# same (IEEE square roots are correctly rounded either way).
+add_compile_options(-fno-math-errno)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)

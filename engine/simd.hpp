@@ -8,6 +8,7 @@
 // lane does the scalar path's operations in the scalar path's order, and the build contracts no
 // multiply-add (-ffp-contract=off), so all widths give the same bits (tests/engine/simd_test.cpp).
 #pragma once
+#include <cmath>
 #include <cstddef>
 #include <cstring>
 #include <string>
@@ -66,6 +67,35 @@ template <int W>
 [[gnu::always_inline]] inline Vd<W> min(Vd<W> a, Vd<W> b) {
   return b < a ? b : a;
 }
+/// Lane-wise square root. With -fno-math-errno (CMakeLists.txt) the lane loop is one
+/// vsqrtpd at the instruction set the caller is compiled for; IEEE square roots are correctly
+/// rounded, so every width gives the scalar std::sqrt's bits.
+template <int W>
+[[gnu::always_inline]] inline Vd<W> sqrt(Vd<W> a) {
+  if constexpr (W == 1) {
+    return std::sqrt(a);
+  } else {
+    Vd<W> r;
+    for (int l = 0; l < W; ++l) r[l] = std::sqrt(a[l]);
+    return r;
+  }
+}
+/// Lane-wise |a| (the sign bit cleared, as std::fabs: |-0| = +0).
+template <int W>
+[[gnu::always_inline]] inline Vd<W> abs(Vd<W> a) {
+  if constexpr (W == 1) {
+    return std::fabs(a);
+  } else {
+    typedef long long Bits __attribute__((vector_size(8 * W)));
+    return (Vd<W>)((Bits)a & ~(Bits{} + static_cast<long long>(1ULL << 63)));
+  }
+}
+/// Lane-wise m ? a : b for a comparison result m (bool at W = 1, a lane mask above).
+template <class M, class T>
+[[gnu::always_inline]] inline T select(M m, T a, T b) {
+  return m ? a : b;
+}
+
 /// Largest and smallest lane (first lane kept on ties and NaN, as the lane-wise max/min).
 template <int W, class Better>
 [[gnu::always_inline]] inline double hbest(Vd<W> a, Better better) {

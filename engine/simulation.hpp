@@ -7,6 +7,7 @@
 #include <cmath>
 #include <utility>
 
+#include "engine/contact/batch.hpp"
 #include "engine/contact/kinematics.hpp"
 #include "engine/engine.hpp"
 #include "engine/kernels/kick_drift.hpp"
@@ -58,7 +59,7 @@ class Simulation final : public Engine {
     nl_.criterion = texture_.empty() ? RebuildCriterion::BulkRelative : RebuildCriterion::BulkRelativeTextured;
     nl_.build(p_);
     for (std::size_t i = 0; i < p_.size(); ++i) reset_force(i);
-    compute_forces();
+    compute_forces<1>();
     // Stored velocities are half-step velocities v_{n-1/2} (see step()); start from v_0 - dt/2 a_0.
     const double h = 0.5 * dt_;
     for (std::size_t i = 0; i < p_.size(); ++i) {
@@ -68,10 +69,12 @@ class Simulation final : public Engine {
   }
 
   /// The step loop is compiled once per instruction set (GCC's target attribute; the step, the
-  /// force loop and the contact laws are always inlined into it), so the scalar contact code
-  /// also gets the wider set's encodings. -ffp-contract=off keeps every clone's bits equal.
-  /// Sanitizer builds define PIPEFLOW_ONE_STEP_LOOP (engine/CMakeLists.txt): the clones differ
-  /// only in encodings (the Release suite tests them against each other), and compiling three
+  /// force loop and the contact laws are always inlined into it) and evaluates W contacts per
+  /// instruction (engine/contact/batch.hpp): W = 1 for the scalar reference, 2 for the x86-64
+  /// baseline SSE2, 4 for AVX2, 8 for AVX-512F. -ffp-contract=off keeps every clone's bits equal.
+  /// Sanitizer builds define PIPEFLOW_ONE_STEP_LOOP (engine/CMakeLists.txt): one clone at W = 2
+  /// whatever the instruction set (its width-1 tails included), since the clones differ only in
+  /// width and encodings (the Release suite tests them against each other), and compiling four
   /// instrumented copies of 16 force loops was most of CI's sanitizer build.
   void advance(std::int64_t steps) override {
     if (threads_used() > 1) return advance_parallel(steps);
@@ -79,11 +82,13 @@ class Simulation final : public Engine {
     switch (simd_) {
       case SimdIsa::Avx512: return advance_avx512(steps);
       case SimdIsa::Avx2: return advance_avx2(steps);
-      case SimdIsa::Scalar:
-      case SimdIsa::Sse2: break;
+      case SimdIsa::Sse2: return advance_sse2(steps);
+      case SimdIsa::Scalar: break;
     }
+    for (std::int64_t s = 0; s < steps; ++s) step<1>();
+#else
+    for (std::int64_t s = 0; s < steps; ++s) step<2>();
 #endif
-    for (std::int64_t s = 0; s < steps; ++s) step();
   }
 
   EngineVariant variant() const override {
@@ -92,11 +97,14 @@ class Simulation final : public Engine {
 
  private:
 #ifndef PIPEFLOW_ONE_STEP_LOOP
+  [[gnu::noinline]] void advance_sse2(std::int64_t steps) {
+    for (std::int64_t s = 0; s < steps; ++s) step<2>();
+  }
   __attribute__((target("avx2"))) void advance_avx2(std::int64_t steps) {
-    for (std::int64_t s = 0; s < steps; ++s) step();
+    for (std::int64_t s = 0; s < steps; ++s) step<4>();
   }
   __attribute__((target("avx512f"))) void advance_avx512(std::int64_t steps) {
-    for (std::int64_t s = 0; s < steps; ++s) step();
+    for (std::int64_t s = 0; s < steps; ++s) step<8>();
   }
 #endif
 
@@ -108,11 +116,12 @@ class Simulation final : public Engine {
   /// v_{n+1/2} = v_{n-1/2} + dt a_n, the drift x_{n+1} = x_n + dt v_{n+1/2}, then a_{n+1} from
   /// (x_{n+1}, v_{n+1/2}). Mathematically the same scheme as LIGGGHTS nve/sphere; synchronised
   /// velocities v_n = v_{n-1/2} + dt/2 a_n come from Engine::velocity().
+  template <int W>
   [[gnu::always_inline]] void step() {
     const double L = scene_.pipe.length;
     if (kick_drift_and_check(L)) nl_.build(p_);
     const double fw_old = counters_.wall_force_z;
-    compute_forces();
+    compute_forces<W>();
     wall_impulse_z_ += 0.5 * dt_ * (fw_old + counters_.wall_force_z);
     ++step_;
   }
@@ -190,14 +199,6 @@ class Simulation final : public Engine {
   const Params& texture_params(std::size_t i) const {
     if constexpr (F::poly) return texture_params_[p_.species[i]];
     else return texture_params_[0];
-  }
-
-  /// Relative velocity of the contact points of i and j (n from j to i, radii r_i, r_j).
-  [[gnu::always_inline]] static Vec3 contact_velocity(const Vec3& vi, const Vec3& vj, const Vec3& wi, const Vec3& wj,
-                               double ri, double rj, const Vec3& n) {
-    Vec3 v = vi - vj;
-    if constexpr (F::friction) v -= cross(ri * wi + rj * wj, n);
-    return v;
   }
 
   /// Weight of a grain of mass m [kg]: f = (0, 0, -m g) [N].
@@ -293,18 +294,20 @@ class Simulation final : public Engine {
   /// Adds every contact force and torque to f and tau (which hold gravity, see reset_force).
   ///
   /// Shape: most listed entries are not in contact, so the scan over a grain's list is a tight
-  /// loop on plain doubles (distance test, touch-flag clearing); a contact found is handed to
-  /// pair_contact / wall_contact / texture_contact, which are always inlined (out of line they
-  /// cost +12 % instructions on a contact-dense scene; docs/performance.md "Contact loop shape").
+  /// loop on plain doubles (distance test, touch-flag clearing). A contact found is written to
+  /// the batch (engine/contact/batch.hpp) with what its kinematics need; once a kind's columns
+  /// are about full, every held contact is evaluated W per instruction, and the forces are then
+  /// added grain by grain in list order (apply_batch), so the sums are the one-by-one loop's.
   ///
   /// Contact onsets: every list entry (and every grain for the cylinder) carries a touch flag,
   /// set while in contact. A contact found with its flag 0 is an onset (one increment of the
   /// species' counter); an entry found apart with its flag 1 has just separated: the flag and the
   /// tangential history are cleared together (a set history implies a set flag, so the apart
   /// path reads one byte instead of the 24-byte history).
+  template <int W>
   [[gnu::always_inline]] void compute_forces() {
     SerialSums sums{{StepCounters{}, max_overlap_ratio_, max_approach_speed_}};
-    force_range(0, p_.size(), sums, onsets_.data());
+    force_range<W>(0, p_.size(), sums, onsets_.data(), batch_);
     counters_ = sums.c;
     max_overlap_ratio_ = sums.max_ratio;
     max_approach_speed_ = sums.max_approach;
@@ -313,23 +316,36 @@ class Simulation final : public Engine {
   /// The force loop over the grains i0 <= i < i1 (their own list entries, wall and texture). S
   /// says where what is not grain i's own goes: SerialSums onto the partner grains and into the
   /// running sums, ChunkSums into per-entry buffers that gather_range adds in the serial order.
-  template <class S>
-  [[gnu::always_inline]] void force_range(std::size_t i0, std::size_t i1, S& sums, ContactOnsets* __restrict onsets) {
+  template <int W, class S>
+  [[gnu::always_inline]] void force_range(std::size_t i0, std::size_t i1, S& sums, ContactOnsets* __restrict onsets,
+                                          ContactBatch& batch) {
     const double L = scene_.pipe.length, halfL = 0.5 * L, R = scene_.pipe_radius();
     // Raw array pointers: the arrays do not alias (a promise to the compiler).
     const double* __restrict px = p_.x.x();
     const double* __restrict py = p_.x.y();
     const double* __restrict pz = p_.x.z();
     const double* __restrict radius = p_.radius.data();
+    const std::uint16_t* __restrict species = p_.species.data();
+    const std::uint32_t ns = static_cast<std::uint32_t>(scene_.species.size());
     const std::uint32_t* __restrict start = nl_.start.data();
     const std::uint32_t* __restrict partner = nl_.partner.data();
     Vec3* __restrict spring = nl_.spring.data();
     std::uint8_t* __restrict touch = nl_.touch.data();
     std::uint8_t* __restrict wall_touch = p_.wall_touch.data();
     const GrainArrays a{std::as_const(p_.v).ptr(), std::as_const(p_.omega).ptr(), p_.f.ptr(), p_.tau.ptr()};
+    ContactColumns& pc = batch[ContactKind::Pair];
+    ContactColumns& wc = batch[ContactKind::Wall];
+    ContactColumns& tc = batch[ContactKind::Texture];
+    std::size_t b0 = i0;  // first grain whose contacts the batch holds
     for (std::size_t i = i0; i < i1; ++i) {
+      const std::size_t len = start[i + 1] - start[i];
+      const std::size_t tlen = F::texture ? nl_.tstart[i + 1] - nl_.tstart[i] : 0;
+      if (pc.n + len > pc.capacity || wc.n == wc.capacity || tc.n + tlen > tc.capacity) {
+        flush_batch<W>(b0, i, sums, batch, a);
+        b0 = i;
+        batch.reserve(std::max(len, tlen));  // a grain with more entries than the columns hold
+      }
       const double xi = px[i], yi = py[i], zi = pz[i], ri = radius[i];
-      GrainSums g;
       for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
         const std::uint32_t j = partner[k];
         const double dx = xi - px[j], dy = yi - py[j];
@@ -346,14 +362,20 @@ class Simulation final : public Engine {
           continue;
         }
         if (!touch[k]) pair_onset(touch[k], i, j, onsets);
-        pair_contact(a, i, j, k, ri, Vec3(dx, dy, dz), r2, g, sums);
+        const std::size_t q = pc.n++;
+        pc.i[q] = static_cast<std::uint32_t>(i), pc.j[q] = j, pc.k[q] = k;
+        pc.dx[q] = dx, pc.dy[q] = dy, pc.dz[q] = dz, pc.r2[q] = r2, pc.ri[q] = ri;
+        if constexpr (F::poly) pc.rj[q] = radius[j], pc.prm[q] = species[i] * ns + species[j];
       }
       // Cylinder wall: contact when the distance from the axis rho > R - r.
       const double lim = R - ri;
       const double rho2 = xi * xi + yi * yi;
       if (rho2 > lim * lim) {
         if (!wall_touch[i]) fixed_onset(wall_touch[i], i, &ContactOnsets::wall, onsets);
-        wall_contact(a, i, ri, xi, yi, rho2, lim, g, sums);
+        const std::size_t q = wc.n++;
+        wc.i[q] = wc.k[q] = static_cast<std::uint32_t>(i);
+        wc.dx[q] = xi, wc.dy[q] = yi, wc.dz[q] = lim, wc.r2[q] = rho2, wc.ri[q] = ri;
+        if constexpr (F::poly) wc.prm[q] = species[i];
       } else if (wall_touch[i]) {
         separate(wall_touch[i], p_.wall_spring[i]);
       }
@@ -373,11 +395,86 @@ class Simulation final : public Engine {
             continue;
           }
           if (!ttouch[k]) fixed_onset(ttouch[k], i, &ContactOnsets::texture, onsets);
-          texture_contact(a, i, k, ri, t.radius, Vec3(dx, dy, dz), r2, g, sums);
+          const std::size_t q = tc.n++;
+          tc.i[q] = static_cast<std::uint32_t>(i), tc.k[q] = k;
+          tc.dx[q] = dx, tc.dy[q] = dy, tc.dz[q] = dz, tc.r2[q] = r2, tc.ri[q] = ri, tc.rj[q] = t.radius;
+          if constexpr (F::poly) tc.prm[q] = species[i];
         }
       }
-      sums.own(a, i, g);
     }
+    flush_batch<W>(b0, i1, sums, batch, a);
+  }
+
+  /// Evaluates every contact the batch holds (grains b0 <= i < b1 found them), W per
+  /// instruction, then adds the results as the one-by-one loop adds them, and empties the batch.
+  template <int W, class S>
+  [[gnu::always_inline]] void flush_batch(std::size_t b0, std::size_t b1, S& sums, ContactBatch& batch,
+                                          const GrainArrays& a) {
+    static_assert(sizeof(Vec3) == 3 * sizeof(double));
+    auto in = [&](std::vector<Vec3>& springs, const std::vector<Params>& coefs) {
+      return BatchInputs<Params>{a.v, a.w, reinterpret_cast<double*>(springs.data()), coefs.data(), dt_};
+    };
+    evaluate_batch<Law, ContactKind::Pair, W, F::friction, F::poly>(batch[ContactKind::Pair], in(nl_.spring, pair_));
+    evaluate_batch<Law, ContactKind::Wall, W, F::friction, F::poly>(batch[ContactKind::Wall],
+                                                                     in(p_.wall_spring, wall_));
+    if constexpr (F::texture)
+      evaluate_batch<Law, ContactKind::Texture, W, F::friction, F::poly>(batch[ContactKind::Texture],
+                                                                          in(nl_.tspring, texture_params_));
+    apply_batch(b0, b1, sums, batch, a);
+  }
+
+  /// The evaluated contacts of grains b0 <= i < b1, grain by grain: its pairs in list order
+  /// (the reaction onto the partner as each comes), its wall contact, its texture contacts,
+  /// then its own sums: the order of the one-by-one loop, so the same bits.
+  template <class S>
+  [[gnu::always_inline]] void apply_batch(std::size_t b0, std::size_t b1, S& s, ContactBatch& batch,
+                                          const GrainArrays& a) {
+    ContactColumns& pc = batch[ContactKind::Pair];
+    ContactColumns& wc = batch[ContactKind::Wall];
+    ContactColumns& tc = batch[ContactKind::Texture];
+    std::size_t p = 0, w = 0, t = 0;
+    for (std::size_t i = b0; i < b1; ++i) {
+      GrainSums g;
+      for (; p < pc.n && pc.i[p] == i; ++p) {
+        const Vec3 force(pc.fx[p], pc.fy[p], pc.fz[p]);
+        if constexpr (F::friction) {
+          g.tau -= Vec3(pc.tx[p], pc.ty[p], pc.tz[p]);
+          s.react(a, pc.j[p], pc.k[p], force, Vec3(pc.ux[p], pc.uy[p], pc.uz[p]));
+        } else {
+          s.react(a, pc.j[p], pc.k[p], force, Vec3::Zero());
+        }
+        g.f += force;
+        g.touched = true;
+        ++s.c.pair_contacts;
+        s.max_ratio = std::max(s.max_ratio, pc.ratio[p]);
+        s.max_approach = std::max(s.max_approach, pc.approach[p]);
+      }
+      if (w < wc.n && wc.i[w] == i) {
+        apply_fixed(wc, w, g, s);
+        ++s.c.wall_contacts;
+        ++w;
+      }
+      if constexpr (F::texture) {
+        for (; t < tc.n && tc.i[t] == i; ++t) {
+          apply_fixed(tc, t, g, s);
+          ++s.c.texture_contacts;
+        }
+      }
+      s.own(a, i, g);
+    }
+    pc.n = wc.n = tc.n = 0;
+  }
+
+  /// Contact q of a fixed body (cylinder or texture sphere) onto grain i's sums.
+  template <class S>
+  [[gnu::always_inline]] static void apply_fixed(const ContactColumns& c, std::size_t q, GrainSums& g, S& s) {
+    s.max_approach = std::max(s.max_approach, c.approach[q]);
+    const Vec3 force(c.fx[q], c.fy[q], c.fz[q]);
+    if constexpr (F::friction) g.tau -= Vec3(c.tx[q], c.ty[q], c.tz[q]);
+    g.f += force;
+    g.touched = true;
+    s.fixed_force_z(force.z());
+    s.max_ratio = std::max(s.max_ratio, c.ratio[q]);
   }
 
   /// A contact that was on (flag set) is found apart: clear the flag and, with friction, the
@@ -404,88 +501,6 @@ class Simulation final : public Engine {
     ++(onsets[onset_species(i)].*kind);
   }
 
-  /// Grain pair (i, j) in contact (list entry k, radius r_i = ri): d = x_i - x_j (minimum image),
-  /// r2 = |d|^2 < (r_i + r_j)^2.
-  template <class S>
-  [[gnu::always_inline]] void pair_contact(const GrainArrays& a, std::size_t i, std::uint32_t j, std::uint32_t k, double ri,
-                                           const Vec3& d, double r2, GrainSums& g, S& s) {
-    const double rj = F::poly ? p_.radius[j] : ri;
-    const double dist = std::sqrt(r2);
-    const Vec3 nrm = d / dist;
-    const Vec3 wi = F::friction ? a.w.get(i) : Vec3::Zero();
-    const Vec3 wj = F::friction ? a.w.get(j) : Vec3::Zero();
-    const Vec3 vrel = contact_velocity(a.v.get(i), a.v.get(j), wi, wj, ri, rj, nrm);
-    const double vn = vrel.dot(nrm);
-    const ContactKinematics ck{ri + rj - dist, -vn, nrm, vrel - vn * nrm};
-    const ContactForce cf =
-        Law::template evaluate<F::friction>(pair_params(i, j), ck, nl_.spring[k], dt_);
-    Vec3 force = cf.fn * nrm;
-    if constexpr (F::friction) {
-      force += cf.ft;
-      // Torque on each body: (contact point - centre) x F_t = -r n x F_t (same sign for both).
-      const Vec3 nxf = cross(nrm, cf.ft);
-      g.tau -= ri * nxf;
-      s.react(a, j, k, force, rj * nxf);
-    } else {
-      s.react(a, j, k, force, Vec3::Zero());
-    }
-    g.f += force;
-    g.touched = true;
-    ++s.c.pair_contacts;
-    s.max_ratio = std::max(s.max_ratio, ck.xi / (2 * std::min(ri, rj)));
-    s.max_approach = std::max(s.max_approach, ck.xidot);
-  }
-
-  /// Grain i (radius ri, at x, y) touching the cylinder: rho2 = x^2 + y^2 > lim^2 with
-  /// lim = R - ri; overlap xi = ri - (R - rho), normal pointing into the pipe.
-  template <class S>
-  [[gnu::always_inline]] void wall_contact(const GrainArrays& a, std::size_t i, double ri, double x, double y, double rho2,
-                                           double lim, GrainSums& g, S& s) {
-    const double rho = std::sqrt(rho2);
-    const Vec3 nrm(-x / rho, -y / rho, 0.0);
-    const double overlap = rho - lim;
-    const Vec3 force = fixed_body_contact(a, i, ri, nrm, overlap, wall_params(i), p_.wall_spring[i], g, s);
-    s.fixed_force_z(force.z());
-    ++s.c.wall_contacts;
-    s.max_ratio = std::max(s.max_ratio, overlap / (2 * ri));
-  }
-
-  /// Grain i (radius ri) touching texture sphere (list entry k, radius rt): d = x_i - x_t,
-  /// r2 = |d|^2.
-  template <class S>
-  [[gnu::always_inline]] void texture_contact(const GrainArrays& a, std::size_t i, std::uint32_t k, double ri, double rt,
-                                              const Vec3& d, double r2, GrainSums& g, S& s) {
-    const double dist = std::sqrt(r2), overlap = ri + rt - dist;
-    const Vec3 force =
-        fixed_body_contact(a, i, ri, d / dist, overlap, texture_params(i), nl_.tspring[k], g, s);
-    s.fixed_force_z(force.z());
-    ++s.c.texture_contacts;
-    s.max_ratio = std::max(s.max_ratio, overlap / (2 * std::min(ri, rt)));
-  }
-
-  /// Grain i (radius ri) against a body that does not move (cylinder or texture sphere): unit
-  /// normal nrm from the body to i, overlap xi > 0 [m]. Adds force and torque to g; returns the
-  /// force on i [N].
-  template <class S>
-  [[gnu::always_inline]] Vec3 fixed_body_contact(const GrainArrays& a, std::size_t i, double ri, const Vec3& nrm,
-                                                 double overlap, const Params& params, Vec3& spring,
-                                                 GrainSums& g, S& s) {
-    const Vec3 wi = F::friction ? a.w.get(i) : Vec3::Zero();
-    const Vec3 vrel = contact_velocity(a.v.get(i), Vec3::Zero(), wi, Vec3::Zero(), ri, 0.0, nrm);
-    const double vn = vrel.dot(nrm);
-    const ContactKinematics ck{overlap, -vn, nrm, vrel - vn * nrm};
-    const ContactForce cf = Law::template evaluate<F::friction>(params, ck, spring, dt_);
-    s.max_approach = std::max(s.max_approach, ck.xidot);
-    Vec3 force = cf.fn * nrm;
-    if constexpr (F::friction) {
-      force += cf.ft;
-      g.tau -= ri * cross(nrm, cf.ft);
-    }
-    g.f += force;
-    g.touched = true;
-    return force;
-  }
-
   // ------------------------------------------------------------------ threads inside a run
   // The step on several threads (Engine::set_threads), with the serial step's bits: the grains are
   // cut into fixed chunks and the kick/drift pass and the force loop run chunk by chunk. Interior
@@ -503,6 +518,7 @@ class Simulation final : public Engine {
     std::vector<double> fixed_fz;
     std::vector<std::uint32_t> boundary;  ///< the chunk's boundary grains, ascending
     std::vector<std::uint32_t> to_boundary;  ///< its list entries whose partner is a boundary grain
+    ContactBatch batch;                      ///< the chunk's contacts awaiting evaluation
     RebuildCheck check;
   };
 
@@ -611,6 +627,7 @@ class Simulation final : public Engine {
   }
 
   /// The force loop over chunk c into its ChunkOut and the per-entry and per-grain buffers.
+  template <int W>
   [[gnu::always_inline]] void force_chunk_body(std::size_t c) {
     ChunkOut& o = chunks_[c];
     o.fixed_fz.clear();
@@ -618,30 +635,33 @@ class Simulation final : public Engine {
     ChunkSums s{{StepCounters{}, max_overlap_ratio_, max_approach_speed_},
                 reaction_.data(), slot_.data(), boundary_.data(), own_f_.ptr(), own_tau_.ptr(),
                 &o.fixed_fz};
-    force_range(bound_[c], bound_[c + 1], s, o.onsets.data());
+    force_range<W>(bound_[c], bound_[c + 1], s, o.onsets.data(), o.batch);
     o.sums = s;
   }
   // flatten: every call inside inlined. Without it GCC left three of Eigen's assignment loops
   // out of line in the chunk's force loop once this file grew (a call per contact): the chunked
   // step on one thread cost +14 % / +12 % over the serial loop at 16,000 / 100,000 grains, and
   // +4.5 % / -0.5 % with it (BM_StepThreads; docs/performance.md, "The neighbour build on
-  // threads"). Release compile time unchanged (15.3 s per variant file); under ASan it doubled
-  // (53 -> 109 s), so sanitizer builds, which run the same code, go without.
+  // threads"). Under ASan flatten doubled the compile (53 -> 109 s), so sanitizer builds, which
+  // run the same code, go without. The widths are advance()'s.
 #ifdef PIPEFLOW_ONE_STEP_LOOP
-  void force_chunk(std::size_t c) { force_chunk_body(c); }
+  void force_chunk_for_isa(std::size_t c) { force_chunk_body<2>(c); }
 #else
-  [[gnu::flatten]] void force_chunk(std::size_t c) { force_chunk_body(c); }
-  __attribute__((target("avx2"), flatten)) void force_chunk_avx2(std::size_t c) { force_chunk_body(c); }
-  __attribute__((target("avx512f"), flatten)) void force_chunk_avx512(std::size_t c) { force_chunk_body(c); }
-#endif
+  [[gnu::flatten]] void force_chunk_scalar(std::size_t c) { force_chunk_body<1>(c); }
+  [[gnu::flatten]] void force_chunk_sse2(std::size_t c) { force_chunk_body<2>(c); }
+  __attribute__((target("avx2"), flatten)) void force_chunk_avx2(std::size_t c) { force_chunk_body<4>(c); }
+  __attribute__((target("avx512f"), flatten)) void force_chunk_avx512(std::size_t c) { force_chunk_body<8>(c); }
   /// The chunk's force loop compiled for the run's instruction set (one branch per chunk).
   void force_chunk_for_isa(std::size_t c) {
-#ifndef PIPEFLOW_ONE_STEP_LOOP
-    if (simd_ == SimdIsa::Avx512) return force_chunk_avx512(c);
-    if (simd_ == SimdIsa::Avx2) return force_chunk_avx2(c);
-#endif
-    force_chunk(c);
+    switch (simd_) {
+      case SimdIsa::Avx512: return force_chunk_avx512(c);
+      case SimdIsa::Avx2: return force_chunk_avx2(c);
+      case SimdIsa::Sse2: return force_chunk_sse2(c);
+      case SimdIsa::Scalar: break;
+    }
+    force_chunk_scalar(c);
   }
+#endif
 
   /// The boundary grains k of a chunk: the reactions in k's slots, in list order, then k's own
   /// sums: what the serial loop adds to f_k and tau_k, in its order (see ChunkSums for why no
@@ -701,6 +721,7 @@ class Simulation final : public Engine {
   std::vector<Params> pair_, wall_, texture_params_;
   NeighborList nl_;
   KickDriftFn kick_drift_[3];  ///< by RebuildCriterion; not used when simd_ is Scalar
+  ContactBatch batch_;         ///< the serial loop's contacts awaiting evaluation
 };
 
 template <class Law, bool Texture>

@@ -12,13 +12,17 @@ namespace pipeflow {
 struct LiggghtsHertzLaw {
   static constexpr const char* name = "liggghts-hertz";
 
-  struct Params {
-    double kn_coef;  ///< 4/3 Y* sqrt(R*): F_el = kn_coef xi^{3/2}                      [N/m^1.5]
-    double gn_coef;  ///< 2 sqrt(5/6) |beta| sqrt(2 Y* sqrt(R*) m*): gamma_n = gn_coef xi^{1/4}
-    double kt_coef;  ///< 8 G* sqrt(R*): k_t = kt_coef sqrt(xi)                          [N/m^1.5]
-    double gt_coef;  ///< 2 sqrt(5/6) |beta| sqrt(kt_coef m*): gamma_t = gt_coef xi^{1/4}
-    double mu;
+  /// The law's coefficients for one pair of species (T = double), or for W contacts' pairs side
+  /// by side (T = simd::Vd<W>).
+  template <class T>
+  struct Coefs {
+    T kn_coef;  ///< 4/3 Y* sqrt(R*): F_el = kn_coef xi^{3/2}                      [N/m^1.5]
+    T gn_coef;  ///< 2 sqrt(5/6) |beta| sqrt(2 Y* sqrt(R*) m*): gamma_n = gn_coef xi^{1/4}
+    T kt_coef;  ///< 8 G* sqrt(R*): k_t = kt_coef sqrt(xi)                          [N/m^1.5]
+    T gt_coef;  ///< 2 sqrt(5/6) |beta| sqrt(kt_coef m*): gamma_t = gt_coef xi^{1/4}
+    T mu;
   };
+  using Params = Coefs<double>;
 
   /// Same-material pair: Y* = Y/(2(1-nu^2)), G* = G/(2(2-nu)); beta = ln e / sqrt(ln^2 e + pi^2).
   static Params params(const Material& m, const ContactPair& p, double /*a_n*/) {
@@ -33,32 +37,37 @@ struct LiggghtsHertzLaw {
             c * std::sqrt(kt * p.m_eff), m.friction};
   }
 
-  /// `spring` is the accumulated tangential displacement s [m] (total, not incremental).
-  /// Always inlined into the force loop (measured: -3.6 % run time on the helix at dt auto,
-  /// where GCC otherwise called it out of line from some of the three contact kinds).
-  template <bool Friction>
-  [[gnu::always_inline]] static ContactForce evaluate(const Params& p, const ContactKinematics& c,
-                                                      Vec3& spring, double dt) {
-    const double sq = std::sqrt(c.xi), q = std::sqrt(sq);
+  /// `spring` is the accumulated tangential displacement s [m] (total, not incremental). T is
+  /// double (one contact) or simd::Vd<W> (W contacts; the branch of the Coulomb cap is a lane
+  /// select, both sides computed). Always inlined into the force loop.
+  template <class T, bool Friction>
+  [[gnu::always_inline]] static Force<T> force(const Coefs<T>& p, const Kinematics<T>& c, V3<T>& spring, T dt) {
+    const T sq = lane_sqrt(c.xi), q = lane_sqrt(sq);
     // F_n = k_n xi + gamma_n dxi/dt with k_n = 4/3 Y* sqrt(R* xi); attraction allowed.
-    const double fn = p.kn_coef * sq * c.xi + p.gn_coef * q * c.xidot;
-    ContactForce out{fn, Vec3::Zero()};
+    const T fn = p.kn_coef * sq * c.xi + p.gn_coef * q * c.xidot;
+    const T zero = constant<T>(0.0);
+    Force<T> out{fn, {zero, zero, zero}};
     if constexpr (Friction) {
-      rotate_into_tangent_plane(spring, c.n);
-      spring += dt * c.vt;
-      const double kt = p.kt_coef * sq;
-      const double cap = p.mu * std::fabs(fn);
-      const double s2 = spring.squaredNorm();
-      if (kt * kt * s2 > cap * cap) {
-        // Gross sliding: F_t = -mu |F_n| s/|s| without damping, s rescaled to match.
-        const double s = std::sqrt(s2);
-        out.ft = -(cap / s) * spring;
-        spring = -out.ft / kt;
-      } else {
-        out.ft = -kt * spring - (p.gt_coef * q) * c.vt;
-      }
+      // s rotated into the tangent plane, then s += v_t dt.
+      const V3<T> s = rotate_into_tangent_plane(spring, c.n) + dt * c.vt;
+      const T kt = p.kt_coef * sq;
+      const T cap = p.mu * lane_abs(fn);
+      const T s2 = dot(s, s);
+      // Gross sliding when k_t |s| > mu |F_n|: F_t = -mu |F_n| s/|s| without damping, s rescaled
+      // to match (s = -F_t / k_t); else F_t = -k_t s - gamma_t v_t.
+      const auto sliding = kt * kt * s2 > cap * cap;
+      const V3<T> ft_slide = (-(cap / lane_sqrt(s2))) * s;
+      const V3<T> ft_stick = (-kt) * s - (p.gt_coef * q) * c.vt;
+      out.ft = select(sliding, ft_slide, ft_stick);
+      spring = select(sliding, (-ft_slide) / kt, s);
     }
     return out;
+  }
+
+  /// One contact on Eigen vectors (the reference paths).
+  template <bool Friction>
+  static ContactForce evaluate(const Params& p, const ContactKinematics& c, Vec3& spring, double dt) {
+    return evaluate_one<LiggghtsHertzLaw, Friction>(p, c, spring, dt);
   }
 };
 

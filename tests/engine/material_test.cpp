@@ -55,9 +55,8 @@ TEST(ContactLaw, FrictionCapResetsTheSpring) {
 }
 
 TEST(ContactLaw, SpringIsRotatedIntoTheTangentPlane) {
-  Vec3 h(0.3, 0.4, 0.0);
   const Vec3 n = Vec3(1, 1, 0).normalized();
-  rotate_into_tangent_plane(h, n);
+  const Vec3 h = to_vec3(rotate_into_tangent_plane(V3<double>{0.3, 0.4, 0.0}, to_v3(n)));
   EXPECT_NEAR(h.dot(n), 0.0, 1e-15);  // round-off of the projection, amplified by the rescale (x7 here)
   EXPECT_NEAR(h.norm(), 0.5, 1e-16);
 }
