@@ -212,8 +212,7 @@ class Simulation final : public Engine {
 
   /// What the force loop accumulates for grain i and for the whole step.
   struct GrainSums {
-    Vec3 f = Vec3::Zero(), tau = Vec3::Zero();  ///< contact force and torque on grain i
-    bool touched = false;                        ///< some contact acted on i
+    Vec3 f = Vec3::Zero(), tau = Vec3::Zero();  ///< contact force and torque on grain i (some contact acted on it)
   };
   /// What a contact reads and writes of the grains, as component pointers taken once per force
   /// evaluation (locals of the loop after inlining, so never reloaded).
@@ -227,7 +226,8 @@ class Simulation final : public Engine {
     double max_approach;  ///< fastest overlap rate d(xi)/dt of any contact [m/s]
   };
   /// One thread: the reaction of a pair goes straight onto grain j, a fixed body's force along z
-  /// into the running sum, grain i's own sums onto i once its contacts are done.
+  /// into the running sum, grain i's own sums onto i once its contacts are done (own() is called
+  /// for the grains some contact touched only).
   struct SerialSums : StepSums {
     [[gnu::always_inline]] static void react(const GrainArrays& a, std::uint32_t j, std::uint32_t /*k*/,
                                              const Vec3& force, const Vec3& torque_j) {
@@ -237,10 +237,8 @@ class Simulation final : public Engine {
     void fixed_force_z(double fz) { this->c.wall_force_z += fz; }
     static void apart(std::uint32_t /*j*/, std::uint32_t /*k*/) {}
     [[gnu::always_inline]] static void own(const GrainArrays& a, std::size_t i, const GrainSums& g) {
-      if (g.touched) {
-        a.f.add(i, g.f);
-        if constexpr (F::friction) a.tau.add(i, g.tau);
-      }
+      a.f.add(i, g.f);
+      if constexpr (F::friction) a.tau.add(i, g.tau);
     }
   };
   /// A pair's reaction on its partner grain j: force and torque [N, N m] (one entry's 48 bytes
@@ -259,7 +257,8 @@ class Simulation final : public Engine {
   ///
   /// The gather needs no test: a slot holds +0 while its entry is apart (zeroed at the list build
   /// and when the entry separates), and x - (+0) is x for every double x, -0 included. The own
-  /// sums are kept negated, -g when some contact touched i, else +0, and subtracted: f - (-g) is
+  /// sums are kept negated, -g when some contact touched i, else +0 (set before the chunk's loop,
+  /// which then writes the touched grains' only), and subtracted: f - (-g) is
   /// f + g exactly (IEEE negation is exact), and f - (+0) is f, where adding an untouched +0 would
   /// turn a -0 into +0.
   struct ChunkSums : StepSums {
@@ -281,10 +280,12 @@ class Simulation final : public Engine {
     void fixed_force_z(double fz) { fixed_fz->push_back(fz); }
     [[gnu::always_inline]] void own(const GrainArrays& a, std::size_t i, const GrainSums& g) const {
       if (!boundary[i]) return SerialSums::own(a, i, g);
-      if (g.touched) {
-        ng.set(i, -g.f);
-        if constexpr (F::friction) nt.set(i, -g.tau);
-      } else {
+      ng.set(i, -g.f);
+      if constexpr (F::friction) nt.set(i, -g.tau);
+    }
+    /// +0 as the own sums of the chunk's boundary grains, before its loop.
+    void clear_own(const std::vector<std::uint32_t>& grains) const {
+      for (const std::uint32_t i : grains) {
         ng.set(i, Vec3::Zero());
         if constexpr (F::friction) nt.set(i, Vec3::Zero());
       }
@@ -333,18 +334,17 @@ class Simulation final : public Engine {
     std::uint8_t* __restrict touch = nl_.touch.data();
     std::uint8_t* __restrict wall_touch = p_.wall_touch.data();
     const GrainArrays a{std::as_const(p_.v).ptr(), std::as_const(p_.omega).ptr(), p_.f.ptr(), p_.tau.ptr()};
-    ContactColumns& pc = batch[ContactKind::Pair];
-    ContactColumns& wc = batch[ContactKind::Wall];
-    ContactColumns& tc = batch[ContactKind::Texture];
-    std::size_t b0 = i0;  // first grain whose contacts the batch holds
+    // The columns as locals: their pointers stay in registers (or the stack) instead of being
+    // reloaded from the batch after every store through a double*.
+    ContactColumns pc = batch[ContactKind::Pair], wc = batch[ContactKind::Wall], tc = batch[ContactKind::Texture];
+    // Evaluate once a grain's entries might not fit: at most `longest` pair or texture entries a
+    // grain (batch_room keeps the columns at least twice that long).
+    const std::size_t longest = batch_room(batch);
+    if (pc.capacity != batch.capacity())
+      pc = batch[ContactKind::Pair], wc = batch[ContactKind::Wall], tc = batch[ContactKind::Texture];
+    const std::size_t full = pc.capacity - longest;
     for (std::size_t i = i0; i < i1; ++i) {
-      const std::size_t len = start[i + 1] - start[i];
-      const std::size_t tlen = F::texture ? nl_.tstart[i + 1] - nl_.tstart[i] : 0;
-      if (pc.n + len > pc.capacity || wc.n == wc.capacity || tc.n + tlen > tc.capacity) {
-        flush_batch<W>(b0, i, sums, batch, a);
-        b0 = i;
-        batch.reserve(std::max(len, tlen));  // a grain with more entries than the columns hold
-      }
+      if (pc.n > full || wc.n > full || tc.n > full) flush_batch<W>(sums, pc, wc, tc, a);
       const double xi = px[i], yi = py[i], zi = pz[i], ri = radius[i];
       for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
         const std::uint32_t j = partner[k];
@@ -402,40 +402,54 @@ class Simulation final : public Engine {
         }
       }
     }
-    flush_batch<W>(b0, i1, sums, batch, a);
+    flush_batch<W>(sums, pc, wc, tc, a);
+  }
+
+  /// The most pair or texture entries of one grain in the current lists (found again after each
+  /// build), with the batch's columns made at least twice as long.
+  std::size_t batch_room(ContactBatch& batch) {
+    if (longest_at_build_ != nl_.builds) {
+      longest_at_build_ = nl_.builds;
+      longest_ = 1;
+      for (std::size_t i = 0; i < p_.size(); ++i) {
+        longest_ = std::max<std::size_t>(longest_, nl_.start[i + 1] - nl_.start[i]);
+        if constexpr (F::texture) longest_ = std::max<std::size_t>(longest_, nl_.tstart[i + 1] - nl_.tstart[i]);
+      }
+    }
+    batch.reserve(2 * longest_);
+    return longest_;
   }
 
   /// Evaluates every contact the batch holds (grains b0 <= i < b1 found them), W per
   /// instruction, then adds the results as the one-by-one loop adds them, and empties the batch.
   template <int W, class S>
-  [[gnu::always_inline]] void flush_batch(std::size_t b0, std::size_t b1, S& sums, ContactBatch& batch,
-                                          const GrainArrays& a) {
+  [[gnu::always_inline]] void flush_batch(S& sums, ContactColumns& pc,
+                                          ContactColumns& wc, ContactColumns& tc, const GrainArrays& a) {
     static_assert(sizeof(Vec3) == 3 * sizeof(double));
     auto in = [&](std::vector<Vec3>& springs, const std::vector<Params>& coefs) {
       return BatchInputs<Params>{a.v, a.w, reinterpret_cast<double*>(springs.data()), coefs.data(), dt_};
     };
-    evaluate_batch<Law, ContactKind::Pair, W, F::friction, F::poly>(batch[ContactKind::Pair], in(nl_.spring, pair_));
-    evaluate_batch<Law, ContactKind::Wall, W, F::friction, F::poly>(batch[ContactKind::Wall],
-                                                                     in(p_.wall_spring, wall_));
+    evaluate_batch<Law, ContactKind::Pair, W, F::friction, F::poly>(pc, in(nl_.spring, pair_));
+    evaluate_batch<Law, ContactKind::Wall, W, F::friction, F::poly>(wc, in(p_.wall_spring, wall_));
     if constexpr (F::texture)
-      evaluate_batch<Law, ContactKind::Texture, W, F::friction, F::poly>(batch[ContactKind::Texture],
-                                                                          in(nl_.tspring, texture_params_));
-    apply_batch(b0, b1, sums, batch, a);
+      evaluate_batch<Law, ContactKind::Texture, W, F::friction, F::poly>(tc, in(nl_.tspring, texture_params_));
+    apply_batch(sums, pc, wc, tc, a);
   }
 
-  /// The evaluated contacts of grains b0 <= i < b1, grain by grain: its pairs in list order
-  /// (the reaction onto the partner as each comes), its wall contact, its texture contacts,
-  /// then its own sums: the order of the one-by-one loop, so the same bits.
+  /// The evaluated contacts, grain by grain (in slot order; a grain without contacts adds
+  /// nothing): its pairs in list order (the reaction onto the partner as each comes), its wall
+  /// contact, its texture contacts, then its own sums: the order of the one-by-one loop, so the
+  /// same bits. Empties the columns.
   template <class S>
-  [[gnu::always_inline]] void apply_batch(std::size_t b0, std::size_t b1, S& s, ContactBatch& batch,
+  [[gnu::always_inline]] void apply_batch(S& s, ContactColumns& pc, ContactColumns& wc, ContactColumns& tc,
                                           const GrainArrays& a) {
-    ContactColumns& pc = batch[ContactKind::Pair];
-    ContactColumns& wc = batch[ContactKind::Wall];
-    ContactColumns& tc = batch[ContactKind::Texture];
+    pc.mark_end(), wc.mark_end(), tc.mark_end();
     std::size_t p = 0, w = 0, t = 0;
-    for (std::size_t i = b0; i < b1; ++i) {
+    for (;;) {
+      const std::uint32_t i = std::min(std::min(pc.i[p], wc.i[w]), F::texture ? tc.i[t] : ContactColumns::kEnd);
+      if (i == ContactColumns::kEnd) break;
       GrainSums g;
-      for (; p < pc.n && pc.i[p] == i; ++p) {
+      for (; pc.i[p] == i; ++p) {
         const Vec3 force(pc.fx[p], pc.fy[p], pc.fz[p]);
         if constexpr (F::friction) {
           g.tau -= Vec3(pc.tx[p], pc.ty[p], pc.tz[p]);
@@ -444,18 +458,17 @@ class Simulation final : public Engine {
           s.react(a, pc.j[p], pc.k[p], force, Vec3::Zero());
         }
         g.f += force;
-        g.touched = true;
         ++s.c.pair_contacts;
         s.max_ratio = std::max(s.max_ratio, pc.ratio[p]);
         s.max_approach = std::max(s.max_approach, pc.approach[p]);
       }
-      if (w < wc.n && wc.i[w] == i) {
+      if (wc.i[w] == i) {
         apply_fixed(wc, w, g, s);
         ++s.c.wall_contacts;
         ++w;
       }
       if constexpr (F::texture) {
-        for (; t < tc.n && tc.i[t] == i; ++t) {
+        for (; tc.i[t] == i; ++t) {
           apply_fixed(tc, t, g, s);
           ++s.c.texture_contacts;
         }
@@ -472,7 +485,6 @@ class Simulation final : public Engine {
     const Vec3 force(c.fx[q], c.fy[q], c.fz[q]);
     if constexpr (F::friction) g.tau -= Vec3(c.tx[q], c.ty[q], c.tz[q]);
     g.f += force;
-    g.touched = true;
     s.fixed_force_z(force.z());
     s.max_ratio = std::max(s.max_ratio, c.ratio[q]);
   }
@@ -635,6 +647,7 @@ class Simulation final : public Engine {
     ChunkSums s{{StepCounters{}, max_overlap_ratio_, max_approach_speed_},
                 reaction_.data(), slot_.data(), boundary_.data(), own_f_.ptr(), own_tau_.ptr(),
                 &o.fixed_fz};
+    s.clear_own(o.boundary);
     force_range<W>(bound_[c], bound_[c + 1], s, o.onsets.data(), o.batch);
     o.sums = s;
   }
@@ -722,6 +735,8 @@ class Simulation final : public Engine {
   NeighborList nl_;
   KickDriftFn kick_drift_[3];  ///< by RebuildCriterion; not used when simd_ is Scalar
   ContactBatch batch_;         ///< the serial loop's contacts awaiting evaluation
+  std::int64_t longest_at_build_ = -1;  ///< the list build longest_ was found for
+  std::size_t longest_ = 1;             ///< most pair or texture entries of one grain (batch_room)
 };
 
 template <class Law, bool Texture>

@@ -37,6 +37,9 @@ struct ContactColumns {
   double *approach;      ///< overlap rate d(xi)/dt [m/s]
   std::size_t n = 0;     ///< contacts held
   std::size_t capacity = 0;
+  /// i[n] = kEnd: the mark after the last contact (i has room for it).
+  void mark_end() { i[n] = kEnd; }
+  static constexpr std::uint32_t kEnd = UINT32_MAX;
 };
 
 /// The three kinds' columns, in storage kept from batch to batch (grown, never shrunk).
@@ -60,13 +63,15 @@ class ContactBatch {
     if (n <= capacity() && !store_.empty()) return;
     n = (n + kVec3Pad - 1) / kVec3Pad * kVec3Pad;
     constexpr std::size_t kIndexCols = 4, kDoubleCols = 17;
-    const std::size_t per_kind = kIndexCols * n / 2 + kDoubleCols * n;  // in doubles
+    // Index columns get kVec3Pad more entries: room for the end mark apply_batch stops at.
+    const std::size_t ni = n + kVec3Pad;
+    const std::size_t per_kind = kIndexCols * ni / 2 + kDoubleCols * n;  // in doubles
     store_.assign(3 * per_kind, 0.0);
     double* p = store_.data();
     for (ContactColumns& c : cols_) {
-      auto idx = [&p, n] {
+      auto idx = [&p, ni] {
         auto* q = reinterpret_cast<std::uint32_t*>(p);
-        p += n / 2;
+        p += ni / 2;
         return q;
       };
       auto col = [&p, n] {
