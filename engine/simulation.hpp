@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstddef>
 #include <utility>
 
 #include "engine/contact/batch.hpp"
@@ -364,8 +365,7 @@ class Simulation final : public Engine {
         if (!touch[k]) pair_onset(touch[k], i, j, onsets);
         const std::size_t q = pc.n++;
         pc.i[q] = static_cast<std::uint32_t>(i), pc.j[q] = j, pc.k[q] = k;
-        pc.dx[q] = dx, pc.dy[q] = dy, pc.dz[q] = dz, pc.r2[q] = r2, pc.ri[q] = ri;
-        if constexpr (F::poly) pc.rj[q] = radius[j], pc.prm[q] = species[i] * ns + species[j];
+        if constexpr (F::poly) pc.prm[q] = species[i] * ns + species[j];
       }
       // Cylinder wall: contact when the distance from the axis rho > R - r.
       const double lim = R - ri;
@@ -374,7 +374,6 @@ class Simulation final : public Engine {
         if (!wall_touch[i]) fixed_onset(wall_touch[i], i, &ContactOnsets::wall, onsets);
         const std::size_t q = wc.n++;
         wc.i[q] = wc.k[q] = static_cast<std::uint32_t>(i);
-        wc.dx[q] = xi, wc.dy[q] = yi, wc.dz[q] = lim, wc.r2[q] = rho2, wc.ri[q] = ri;
         if constexpr (F::poly) wc.prm[q] = species[i];
       } else if (wall_touch[i]) {
         separate(wall_touch[i], p_.wall_spring[i]);
@@ -397,7 +396,6 @@ class Simulation final : public Engine {
           if (!ttouch[k]) fixed_onset(ttouch[k], i, &ContactOnsets::texture, onsets);
           const std::size_t q = tc.n++;
           tc.i[q] = static_cast<std::uint32_t>(i), tc.k[q] = k;
-          tc.dx[q] = dx, tc.dy[q] = dy, tc.dz[q] = dz, tc.r2[q] = r2, tc.ri[q] = ri, tc.rj[q] = t.radius;
           if constexpr (F::poly) tc.prm[q] = species[i];
         }
       }
@@ -416,7 +414,7 @@ class Simulation final : public Engine {
         if constexpr (F::texture) longest_ = std::max<std::size_t>(longest_, nl_.tstart[i + 1] - nl_.tstart[i]);
       }
     }
-    batch.reserve(2 * longest_);
+    batch.reserve(std::max<std::size_t>(256, 2 * longest_));
     return longest_;
   }
 
@@ -426,8 +424,12 @@ class Simulation final : public Engine {
   [[gnu::always_inline]] void flush_batch(S& sums, ContactColumns& pc,
                                           ContactColumns& wc, ContactColumns& tc, const GrainArrays& a) {
     static_assert(sizeof(Vec3) == 3 * sizeof(double));
+    static_assert(sizeof(TextureSphere) == 4 * sizeof(double) && offsetof(TextureSphere, radius) == 3 * sizeof(double));
     auto in = [&](std::vector<Vec3>& springs, const std::vector<Params>& coefs) {
-      return BatchInputs<Params>{a.v, a.w, reinterpret_cast<double*>(springs.data()), coefs.data(), dt_};
+      return BatchInputs<Params>{std::as_const(p_.x).ptr(), a.v, a.w, p_.radius.data(),
+                                 reinterpret_cast<const double*>(nl_.texture().data()), nl_.tpartner.data(),
+                                 reinterpret_cast<double*>(springs.data()), coefs.data(), dt_, scene_.pipe.length,
+                                 scene_.pipe_radius()};
     };
     evaluate_batch<Law, ContactKind::Pair, W, F::friction, F::poly>(pc, in(nl_.spring, pair_));
     evaluate_batch<Law, ContactKind::Wall, W, F::friction, F::poly>(wc, in(p_.wall_spring, wall_));

@@ -22,13 +22,11 @@ namespace pipeflow {
 enum class ContactKind { Pair, Wall, Texture };
 
 /// The contacts of one kind found since the last evaluation, as columns of `capacity` entries.
+/// The scan writes only which bodies touch; evaluate_batch finds the geometry again from the
+/// positions (the scan's operations, so its values).
 struct ContactColumns {
   // Written by the scan.
-  std::uint32_t *i, *j, *k, *prm;  ///< grain; partner grain (pairs); history slot; coefficients' index (poly)
-  /// Pairs and textures: d = x_i - x_j (z by minimum image) [m] and r2 = |d|^2 [m^2].
-  /// Wall: (x_i, y_i, lim = R - r_i) [m] and r2 = x_i^2 + y_i^2 [m^2].
-  double *dx, *dy, *dz, *r2;
-  double *ri, *rj;  ///< radii of i and of the partner (the texture sphere's; unused for the wall) [m]
+  std::uint32_t *i, *j, *k, *prm;  ///< grain; partner grain (pairs); list entry (pairs, textures); coefficients' index (poly)
   // Written by evaluate_batch.
   double *fx, *fy, *fz;  ///< force on grain i [N]
   double *tx, *ty, *tz;  ///< r_i n x F_t, subtracted from the torque on i [N m]
@@ -45,8 +43,7 @@ struct ContactColumns {
 /// The three kinds' columns, in storage kept from batch to batch (grown, never shrunk).
 class ContactBatch {
  public:
-  static constexpr std::size_t kMinCapacity = 256;  ///< contacts of each kind per evaluation
-  ContactBatch() { reserve(kMinCapacity); }
+  ContactBatch() = default;
   ContactBatch(const ContactBatch&) = delete;
   ContactBatch& operator=(const ContactBatch&) = delete;
   ContactBatch(ContactBatch&& o) noexcept { *this = std::move(o); }
@@ -60,10 +57,10 @@ class ContactBatch {
   std::size_t capacity() const { return cols_[0].capacity; }
   /// Room for n contacts of each kind; the columns must be empty (their pointers change).
   void reserve(std::size_t n) {
-    if (n <= capacity() && !store_.empty()) return;
+    if (n <= capacity()) return;
     n = (n + kVec3Pad - 1) / kVec3Pad * kVec3Pad;
-    constexpr std::size_t kIndexCols = 4, kDoubleCols = 17;
     // Index columns get kVec3Pad more entries: room for the end mark apply_batch stops at.
+    constexpr std::size_t kIndexCols = 4, kDoubleCols = 11;
     const std::size_t ni = n + kVec3Pad;
     const std::size_t per_kind = kIndexCols * ni / 2 + kDoubleCols * n;  // in doubles
     store_.assign(3 * per_kind, 0.0);
@@ -80,7 +77,6 @@ class ContactBatch {
         return q;
       };
       c.i = idx(), c.j = idx(), c.k = idx(), c.prm = idx();
-      c.dx = col(), c.dy = col(), c.dz = col(), c.r2 = col(), c.ri = col(), c.rj = col();
       c.fx = col(), c.fy = col(), c.fz = col(), c.tx = col(), c.ty = col(), c.tz = col();
       c.ux = col(), c.uy = col(), c.uz = col(), c.ratio = col(), c.approach = col();
       c.n = 0;
@@ -93,13 +89,18 @@ class ContactBatch {
   ContactColumns cols_[3];
 };
 
-/// What a contact reads of the grains and writes of the histories.
+/// What a contact reads of the grains and the bodies, and writes of the histories.
 template <class Coefs>
 struct BatchInputs {
-  Vec3Ptr<const double> v, w;  ///< grain velocities and angular velocities
-  double* spring;              ///< the kind's histories, Vec3 after Vec3 (3 doubles each)
-  const Coefs* coefs;          ///< the kind's coefficients (indexed by prm when poly, else [0])
-  double dt;                   ///< time step [s]
+  Vec3Ptr<const double> x, v, w;  ///< grain positions, velocities and angular velocities
+  const double* radius;           ///< grain radii [m]
+  const double* texture;          ///< texture spheres as (x, y, z, radius) (TextureSphere)
+  const std::uint32_t* tpartner;  ///< texture list entry -> texture sphere
+  double* spring;                 ///< the kind's histories, Vec3 after Vec3 (3 doubles each)
+  const Coefs* coefs;             ///< the kind's coefficients (indexed by prm when poly, else [0])
+  double dt;                      ///< time step [s]
+  double length;                  ///< pipe length L [m] (the z period)
+  double pipe_radius;             ///< R [m]
 };
 
 namespace batch {
@@ -169,18 +170,35 @@ template <class Law, ContactKind K, int W, bool Friction, bool Poly>
   const T zero = simd::splat<W>(0.0);
   const V3<T> zero3{zero, zero, zero};
   const std::uint32_t* i = c.i + q;
-  const T ri = simd::load<W>(c.ri + q);
-  const T r2 = simd::load<W>(c.r2 + q);
-  const T dist = simd::sqrt<W>(r2);
+  const T ri = gather<W>(in.radius, i);
+  // d = x_i - x_j, z by minimum image (the scan's operations) [m].
+  auto minimum_image = [&](V3<T> d) {
+    const T L = simd::splat<W>(in.length), half = simd::splat<W>(0.5 * in.length);
+    d.z = simd::select(d.z > half, d.z - L, simd::select(d.z < -half, d.z + L, d.z));
+    return d;
+  };
   V3<T> n;
   T xi, rj = zero;
   if constexpr (K == ContactKind::Wall) {
-    const T x = simd::load<W>(c.dx + q), y = simd::load<W>(c.dy + q), lim = simd::load<W>(c.dz + q);
-    n = {-x / dist, -y / dist, zero};
-    xi = dist - lim;
+    const T x = gather<W>(in.x.x, i), y = gather<W>(in.x.y, i);
+    const T lim = simd::splat<W>(in.pipe_radius) - ri;
+    const T rho = simd::sqrt<W>(x * x + y * y);
+    n = {-x / rho, -y / rho, zero};
+    xi = rho - lim;
   } else {
-    n = load3<W>(c.dx, c.dy, c.dz, q) / dist;
-    rj = Poly || K == ContactKind::Texture ? simd::load<W>(c.rj + q) : ri;
+    V3<T> d;
+    if constexpr (K == ContactKind::Pair) {
+      d = minimum_image(gather3<W>(in.x, i) - gather3<W>(in.x, c.j + q));
+      rj = Poly ? gather<W>(in.radius, c.j + q) : ri;
+    } else {
+      std::uint32_t t[W];
+      for (int l = 0; l < W; ++l) t[l] = in.tpartner[c.k[q + l]];
+      const V3<T> xt{gather<W>(in.texture, t, 4, 0), gather<W>(in.texture, t, 4, 1), gather<W>(in.texture, t, 4, 2)};
+      d = minimum_image(gather3<W>(in.x, i) - xt);
+      rj = gather<W>(in.texture, t, 4, 3);
+    }
+    const T dist = simd::sqrt<W>(dot(d, d));
+    n = d / dist;
     xi = ri + rj - dist;
   }
   // Relative velocity of the contact points, i against j [m/s].
