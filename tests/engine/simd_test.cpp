@@ -1,13 +1,17 @@
-// Whole runs at every SIMD width this CPU runs give the same bits as the scalar grain loops
-// (engine/simd.hpp), on a plain, a helix and a binary scene, and a checkpoint written at one
-// width continues bit for bit at another.
+// Whole runs at every SIMD width this CPU runs give the same bits as the scalar grain loops and
+// contact batches (engine/simd.hpp, engine/contact/batch.hpp), on a plain, a helix and a binary
+// scene and a binary helix with the paper's law, and a checkpoint written at one width continues
+// bit for bit at another.
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <cstring>
 #include <sstream>
+#include <type_traits>
 
+#include "engine/contact/brilliantov.hpp"
 #include "engine/contact/liggghts_hertz.hpp"
+#include "engine/material.hpp"
 #include "engine/init.hpp"
 #include "engine/simulation.hpp"
 #include "engine/texture.hpp"
@@ -18,13 +22,14 @@ namespace {
 
 Scene parse(const std::string& text) { return scene_from_json(Json::parse(text)); }
 
-template <class F>
+template <class F, class Law = LiggghtsHertzLaw>
 std::unique_ptr<Engine> at_width(const Scene& s, const InitialState& init, const std::vector<TextureSphere>& tex,
                                  SimdIsa isa) {
-  return std::make_unique<Simulation<LiggghtsHertzLaw, F>>(s, init.particles, tex, 0.0, isa);
+  const double a_n = std::is_same_v<Law, BrilliantovLaw> ? scene_dissipation(s) : 0.0;
+  return std::make_unique<Simulation<Law, F>>(s, init.particles, tex, a_n, isa);
 }
 
-template <class F>
+template <class F, class Law = LiggghtsHertzLaw>
 void check_scene(const char* text) {
   const Scene s = parse(text);
   const auto tex = make_texture(s);
@@ -34,7 +39,7 @@ void check_scene(const char* text) {
   // times within the compared steps, under every rebuild criterion.
   for (std::size_t i = 0; i < init.particles.size(); ++i)
     init.particles.v[i].z() = -0.5 * static_cast<double>(1 + i % 3);
-  auto scalar = at_width<F>(s, init, tex, SimdIsa::Scalar);
+  auto scalar = at_width<F, Law>(s, init, tex, SimdIsa::Scalar);
   scalar->advance(2000);
   std::stringstream ckp;
   scalar->save(ckp);
@@ -42,11 +47,11 @@ void check_scene(const char* text) {
   int compared = 0;
   for (SimdIsa isa : {SimdIsa::Sse2, SimdIsa::Avx2, SimdIsa::Avx512}) {
     if (!cpu_supports(isa)) continue;
-    auto e = at_width<F>(s, init, tex, isa);
+    auto e = at_width<F, Law>(s, init, tex, isa);
     e->advance(3000);
     test_support::expect_same_grains(*e, *scalar, to_string(isa) + " " + text);
     // Resumed at this width from the scalar run's checkpoint at step 2000.
-    auto r = at_width<F>(s, init, tex, isa);
+    auto r = at_width<F, Law>(s, init, tex, isa);
     std::stringstream in(ckp.str());
     r->restore(in);
     r->advance(1000);
@@ -73,6 +78,15 @@ TEST(Simd, HelixRunsGiveTheScalarBitsAtEveryWidth) {
 TEST(Simd, BinaryRunsGiveTheScalarBitsAtEveryWidth) {
   check_scene<Features<false, true, true>>(
       R"({"contact_model":"liggghts-hertz","volume_fraction":0.3,"time":{"dt":5e-7},"pipe":{"length":0.05},
+          "species":[{"diameter":0.0024,"volume_share":0.5},{"diameter":0.0016,"volume_share":0.5}]})");
+}
+
+TEST(Simd, BrilliantovBinaryHelixRunsOfTheGeneralEngineGiveTheScalarBitsAtEveryWidth) {
+  // Every feature compiled in (the General engine's Features), with the paper's law: the
+  // contact batches (engine/contact/batch.hpp) at widths 2, 4 and 8 against width 1.
+  check_scene<Features<true, true, true>, BrilliantovLaw>(
+      R"({"volume_fraction":0.3,"time":{"dt":5e-7},
+          "pipe":{"length":0.05,"texture":{"kind":"helix","pitch":0.05}},
           "species":[{"diameter":0.0024,"volume_share":0.5},{"diameter":0.0016,"volume_share":0.5}]})");
 }
 
