@@ -16,8 +16,11 @@ option(PIPEFLOW_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PIPEFLOW_BUILD_BENCH "Build the Google Benchmark programs" ON)
 
 add_library(pipeflow_warnings INTERFACE)
+# -Wno-psabi: the lane types of engine/simd.hpp (AVX, AVX-512 vectors) cross only always-inline
+# calls inside functions compiled for their instruction set, so the ABI notes about passing them
+# are moot (GCC issues them at template instantiation, past any #pragma).
 target_compile_options(pipeflow_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
-  -Wno-sign-conversion)
+  -Wno-sign-conversion -Wno-psabi)
 if(PIPEFLOW_NATIVE)
   add_compile_options(-march=native)
 endif()

@@ -144,6 +144,14 @@ template <int W>
   simd::store<W>(z + q, v.z);
 }
 
+/// d = x_i - x_j with z by minimum image in a pipe of length L (the scan's operations) [m].
+template <int W>
+[[gnu::always_inline]] inline V3<Vd<W>> minimum_image(V3<Vd<W>> d, double length) {
+  const Vd<W> L = simd::splat<W>(length), half = simd::splat<W>(0.5 * length);
+  d.z = simd::select(d.z > half, d.z - L, simd::select(d.z < -half, d.z + L, d.z));
+  return d;
+}
+
 /// A law's coefficients for W contacts: lane l from coefs[prm[l]] (poly), else coefs[0] in
 /// every lane. Coefs<T> is a struct of T only, so it is read and written as T[fields].
 template <int W, bool Poly, template <class> class Coefs>
@@ -171,12 +179,6 @@ template <class Law, ContactKind K, int W, bool Friction, bool Poly>
   const V3<T> zero3{zero, zero, zero};
   const std::uint32_t* i = c.i + q;
   const T ri = gather<W>(in.radius, i);
-  // d = x_i - x_j, z by minimum image (the scan's operations) [m].
-  auto minimum_image = [&](V3<T> d) {
-    const T L = simd::splat<W>(in.length), half = simd::splat<W>(0.5 * in.length);
-    d.z = simd::select(d.z > half, d.z - L, simd::select(d.z < -half, d.z + L, d.z));
-    return d;
-  };
   V3<T> n;
   T xi, rj = zero;
   if constexpr (K == ContactKind::Wall) {
@@ -188,13 +190,13 @@ template <class Law, ContactKind K, int W, bool Friction, bool Poly>
   } else {
     V3<T> d;
     if constexpr (K == ContactKind::Pair) {
-      d = minimum_image(gather3<W>(in.x, i) - gather3<W>(in.x, c.j + q));
+      d = minimum_image<W>(gather3<W>(in.x, i) - gather3<W>(in.x, c.j + q), in.length);
       rj = Poly ? gather<W>(in.radius, c.j + q) : ri;
     } else {
       std::uint32_t t[W];
       for (int l = 0; l < W; ++l) t[l] = in.tpartner[c.k[q + l]];
       const V3<T> xt{gather<W>(in.texture, t, 4, 0), gather<W>(in.texture, t, 4, 1), gather<W>(in.texture, t, 4, 2)};
-      d = minimum_image(gather3<W>(in.x, i) - xt);
+      d = minimum_image<W>(gather3<W>(in.x, i) - xt, in.length);
       rj = gather<W>(in.texture, t, 4, 3);
     }
     const T dist = simd::sqrt<W>(dot(d, d));

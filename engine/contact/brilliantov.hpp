@@ -6,6 +6,9 @@
 #include "engine/contact/kinematics.hpp"
 #include "engine/material.hpp"
 
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"  // the lane types only cross always-inline calls
+
 namespace pipeflow {
 
 struct BrilliantovLaw {
@@ -65,3 +68,5 @@ struct BrilliantovLaw {
 };
 
 }  // namespace pipeflow
+
+#pragma GCC diagnostic pop

@@ -7,6 +7,9 @@
 #include "engine/contact/kinematics.hpp"
 #include "engine/material.hpp"
 
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"  // the lane types only cross always-inline calls
+
 namespace pipeflow {
 
 struct LiggghtsHertzLaw {
@@ -72,3 +75,5 @@ struct LiggghtsHertzLaw {
 };
 
 }  // namespace pipeflow
+
+#pragma GCC diagnostic pop
