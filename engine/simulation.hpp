@@ -338,14 +338,15 @@ class Simulation final : public Engine {
     // The columns as locals: their pointers stay in registers (or the stack) instead of being
     // reloaded from the batch after every store through a double*.
     ContactColumns pc = batch[ContactKind::Pair], wc = batch[ContactKind::Wall], tc = batch[ContactKind::Texture];
-    // Evaluate once a grain's entries might not fit: at most `longest` pair or texture entries a
-    // grain (batch_room keeps the columns at least twice that long).
+    // Grains in blocks of kScanBlock, the batch evaluated before a block whose entries might not
+    // fit: at most `longest` pair or texture entries a grain (batch_room keeps the columns at least
+    // twice kScanBlock * longest long).
     const std::size_t longest = batch_room(batch);
     if (pc.capacity != batch.capacity())
       pc = batch[ContactKind::Pair], wc = batch[ContactKind::Wall], tc = batch[ContactKind::Texture];
-    const std::size_t full = pc.capacity - longest;
+    const std::size_t full = pc.capacity - kScanBlock * longest;
     for (std::size_t i = i0; i < i1; ++i) {
-      if (pc.n > full || wc.n > full || tc.n > full) flush_batch<W>(sums, pc, wc, tc, a);
+      if ((i - i0) % kScanBlock == 0 && (pc.n > full || wc.n > full || tc.n > full)) flush<W>(sums, pc, wc, tc, a);
       const double xi = px[i], yi = py[i], zi = pz[i], ri = radius[i];
       for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
         const std::uint32_t j = partner[k];
@@ -400,7 +401,7 @@ class Simulation final : public Engine {
         }
       }
     }
-    flush_batch<W>(sums, pc, wc, tc, a);
+    flush<W>(sums, pc, wc, tc, a);
   }
 
   /// The most pair or texture entries of one grain in the current lists (found again after each
@@ -414,12 +415,43 @@ class Simulation final : public Engine {
         if constexpr (F::texture) longest_ = std::max<std::size_t>(longest_, nl_.tstart[i + 1] - nl_.tstart[i]);
       }
     }
-    batch.reserve(std::max<std::size_t>(256, 2 * longest_));
+    batch.reserve(std::max<std::size_t>(256, 2 * kScanBlock * longest_));
     return longest_;
   }
 
   /// Evaluates every contact the batch holds (grains b0 <= i < b1 found them), W per
   /// instruction, then adds the results as the one-by-one loop adds them, and empties the batch.
+  /// flush_batch at width W, out of line: the scan's loop stays small (its registers are the
+  /// scan's), and the evaluation is compiled once per width, for its instruction set.
+  template <int W, class S>
+  [[gnu::always_inline]] void flush(S& sums, ContactColumns& pc, ContactColumns& wc, ContactColumns& tc,
+                                    const GrainArrays& a) {
+#ifdef PIPEFLOW_ONE_STEP_LOOP
+    flush_sse2(sums, pc, wc, tc, a);
+#else
+    if constexpr (W == 8) flush_avx512(sums, pc, wc, tc, a);
+    else if constexpr (W == 4) flush_avx2(sums, pc, wc, tc, a);
+    else if constexpr (W == 2) flush_sse2(sums, pc, wc, tc, a);
+    else flush_scalar(sums, pc, wc, tc, a);
+#endif
+  }
+#define PIPEFLOW_FLUSH_ARGS S& sums, ContactColumns& pc, ContactColumns& wc, ContactColumns& tc, const GrainArrays& a
+  template <class S>
+  [[gnu::noinline, gnu::flatten]] void flush_sse2(PIPEFLOW_FLUSH_ARGS) { flush_batch<2>(sums, pc, wc, tc, a); }
+#ifndef PIPEFLOW_ONE_STEP_LOOP
+  template <class S>
+  [[gnu::noinline, gnu::flatten]] void flush_scalar(PIPEFLOW_FLUSH_ARGS) { flush_batch<1>(sums, pc, wc, tc, a); }
+  template <class S>
+  __attribute__((target("avx2"), noinline, flatten)) void flush_avx2(PIPEFLOW_FLUSH_ARGS) {
+    flush_batch<4>(sums, pc, wc, tc, a);
+  }
+  template <class S>
+  __attribute__((target("avx512f"), noinline, flatten)) void flush_avx512(PIPEFLOW_FLUSH_ARGS) {
+    flush_batch<8>(sums, pc, wc, tc, a);
+  }
+#endif
+#undef PIPEFLOW_FLUSH_ARGS
+
   template <int W, class S>
   [[gnu::always_inline]] void flush_batch(S& sums, ContactColumns& pc,
                                           ContactColumns& wc, ContactColumns& tc, const GrainArrays& a) {
@@ -739,6 +771,7 @@ class Simulation final : public Engine {
   ContactBatch batch_;         ///< the serial loop's contacts awaiting evaluation
   std::int64_t longest_at_build_ = -1;  ///< the list build longest_ was found for
   std::size_t longest_ = 1;             ///< most pair or texture entries of one grain (batch_room)
+  static constexpr std::size_t kScanBlock = 8;  ///< grains scanned between two tests of the batch's room
 };
 
 template <class Law, bool Texture>
