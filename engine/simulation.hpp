@@ -297,9 +297,10 @@ class Simulation final : public Engine {
   ///
   /// Shape: most listed entries are not in contact, so the scan over a grain's list is a tight
   /// loop on plain doubles (distance test, touch-flag clearing). A contact found is written to
-  /// the batch (engine/contact/batch.hpp) with what its kinematics need; once a kind's columns
-  /// are about full, every held contact is evaluated W per instruction, and the forces are then
-  /// added grain by grain in list order (apply_batch), so the sums are the one-by-one loop's.
+  /// the batch (engine/contact/batch.hpp) as which bodies touch; when the columns may not hold
+  /// the next 8 grains' contacts (and after the last grain), every held contact is evaluated W per
+  /// instruction, and the forces are then added grain by grain in list order (apply_batch), so
+  /// the sums are the one-by-one loop's.
   ///
   /// Contact onsets: every list entry (and every grain for the cylinder) carries a touch flag,
   /// set while in contact. A contact found with its flag 0 is an onset (one increment of the
@@ -405,7 +406,7 @@ class Simulation final : public Engine {
   }
 
   /// The most pair or texture entries of one grain in the current lists (found again after each
-  /// build), with the batch's columns made at least twice as long.
+  /// build), with the batch's columns made at least 2 kScanBlock times as long.
   std::size_t batch_room(ContactBatch& batch) {
     if (longest_at_build_ != nl_.builds) {
       longest_at_build_ = nl_.builds;
@@ -419,10 +420,9 @@ class Simulation final : public Engine {
     return longest_;
   }
 
-  /// Evaluates every contact the batch holds (grains b0 <= i < b1 found them), W per
-  /// instruction, then adds the results as the one-by-one loop adds them, and empties the batch.
-  /// flush_batch at width W, out of line: the scan's loop stays small (its registers are the
-  /// scan's), and the evaluation is compiled once per width, for its instruction set.
+  /// flush_batch at width W, through a noinline clone per width compiled for its instruction set:
+  /// the scan's loop stays small and keeps its registers (inlined, the evaluation made it spill:
+  /// scene A 1.78e8 against 2.20e8 particle-steps/s; docs/performance.md).
   template <int W, class S>
   [[gnu::always_inline]] void flush(S& sums, ContactColumns& pc, ContactColumns& wc, ContactColumns& tc,
                                     const GrainArrays& a) {
@@ -452,6 +452,8 @@ class Simulation final : public Engine {
 #endif
 #undef PIPEFLOW_FLUSH_ARGS
 
+  /// Evaluates every contact the columns hold, W per instruction, then adds the results as the
+  /// one-by-one loop adds them (apply_batch), and empties the columns.
   template <int W, class S>
   [[gnu::always_inline]] void flush_batch(S& sums, ContactColumns& pc,
                                           ContactColumns& wc, ContactColumns& tc, const GrainArrays& a) {
