@@ -310,6 +310,7 @@ class Simulation final : public Engine {
   template <int W>
   [[gnu::always_inline]] void compute_forces() {
     SerialSums sums{{StepCounters{}, max_overlap_ratio_, max_approach_speed_}};
+    find_longest_list();
     force_range<W>(0, p_.size(), sums, onsets_.data(), batch_);
     counters_ = sums.c;
     max_overlap_ratio_ = sums.max_ratio;
@@ -405,17 +406,21 @@ class Simulation final : public Engine {
     flush<W>(sums, pc, wc, tc, a);
   }
 
-  /// The most pair or texture entries of one grain in the current lists (found again after each
-  /// build), with the batch's columns made at least 2 kScanBlock times as long.
-  std::size_t batch_room(ContactBatch& batch) {
-    if (longest_at_build_ != nl_.builds) {
-      longest_at_build_ = nl_.builds;
-      longest_ = 1;
-      for (std::size_t i = 0; i < p_.size(); ++i) {
-        longest_ = std::max<std::size_t>(longest_, nl_.start[i + 1] - nl_.start[i]);
-        if constexpr (F::texture) longest_ = std::max<std::size_t>(longest_, nl_.tstart[i + 1] - nl_.tstart[i]);
-      }
+  /// The most pair or texture entries of one grain in the current lists, found again after each
+  /// build. Called where one thread runs (compute_forces, and before a step's chunks), so the
+  /// chunks only read it.
+  void find_longest_list() {
+    if (longest_at_build_ == nl_.builds) return;
+    longest_at_build_ = nl_.builds;
+    longest_ = 1;
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      longest_ = std::max<std::size_t>(longest_, nl_.start[i + 1] - nl_.start[i]);
+      if constexpr (F::texture) longest_ = std::max<std::size_t>(longest_, nl_.tstart[i + 1] - nl_.tstart[i]);
     }
+  }
+  /// The batch's columns made at least 2 kScanBlock times the longest list; returns that list's
+  /// length (find_longest_list).
+  std::size_t batch_room(ContactBatch& batch) const {
     batch.reserve(std::max<std::size_t>(256, 2 * kScanBlock * longest_));
     return longest_;
   }
@@ -662,6 +667,7 @@ class Simulation final : public Engine {
         list_partners_of();
       }
       const double fw_old = counters_.wall_force_z;
+      find_longest_list();
       for_each_chunk([this](std::size_t c) { force_chunk_for_isa(c); });
       const bool next = s + 1 < steps;
       for_each_chunk([this, L, next](std::size_t c) {
@@ -772,7 +778,7 @@ class Simulation final : public Engine {
   KickDriftFn kick_drift_[3];  ///< by RebuildCriterion; not used when simd_ is Scalar
   ContactBatch batch_;         ///< the serial loop's contacts awaiting evaluation
   std::int64_t longest_at_build_ = -1;  ///< the list build longest_ was found for
-  std::size_t longest_ = 1;             ///< most pair or texture entries of one grain (batch_room)
+  std::size_t longest_ = 1;             ///< most pair or texture entries of one grain (find_longest_list)
   static constexpr std::size_t kScanBlock = 8;  ///< grains scanned between two tests of the batch's room
 };
 
