@@ -19,7 +19,7 @@ pipeflow_test(engine_unit_tests unit pipeflow_engine
   engine/material_test.cpp engine/checkpoint_test.cpp engine/rebuild_criterion_test.cpp
   engine/contact_onsets_test.cpp engine/observers_test.cpp engine/variable_step_test.cpp
   engine/vec3_array_test.cpp engine/simd_test.cpp engine/kernels/kick_drift_test.cpp
-  engine/contact/contact_batch_test.cpp engine/threads_test.cpp)
+  engine/contact/batch_test.cpp engine/threads_test.cpp)
 pipeflow_test(engine_validation_tests validation pipeflow_engine
   engine/impact_validation_test.cpp engine/chung_ooi_test.cpp engine/pipe_validation_test.cpp)
 pipeflow_test(db_unit_tests unit pipeflow_db db/sqlite_test.cpp db/store_test.cpp db/merge_test.cpp)

@@ -2,7 +2,7 @@
 // once over a number type T: double for one contact, simd::Vd<W> for W contacts in one register
 // (engine/simd.hpp). Every operation is the same IEEE operation in the same order at every
 // width, branches are lane selects, and the build contracts no multiply-add, so W contacts at
-// once give the bits of W contacts one by one (tests/engine/contact_batch_test.cpp).
+// once give the bits of W contacts one by one (tests/engine/contact/batch_test.cpp).
 #pragma once
 #include <cmath>
 
