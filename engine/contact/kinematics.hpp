@@ -114,12 +114,6 @@ ContactForce evaluate_one(const typename Law::Params& p, const ContactKinematics
   return {f.fn, to_vec3(f.ft)};
 }
 
-/// Forgets the tangential history of a contact that is over (or never made). Reads before it
-/// writes: most listed pairs are apart and their history is already zero.
-inline void clear_history(Vec3& h) {
-  if (h.x() != 0 || h.y() != 0 || h.z() != 0) h.setZero();
-}
-
 /// Rotates a stored tangential history vector into the plane normal to n, keeping its length
 /// (the contact plane turns as the bodies roll or slide round each other): h - (h.n) n, scaled
 /// back to |h|; a zero history, or one along n, is left as it is or unscaled.
