@@ -410,7 +410,10 @@ class Simulation final : public Engine {
   /// build. Called where one thread runs (compute_forces, and before a step's chunks), so the
   /// chunks only read it.
   void find_longest_list() {
-    if (longest_at_build_ == nl_.builds) return;
+    if (longest_at_build_ != nl_.builds) find_longest_list_after_build();
+  }
+  /// The pass of find_longest_list, out of the step loop (it runs once per build).
+  [[gnu::noinline]] void find_longest_list_after_build() {
     longest_at_build_ = nl_.builds;
     longest_ = 1;
     for (std::size_t i = 0; i < p_.size(); ++i) {
