@@ -376,7 +376,7 @@ class Simulation final : public Engine {
       if (rho2 > lim * lim) {
         if (!wall_touch[i]) fixed_onset(wall_touch[i], i, &ContactOnsets::wall, onsets);
         const std::size_t q = wc.n++;
-        wc.i[q] = wc.k[q] = static_cast<std::uint32_t>(i);
+        wc.i[q] = static_cast<std::uint32_t>(i);
         if constexpr (F::poly) wc.prm[q] = species[i];
       } else if (wall_touch[i]) {
         separate(wall_touch[i], p_.wall_spring[i]);

@@ -27,7 +27,7 @@ enum class ContactKind { Pair, Wall, Texture };
 /// positions (the scan's operations, so its values).
 struct ContactColumns {
   // Written by the scan.
-  std::uint32_t *i, *j, *k, *prm;  ///< grain; partner grain (pairs); list entry (pairs, textures); coefficients' index (poly)
+  std::uint32_t *i, *j, *k, *prm;  ///< grain; partner grain (pairs); list entry (pairs, textures; the wall's history is i's); coefficients' index (poly)
   // Written by evaluate_batch.
   double *fx, *fy, *fz;  ///< force on grain i [N]
   double *tx, *ty, *tz;  ///< r_i n x F_t, subtracted from the torque on i [N m]
@@ -135,10 +135,6 @@ template <int W>
   return {gather<W>(a.x, idx), gather<W>(a.y, idx), gather<W>(a.z, idx)};
 }
 template <int W>
-[[gnu::always_inline]] inline V3<Vd<W>> load3(const double* x, const double* y, const double* z, std::size_t q) {
-  return {simd::load<W>(x + q), simd::load<W>(y + q), simd::load<W>(z + q)};
-}
-template <int W>
 [[gnu::always_inline]] inline void store3(double* x, double* y, double* z, std::size_t q, const V3<Vd<W>>& v) {
   simd::store<W>(x + q, v.x);
   simd::store<W>(y + q, v.y);
@@ -215,7 +211,8 @@ template <class Law, ContactKind K, int W, bool Friction, bool Poly>
   }
   const T vn = dot(v, n);
   const Kinematics<T> kin{xi, -vn, n, v - vn * n};
-  const std::uint32_t* k = c.k + q;
+  // The wall's history is the grain's own (Particles::wall_spring[i]).
+  const std::uint32_t* k = K == ContactKind::Wall ? i : c.k + q;
   V3<T> spring = zero3;
   if constexpr (Friction)
     spring = {gather<W>(in.spring, k, 3, 0), gather<W>(in.spring, k, 3, 1), gather<W>(in.spring, k, 3, 2)};

@@ -32,7 +32,10 @@ struct Bodies {
   std::vector<double> radius;
   std::vector<TextureSphere> texture;
   std::vector<std::uint32_t> tpartner;
-  std::vector<Vec3> spring;  ///< one history per contact (its entry k = its index)
+  /// Histories: a pair's or texture contact's at its entry k = its index q, the wall's at its
+  /// grain (as Particles::wall_spring).
+  std::vector<Vec3> spring;
+  std::size_t history(ContactKind kind, std::size_t q) const { return kind == ContactKind::Wall ? i[q] : q; }
   std::vector<std::uint32_t> i, j, prm;
 };
 
@@ -80,9 +83,10 @@ Bodies make_setup(ContactKind kind, std::size_t n, int species, unsigned seed) {
     if (q % 4 == 1) h = 1e-6 * n_hat;
     else if (q % 4 == 2) h = 5e-4 * unit();
     else if (q % 4 == 3) h = 1e-7 * unit();
-    s.spring.push_back(h);
     s.i.push_back(a);
     s.j.push_back(b);
+    s.spring.resize(grains, Vec3::Zero());  // grains > n: room for every entry and every grain
+    s.spring[s.history(kind, q)] = h;
     const int si = species == 2 ? static_cast<int>(a % 2) : 0, sj = species == 2 ? static_cast<int>(b % 2) : 0;
     s.prm.push_back(kind == ContactKind::Pair ? static_cast<std::uint32_t>(si * species + sj) : si);
   }
@@ -143,7 +147,7 @@ Out one_by_one(ContactKind kind, const Bodies& s, std::size_t q, const typename 
   if (Friction) vrel -= (ri * Vec3(s.w[i]) + rj * wj).cross(nrm);
   const double vn = vrel.dot(nrm);
   Out o;
-  o.spring = s.spring[q];
+  o.spring = s.spring[s.history(kind, q)];
   const ContactForce cf = Law::template evaluate<Friction>(p, {xi, -vn, nrm, vrel - vn * nrm}, o.spring, kDt);
   o.f = cf.fn * nrm;
   o.ti = o.tj = Vec3::Zero();
@@ -218,7 +222,7 @@ int check(const std::string& what) {
             EXPECT_TRUE(same(Vec3(c.ux[q], c.uy[q], c.uz[q]), e.tj)) << at << ": torque on j";
           }
         }
-        EXPECT_TRUE(same(s.spring[q], e.spring)) << at << ": history";
+        EXPECT_TRUE(same(s.spring[s.history(K, q)], e.spring)) << at << ": history";
         EXPECT_TRUE(same(c.ratio[q], e.ratio)) << at << ": overlap ratio";
         EXPECT_TRUE(same(c.approach[q], e.approach)) << at << ": approach speed";
         EXPECT_GT(e.ratio, 0.0) << at;  // the setup made a contact
