@@ -298,8 +298,17 @@ def two_runners(e):
     t, b = e.t, e.bin
     d = os.path.join(e.tmp, "two")
     os.makedirs(d, exist_ok=True)
+    # Its own campaign, longer than the small one: the first runner must outlive five refused
+    # starts (about 0.4 s), and the small campaign on one thread now lasts about a second.
+    spec = fl.write_spec(os.path.join(d, "spec.json"),
+                         fl.campaign_spec("faults-two", (1, 2), fractions=(0.15, 0.25), duration=0.3,
+                                          textures=[{"kind": "none"}]))
+    ref = os.path.join(d, "ref.sqlite")
+    p = fl.run(b, "run", spec, "--db", ref, "--threads", "2")
+    if not t.check(p.returncode == 0, f"two-runners: reference run failed: {p.stderr}"):
+        return
     db = os.path.join(d, "a.sqlite")
-    a = subprocess.Popen([b, "run", e.spec, "--db", db, "--threads", "1", "--checkpoint-every", "0.1"],
+    a = subprocess.Popen([b, "run", spec, "--db", db, "--threads", "1", "--checkpoint-every", "0.1"],
                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 30
     while time.time() < deadline:
@@ -320,7 +329,7 @@ def two_runners(e):
                  ("resume", "a relative path", os.path.relpath(db)),
                  ("resume", "a symbolic link", link)]
     for cmd, how, path in spellings:
-        args = [cmd, e.spec, "--db", path] if cmd == "run" else [cmd, "--db", path]
+        args = [cmd, spec, "--db", path] if cmd == "run" else [cmd, "--db", path]
         second = subprocess.Popen([b, *args, "--threads", "1"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                                   text=True)
         try:
@@ -350,9 +359,9 @@ def two_runners(e):
     fl.log(f"two-runners: first runner {'killed mid-campaign' if alive else 'had already ended'} (lock file says "
            f"pid {stale}); resume: exit {p.returncode} in {time.time() - start:.1f} s: "
            f"{p.stderr.strip().splitlines()[0][:100]}")
-    problems, _ = fl.check_invariants(db, e.ref)
+    problems, _ = fl.check_invariants(db, ref)
     t.check(not problems, f"two-runners: {problems}")
-    fl.compare_results(t, b, e.ref, db, "two-runners")
+    fl.compare_results(t, b, ref, db, "two-runners")
 
 
 # ------------------------------------------------------------------------------ corrupt checkpoints
@@ -369,13 +378,16 @@ def checkpoints(db):
 
 
 def interrupted_db(e, db, spec):
-    """Runs the 2-run campaign `spec` until both runs have two checkpoints, then Ctrl-C."""
+    """Runs the 2-run campaign `spec` until both runs have two checkpoints, then Ctrl-C. A run lasts
+    about 1.5 s of wall time and checkpoints every 0.05 s, so the window in which both runs hold two
+    checkpoints and neither has finished is over a second long (with 0.12 s runs and 0.1 s between
+    checkpoints it was a few tens of ms once the engine got faster, and CI missed it)."""
     remove_db(db)
-    proc = subprocess.Popen([e.bin, "run", spec, "--db", db, "--threads", "2", "--checkpoint-every", "0.1"],
+    proc = subprocess.Popen([e.bin, "run", spec, "--db", db, "--threads", "2", "--checkpoint-every", "0.05"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 60
     while time.time() < deadline and proc.poll() is None:
-        time.sleep(0.05)
+        time.sleep(0.02)
         try:
             ck = checkpoints(db)
             if len(ck) == 2 and all(len(v) == 2 for v in ck.values()):
@@ -411,7 +423,7 @@ def corrupt_checkpoint(e):
     d = os.path.join(e.tmp, "corrupt")
     os.makedirs(d, exist_ok=True)
     spec = fl.write_spec(os.path.join(d, "spec.json"),
-                         fl.campaign_spec("faults-ckpt", (1,), fractions=(0.25, 0.35), duration=0.12,
+                         fl.campaign_spec("faults-ckpt", (1,), fractions=(0.25, 0.35), duration=0.4,
                                           textures=[{"kind": "none"}]))
     ref = os.path.join(d, "ref.sqlite")
     p = fl.run(b, "run", spec, "--db", ref, "--threads", "2")
