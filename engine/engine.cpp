@@ -72,14 +72,29 @@ void Engine::set_rebuild_criterion(RebuildCriterion c) {
   neighbors().criterion = c;
 }
 
+double Engine::neighbor_skin() const { return neighbors().skin(); }
+
+void Engine::set_skin_rule(const SkinRule& rule) { neighbors().set_rule(rule); }
+
 double neighbor_skin(const Scene& scene) {
-  // Verlet skin s: the overhead per step is a rebuild every s / (2 v dt) steps plus pair checks
+  // The first build's skin (the later ones: skin_rule). Verlet skin s: the overhead per step is a rebuild every s / (2 v dt) steps plus pair checks
   // growing with s, so the optimum grows as sqrt(dt). Anchored at 0.1 d_min for dt = 5e-7 s
   // (flat within noise for 0.05-0.15 d, -8 % at 0.25 d) and capped at 0.2 d_min, the best of
   // 0.15 / 0.2 / 0.3 d at the auto step 8.3e-6 s once list builds became cheap (per-cell
   // stencil; docs/performance.md, "Skin").
   const double s = 0.1 * std::sqrt(scene.time.dt / 5e-7);
   return std::clamp(s, 0.1, 0.2) * scene.d_min();
+}
+
+SkinRule skin_rule(const Scene& scene) {
+  // s = 8 sqrt(u d_min), within [0.005, 0.4] d_min (u the last build's displacement rate, m per
+  // step). Measured (docs/performance.md, "Skin from the displacement rate"): at dt = 5e-7 s the
+  // gains 2-4 were best on scenes A-D (+5 to +28 % against the fixed 0.1 d), 6-8 a little less;
+  // at the auto step (time to answer) gains 3 and 5 lost 10-18 % against the fixed 0.2 d and 8 was
+  // even. The linear cost model behind the square root does not carry one gain across both
+  // regimes; 8 keeps the auto step (the default) even and still gains at 5e-7 s.
+  const double d = scene.d_min();
+  return {8.0, d, 0.005 * d, 0.4 * d};
 }
 
 std::unique_ptr<Engine> make_engine(const Scene& scene, Particles initial,
@@ -104,23 +119,26 @@ std::unique_ptr<Engine> make_engine(const Scene& scene, Particles initial,
 // ---------------------------------------------------------------------------- checkpoints
 namespace {
 
-// "FLOWCKP4": format 4 (format 2 - half-step velocities of the fused integrator, a header that
+// "FLOWCKP5": format 5 (format 2 - half-step velocities of the fused integrator, a header that
 // describes the engine that wrote it - plus the contact touch flags and the cumulative contact
 // onsets per species (format 3), plus the clock of a variable step and the interval's fastest
-// approach speed (format 4)). restore refuses a checkpoint of another shape. Formats 2 and 3 are
-// refused by name: a run resumed from them would miss state, so the run restarts from t = 0
-// instead (sweep/run_driver.cpp restarts on an unusable checkpoint).
-constexpr std::uint64_t kCheckpointMagic = 0x34'50'4b'43'57'4f'4c'46ull;
+// approach speed (format 4), plus the skin the rate rule chose and the step of the last list
+// build (format 5)). restore refuses a checkpoint of another shape. Formats 2 to 4 are refused by
+// name: a run resumed from them would miss state, so the run restarts from t = 0 instead
+// (sweep/run_driver.cpp restarts on an unusable checkpoint).
+constexpr std::uint64_t kCheckpointMagic = 0x35'50'4b'43'57'4f'4c'46ull;
 constexpr std::uint64_t kCheckpointMagicFormat2 = 0x32'50'4b'43'57'4f'4c'46ull;
 constexpr std::uint64_t kCheckpointMagicFormat3 = 0x33'50'4b'43'57'4f'4c'46ull;
+constexpr std::uint64_t kCheckpointMagicFormat4 = 0x34'50'4b'43'57'4f'4c'46ull;
 
 struct CheckpointHeader {
   std::uint64_t particles;
   std::uint64_t texture_spheres;
-  double skin;
+  double skin;  // the current skin (format 5: chosen by the rate rule; before, fixed per scene)
   double dt;
   std::uint32_t variant;  // law, texture, friction, polydisperse bits
   std::uint32_t criterion;  // RebuildCriterion (0 = Absolute in checkpoints written before it)
+  std::int64_t built_at;  // NeighborList::built_at (format 5)
 };
 
 std::uint32_t variant_bits(const EngineVariant& v) {
@@ -192,6 +210,9 @@ CheckpointHeader get_head(std::istream& in, std::int64_t& step, double& overlap,
   if (magic == kCheckpointMagicFormat3)
     throw std::runtime_error("engine checkpoint format 3 (written before the adaptive time step) is not "
                              "read by this pipeflow version");
+  if (magic == kCheckpointMagicFormat4)
+    throw std::runtime_error("engine checkpoint format 4 (written before the skin followed the displacement "
+                             "rate) is not read by this pipeflow version");
   if (magic != kCheckpointMagic) throw std::runtime_error("not a checkpoint of this pipeflow version");
   CheckpointHeader head{};
   get(in, head);
@@ -209,8 +230,8 @@ CheckpointHeader get_head(std::istream& in, std::int64_t& step, double& overlap,
 
 void Engine::save(std::ostream& o) const {
   put(o, kCheckpointMagic);
-  put(o, CheckpointHeader{p_.size(), texture_.size(), neighbor_skin(scene_), dt_, variant_bits(variant()),
-                           static_cast<std::uint32_t>(neighbors().criterion)});
+  put(o, CheckpointHeader{p_.size(), texture_.size(), neighbors().skin(), dt_, variant_bits(variant()),
+                           static_cast<std::uint32_t>(neighbors().criterion), neighbors().built_at});
   put(o, step_);
   put(o, max_overlap_ratio_);
   put(o, wall_impulse_z_);
@@ -250,8 +271,10 @@ void Engine::restore(std::istream& i) {
   // A fixed step must be the scene's; an adaptive one is whatever the run had reached.
   const bool dt_ok = scene_.time.dt_adaptive ? head.dt > 0 && std::isfinite(head.dt) : head.dt == dt_;
   if (head.particles != p_.size() || head.texture_spheres != texture_.size() ||
-      head.skin != neighbor_skin(scene_) || !dt_ok || head.variant != variant_bits(variant()))
+      !neighbors().valid_skin(head.skin) || !dt_ok || head.variant != variant_bits(variant()))
     throw std::runtime_error("checkpoint was written by a different engine configuration");
+  if (head.built_at < 0 || head.built_at > step_ + 1)
+    throw std::runtime_error("checkpoint is inconsistent (corrupt or from another scene)");
   if (!(clock.max_approach >= 0) || !std::isfinite(clock.t0) || clock.step0 < 0 || clock.step0 > step_)
     throw std::runtime_error("checkpoint is inconsistent (corrupt or from another scene)");
   if (head.criterion > 2 || (head.criterion == 1 && !texture_.empty()))
@@ -288,6 +311,8 @@ void Engine::restore(std::istream& i) {
     ok = onsets[k].grain >= 0 && onsets[k].wall >= 0 && onsets[k].texture >= 0;
   if (!ok) throw std::runtime_error("checkpoint is inconsistent (corrupt or from another scene)");
   nl.criterion = static_cast<RebuildCriterion>(head.criterion);
+  nl.set_skin(head.skin);  // and the cell grid the next build needs
+  nl.built_at = head.built_at;
   onsets_ = std::move(onsets);
   p_ = std::move(q);
   dt_ = head.dt;

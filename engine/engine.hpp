@@ -102,6 +102,11 @@ class Engine {
   /// std::invalid_argument. Absolute is the general path the bulk criterion is tested against.
   RebuildCriterion rebuild_criterion() const;
   void set_rebuild_criterion(RebuildCriterion c);
+  /// The skin of the next neighbour-list build [m] and the rule that chooses the later ones.
+  /// Default skin_rule(scene); SkinRule{} keeps the skin fixed (tests and benchmarks compare the
+  /// two). Throws std::invalid_argument when the current skin lies outside the rule's bounds.
+  double neighbor_skin() const;
+  void set_skin_rule(const SkinRule& rule);
 
   /// Threads this run may step on from the next advance() on (1: serial). Above
   /// kParallelMinGrains grains the step is cut into chunks that the calling TBB arena's threads
@@ -157,7 +162,9 @@ std::unique_ptr<Engine> make_engine(const Scene& scene, Particles initial,
 /// Rebuilds an engine from a checkpoint written by Engine::save (bit-exact continuation).
 std::unique_ptr<Engine> restore_engine(const Scene& scene, std::istream& checkpoint);
 
-/// Verlet skin used by the neighbour list [m].
+/// Verlet skin of the first neighbour-list build [m].
 double neighbor_skin(const Scene& scene);
+/// How the later builds choose their skins from the displacement rate (engine/neighbors.hpp).
+SkinRule skin_rule(const Scene& scene);
 
 }  // namespace pipeflow

@@ -9,14 +9,82 @@
 
 namespace pipeflow {
 
+double SkinRule::next(double skin, std::int64_t steps) const {
+  if (gain <= 0) return skin;
+  // u = s / (2 n) [m/step]: the rate at which the last build used up its skin.
+  const double u = skin / (2.0 * static_cast<double>(std::max<std::int64_t>(steps, 1)));
+  return std::clamp(gain * std::sqrt(u * d), min, max);
+}
+
+bool NeighborList::valid_skin(double s) const {
+  if (!(s > 0) || !std::isfinite(s) || s > bin_skin_) return false;
+  return s_.rule.gain <= 0 || (s >= s_.rule.min && s <= s_.rule.max);
+}
+
+void NeighborList::set_rule(const SkinRule& rule) {
+  const SkinRule old = s_.rule;
+  s_.rule = rule;
+  if (!valid_skin(s_.skin) || (rule.gain > 0 && !(rule.min > 0 && rule.max <= bin_skin_))) {
+    s_.rule = old;
+    throw std::invalid_argument("neighbour skin rule: the current skin " + std::to_string(s_.skin) +
+                                " m lies outside its bounds, or they exceed the texture bins' skin");
+  }
+}
+
+void NeighborList::set_skin(double s) {
+  if (!valid_skin(s)) throw std::invalid_argument("neighbour skin " + std::to_string(s) + " m out of range");
+  if (s == s_.skin) return;
+  s_.skin = s;
+  grid_cells();
+}
+
+void NeighborList::rebuild(Particles& p, std::size_t blocks, std::int64_t now) {
+  set_skin(s_.rule.next(s_.skin, now - built_at));
+  build(p, blocks);
+  built_at = now;
+}
+
 void NeighborList::configure(const NeighborSettings& s, const std::vector<TextureSphere>& tex) {
   s_ = s;
-  const double cut = 2 * s.max_radius + s.skin;  // largest pair cut-off [m]
-  ncx_ = std::max(1, static_cast<int>(std::floor(2 * s.pipe_radius / cut)));
-  cell_x_ = 2 * s.pipe_radius / ncx_;
-  ncz_ = static_cast<int>(std::floor(s.length / cut));
-  if (ncz_ < 3) ncz_ = 1;  // short pipe: one z cell, minimum image handles the period
-  cell_z_ = s.length / ncz_;
+  if (s.rule.gain > 0 && !(s.rule.min > 0 && s.rule.min <= s.skin && s.skin <= s.rule.max))
+    throw std::invalid_argument("neighbour skin rule: the first skin must lie within its bounds");
+  built_at = 0;
+  stencil_start_.clear();
+  grid_cells();
+
+  // Texture spheres, sorted once into z bins at least one texture cut-off wide for the largest
+  // skin (never re-binned: the lists and histories name texture spheres by their index here).
+  double rg = 0;
+  for (const auto& t : tex) rg = std::max(rg, t.radius);
+  bin_skin_ = s.rule.gain > 0 ? s.rule.max : s.skin;
+  const double tcut = s.max_radius + rg + bin_skin_;
+  tbins_ = static_cast<int>(std::floor(s.length / tcut));
+  if (tbins_ < 3) tbins_ = 1;
+  tbin_width_ = s.length / tbins_;
+  std::vector<std::vector<TextureSphere>> bins(tbins_);
+  for (const auto& t : tex) {
+    int b = std::clamp(static_cast<int>(t.x.z() / tbin_width_), 0, tbins_ - 1);
+    bins[b].push_back(t);
+  }
+  texture_.clear();
+  tbin_start_.assign(tbins_ + 1, 0);
+  for (int b = 0; b < tbins_; ++b) {
+    tbin_start_[b] = static_cast<std::uint32_t>(texture_.size());
+    texture_.insert(texture_.end(), bins[b].begin(), bins[b].end());
+  }
+  tbin_start_[tbins_] = static_cast<std::uint32_t>(texture_.size());
+}
+
+void NeighborList::grid_cells() {
+  const double cut = 2 * s_.max_radius + s_.skin;  // largest pair cut-off [m]
+  const int ncx = std::max(1, static_cast<int>(std::floor(2 * s_.pipe_radius / cut)));
+  int ncz = static_cast<int>(std::floor(s_.length / cut));
+  if (ncz < 3) ncz = 1;  // short pipe: one z cell, minimum image handles the period
+  if (ncx == ncx_ && ncz == ncz_ && !stencil_start_.empty()) return;  // the grid still fits
+  ncx_ = ncx;
+  ncz_ = ncz;
+  cell_x_ = 2 * s_.pipe_radius / ncx_;
+  cell_z_ = s_.length / ncz_;
 
   // Each cell's neighbour cells (x, y bounded; z periodic), kept only when their index is >= the
   // cell's own: slots are sorted by cell, so lower cells hold only slots below any i of this cell
@@ -48,26 +116,6 @@ void NeighborList::configure(const NeighborSettings& s, const std::vector<Textur
         }
         stencil_start_.push_back(static_cast<std::uint32_t>(stencil_.size()));
       }
-
-  // Texture spheres, sorted once into z bins at least one texture cut-off wide.
-  double rg = 0;
-  for (const auto& t : tex) rg = std::max(rg, t.radius);
-  const double tcut = s.max_radius + rg + s.skin;
-  tbins_ = static_cast<int>(std::floor(s.length / tcut));
-  if (tbins_ < 3) tbins_ = 1;
-  tbin_width_ = s.length / tbins_;
-  std::vector<std::vector<TextureSphere>> bins(tbins_);
-  for (const auto& t : tex) {
-    int b = std::clamp(static_cast<int>(t.x.z() / tbin_width_), 0, tbins_ - 1);
-    bins[b].push_back(t);
-  }
-  texture_.clear();
-  tbin_start_.assign(tbins_ + 1, 0);
-  for (int b = 0; b < tbins_; ++b) {
-    tbin_start_[b] = static_cast<std::uint32_t>(texture_.size());
-    texture_.insert(texture_.end(), bins[b].begin(), bins[b].end());
-  }
-  tbin_start_[tbins_] = static_cast<std::uint32_t>(texture_.size());
 }
 
 void NeighborList::collect_history(const Particles& p) {

@@ -25,11 +25,28 @@ enum class RebuildCriterion : std::uint32_t {
   BulkRelativeTextured = 2,
 };
 
+/// How the skin of the next build follows the last build's displacement rate. A build lasts
+/// n = s / (2 u) steps when its skin s is used up at u metres per step (the rebuild criterion
+/// fires at s/2), and each step scans the list entries within the cut-off 2 r + s. With the
+/// entries growing as E0 + e1 s, the cost per step a (E0 + e1 s) + B 2u / s is least at
+/// s* = sqrt(2 B u / (a e1)) = gain sqrt(u d_min): the optimum goes as the square root of the
+/// rate. u = s_old / (2 n) is read off the build that just ended (n steps after it), so the rule
+/// needs no clock and gives the same skins at any thread count, and after a resume.
+struct SkinRule {
+  double gain = 0;  ///< gain above [1]; 0 keeps the skin fixed
+  double d = 0;     ///< smallest grain diameter [m]
+  double min = 0;   ///< smallest skin [m]
+  double max = 0;   ///< largest skin [m]
+  /// The skin for the build after one that used `skin` [m] for `steps` steps.
+  double next(double skin, std::int64_t steps) const;
+};
+
 struct NeighborSettings {
   double pipe_radius;   ///< R [m]
   double length;        ///< L [m]
   double max_radius;    ///< largest grain radius [m]
-  double skin;          ///< Verlet skin [m]
+  double skin;          ///< Verlet skin of the first build [m]
+  SkinRule rule{};      ///< the later builds' skins (default: the first one's)
 };
 
 class NeighborList {
@@ -46,6 +63,17 @@ class NeighborList {
   /// lists are the serial build's, whatever `blocks` is. Gathering the old histories and the
   /// counting sort itself stay serial.
   void build(Particles& p, std::size_t blocks);
+  /// A build when the rebuild criterion fires at step `now` (positions after `now` drifts): the
+  /// skin chosen by the rule from the steps since the last one (`built_at`), then build().
+  void rebuild(Particles& p, std::size_t blocks, std::int64_t now);
+  /// Sets the skin (rule.min <= s <= rule.max for an adaptive rule) and the cell grid it needs;
+  /// the lists stay as they are until the next build. Throws std::invalid_argument otherwise.
+  void set_skin(double s);
+  /// Whether `s` is a skin this list could have chosen (finite, within the rule's bounds).
+  bool valid_skin(double s) const;
+  /// Replaces the rule (the current skin must lie within its bounds; std::invalid_argument).
+  void set_rule(const SkinRule& rule);
+  const SkinRule& rule() const { return s_.rule; }
 
   /// Grain pairs (i < j by slot): entries start[i] .. start[i+1].
   std::vector<std::uint32_t> start, partner;
@@ -61,6 +89,8 @@ class NeighborList {
   /// Positions at the last build (for the skin/2 rebuild criterion).
   Vec3Array x_at_build;
   std::int64_t builds = 0;
+  /// The step count whose positions the last build listed (0: the initial build).
+  std::int64_t built_at = 0;
   RebuildCriterion criterion = RebuildCriterion::Absolute;
 
   const std::vector<TextureSphere>& texture() const { return texture_; }
@@ -73,6 +103,7 @@ class NeighborList {
     std::uint8_t touch;
   };
   void collect_history(const Particles& p);
+  void grid_cells();  // cell grid and stencil for the cut-off 2 max_radius + skin
   // The further steps of build, in this order (engine/neighbors.cpp). Always inlined: build stays
   // one function as before the split, and its inner pair loop the same instructions.
   [[gnu::always_inline]] inline void sort_by_cell(Particles& p, std::size_t blocks);   // cell_start_; permutes p
@@ -96,6 +127,7 @@ class NeighborList {
   std::vector<std::uint32_t> tbin_start_;  // texture spheres sorted by z bin
   int tbins_ = 1;
   double tbin_width_ = 1;
+  double bin_skin_ = 0;  // the largest skin the texture bins allow (configure) [m]
   int ncx_ = 1, ncz_ = 1;
   double cell_x_ = 1, cell_z_ = 1;
   std::vector<std::uint32_t> cell_start_, cell_of_, order_, count_;

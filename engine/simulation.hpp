@@ -55,7 +55,7 @@ class Simulation final : public Engine {
     }
     double rmax = 0;
     for (const auto& s : scene_.species) rmax = std::max(rmax, 0.5 * s.diameter);
-    nl_.configure({scene_.pipe_radius(), scene_.pipe.length, rmax, neighbor_skin(scene_)}, texture_);
+    nl_.configure({scene_.pipe_radius(), scene_.pipe.length, rmax, pipeflow::neighbor_skin(scene_), skin_rule(scene_)}, texture_);
     // Grain pairs follow the motion relative to the bulk; a texture list, the absolute motion.
     nl_.criterion = texture_.empty() ? RebuildCriterion::BulkRelative : RebuildCriterion::BulkRelativeTextured;
     nl_.build(p_);
@@ -120,7 +120,7 @@ class Simulation final : public Engine {
   template <int W>
   [[gnu::always_inline]] void step() {
     const double L = scene_.pipe.length;
-    if (kick_drift_and_check(L)) nl_.build(p_);
+    if (kick_drift_and_check(L)) nl_.rebuild(p_, 1, step_ + 1);  // the positions after step_'s drift
     const double fw_old = counters_.wall_force_z;
     compute_forces<W>();
     wall_impulse_z_ += 0.5 * dt_ * (fw_old + counters_.wall_force_z);
@@ -666,7 +666,7 @@ class Simulation final : public Engine {
       RebuildCheck check = chunks_[0].check;
       for (std::size_t c = 1; c < chunks_.size(); ++c) check.merge(chunks_[c].check);
       if (check.needed<C>(nl_.skin(), L)) {
-        nl_.build(p_, chunks_.size());  // the same lists as the serial build (neighbors.hpp)
+        nl_.rebuild(p_, chunks_.size(), step_ + 1);  // the serial build's lists (neighbors.hpp)
         list_partners_of();
       }
       const double fw_old = counters_.wall_force_z;

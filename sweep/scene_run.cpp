@@ -18,7 +18,7 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 // "FLOWRUN3": the runner's fastest approach speed and smallest and largest steps, the engine
-// checkpoint is format 4 (its variable-step clock). "FLOWRUN2" (radial profiles and onset counts,
+// checkpoint is format 4 (its variable-step clock) or later (engine.cpp refuses older ones). "FLOWRUN2" (radial profiles and onset counts,
 // engine format 3) and "FLOWRUN1" (before them) are refused by name; the run then restarts from t = 0.
 constexpr std::uint64_t kRunnerMagic = 0x33'4e'55'52'57'4f'4c'46ull;         // "FLOWRUN3"
 constexpr std::uint64_t kRunnerMagicFormat2 = 0x32'4e'55'52'57'4f'4c'46ull;  // "FLOWRUN2"
@@ -241,6 +241,7 @@ RunSummary SceneRunner::summary() const {
   s.initial_max_overlap_ratio = initial_overlap_;
   s.dissipation_a_n = engine_->dissipation();
   s.neighbor_builds = engine_->neighbor_builds();
+  s.neighbor_skin = engine_->neighbor_skin();
   s.engine_variant = engine_->variant().describe();
   s.engine_simd = to_string(engine_->simd());
   s.engine_threads = engine_->threads_used();
@@ -299,6 +300,7 @@ Json summary_to_json(const RunSummary& s) {
               {"initial_max_overlap_ratio", s.initial_max_overlap_ratio},
               {"dissipation_a_n", s.dissipation_a_n},
               {"neighbor_builds", s.neighbor_builds},
+              {"neighbor_skin", s.neighbor_skin},
               {"engine_variant", s.engine_variant},
               {"engine_simd", s.engine_simd},
               {"engine_threads", s.engine_threads},

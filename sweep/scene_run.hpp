@@ -34,6 +34,7 @@ struct RunSummary {
   double initial_max_overlap_ratio = 0;
   double dissipation_a_n = 0;     ///< Brilliantov A_n [s] (0 for liggghts-hertz)
   std::int64_t neighbor_builds = 0;
+  double neighbor_skin = 0;       ///< the skin of the last list build [m] (chosen by SkinRule)
   std::string engine_variant;
   std::string engine_simd;        ///< SIMD set of the grain loops (same bits at every choice)
   int engine_threads = 1;         ///< threads the steps ran on (same bits at every count)

@@ -11,10 +11,13 @@ tmp="$(mktemp -d)"; trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 q() { "$bin" query --db "$1" --sql "$2" --format csv | tail -n +2; }
 
+# 0.15 s runs: the campaign lasts about 5 s on 2 threads, so the kills (after 1.2-3.5 s) land in
+# its base grid and in its rounds (with 0.06 s runs it lasted 2 s, and a session could finish
+# before any kill had left a run running).
 cat >"$tmp/spec.json" <<'J'
 {"name": "refine-e2e", "base": {"pipe": {"length": 0.05},
   "initial": {"radial_speed": 0.2},
-  "time": {"duration": 0.06, "transient": 0.02, "sample_interval": 0.002}},
+  "time": {"duration": 0.15, "transient": 0.05, "sample_interval": 0.002}},
  "grid": {"volume_fraction": [0.15, 0.45], "pipe.aspect_ratio": [4, 6]},
  "refine": {"axes": ["volume_fraction", "pipe.aspect_ratio"], "by": "mass_flux_mean",
             "rounds": 2, "max_runs": 8}}

@@ -41,6 +41,29 @@ TEST(Checkpoint, RestoredRunIsBitIdentical) {
   EXPECT_GT(a->neighbor_builds(), 2);  // the window crossed neighbour rebuilds
 }
 
+// The skin the rate rule chose and the step of the last build travel in the checkpoint: the
+// resumed run chooses the same skins at the same builds (engine/neighbors.hpp, SkinRule).
+TEST(Checkpoint, ResumedRunChoosesTheSameSkins) {
+  const Scene s = scene_from_json(Json::parse(
+      R"({"contact_model":"liggghts-hertz","volume_fraction":0.3,"initial":{"radial_speed":0.3},"pipe":{"length":0.04}})"));
+  auto a = fresh(s);
+  const double first = a->neighbor_skin();
+  a->advance(2500);
+  const std::int64_t builds = a->neighbor_builds();
+  const double chosen = a->neighbor_skin();
+  ASSERT_GE(builds, 3);          // the rule has acted more than once ...
+  ASSERT_NE(chosen, first);      // ... and moved the skin off the first build's
+  std::stringstream ckpt;
+  a->save(ckpt);
+  a->advance(2500);
+  auto b = restore_engine(s, ckpt);
+  EXPECT_EQ(b->neighbor_skin(), chosen);
+  b->advance(2500);
+  EXPECT_GT(a->neighbor_builds(), builds);  // the second half rebuilt, with skins chosen after the resume
+  test_support::expect_same_grains(*a, *b, "resumed after the skin changed");
+  EXPECT_EQ(a->neighbor_skin(), b->neighbor_skin());
+}
+
 TEST(Checkpoint, SameSeedIsBitIdentical) {
   const Scene s = scene_from_json(Json::parse(R"({"volume_fraction":0.3,"pipe":{"length":0.08}})"));
   auto a = fresh(s), b = fresh(s);

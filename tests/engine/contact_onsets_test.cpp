@@ -85,11 +85,14 @@ TEST(ContactOnsets, HeadOnImpactIsOneOnsetPerGrain) {
 // the contact. The contact carried across the rebuilds stays one contact.
 TEST(ContactOnsets, ContactAcrossNeighbourRebuildsIsOneOnset) {
   const Scene s = parse(kPlain);
-  auto e = make_engine(s, two_grains(0.1, 0.8 * kR, -3.0), {});
+  // Falling at 10 m/s under the absolute criterion: the skin rule's largest skin, 0.4 d, lasts
+  // 0.4 d / 2 / (10 m/s dt) = 96 steps, so the glancing contact spans rebuilds.
+  auto e = make_engine(s, two_grains(0.1, 0.8 * kR, -10.0), {});
   e->set_rebuild_criterion(RebuildCriterion::Absolute);
   const Encounter enc = run_through(*e, 20000);
   ASSERT_GE(enc.first_contact_step, 0);
-  EXPECT_GE(enc.builds_during, 2) << "the scenario must span rebuilds to test anything";
+  EXPECT_GE(enc.builds_during, 2) << "the scenario must span rebuilds to test anything; contact steps "
+                                  << enc.contact_steps;
   EXPECT_EQ(e->contact_onsets()[0].grain, 2);
 }
 
@@ -211,10 +214,11 @@ TEST(ContactOnsets, OlderCheckpointFormatsAreRefusedByName) {
   auto e = make_engine(s, two_grains(0.1, 0, 0), {});
   std::stringstream ckpt;
   e->save(ckpt);
-  // The magic 0x34'50'4b'43'57'4f'4c'46 is written little-endian: the bytes "FLOWCKP4".
+  // The magic 0x35'50'4b'43'57'4f'4c'46 is written little-endian: the bytes "FLOWCKP5".
   const std::string bytes = ckpt.str();
-  ASSERT_EQ(bytes.substr(0, 8), "FLOWCKP4");
-  for (const char format : {'2', '3'}) {  // before onset counting; before the adaptive step
+  ASSERT_EQ(bytes.substr(0, 8), "FLOWCKP5");
+  // Before onset counting; before the adaptive step; before the skin followed the rate.
+  for (const char format : {'2', '3', '4'}) {
     std::string older = bytes;
     older[7] = format;
     std::stringstream old(older);

@@ -152,6 +152,61 @@ TEST(Neighbors, SkinGrowsAsTheSquareRootOfTheTimeStep) {
   EXPECT_DOUBLE_EQ(neighbor_skin(s), 0.1 * 0.0024);
 }
 
+// SkinRule (neighbors.hpp): u = s / (2 n) from the last build, s' = gain sqrt(u d), clamped.
+// Hand values: s = 0.24 mm used for n = 8000 steps gives u = 1.5e-8 m/step, and with gain 12,
+// d = 2.4 mm: sqrt(1.5e-8 * 2.4e-3) = 6e-6 m, s' = 7.2e-5 m (0.03 d).
+TEST(Neighbors, SkinRuleGoesAsTheSquareRootOfTheRate) {
+  const double d = 2.4e-3;
+  const SkinRule r{12, d, 0.02 * d, 0.4 * d};
+  EXPECT_NEAR(r.next(2.4e-4, 8000), 7.2e-5, 1e-18);
+  EXPECT_NEAR(r.next(2.4e-4, 2000), 1.44e-4, 1e-18);          // four times the rate: twice the skin
+  EXPECT_NEAR(r.next(1.2e-4, 4000), r.next(2.4e-4, 8000), 1e-18);  // the same rate, the same skin
+  EXPECT_EQ(r.next(2.4e-4, 1), 0.4 * d);                      // clamped above ...
+  EXPECT_EQ(r.next(2.4e-4, 0), 0.4 * d);                      // (no steps counts as one)
+  EXPECT_EQ(r.next(2.4e-4, std::int64_t{1} << 50), 0.02 * d);  // ... and below
+  EXPECT_EQ(SkinRule{}.next(2.4e-4, 10), 2.4e-4);              // gain 0: the skin stays
+}
+
+TEST(Neighbors, SkinOutsideTheRuleIsRefused) {
+  const Scene s = small_scene();
+  const auto tex = make_texture(s);
+  const double d = 2.4e-3;
+  NeighborList nl;
+  // The first skin must lie within the rule's bounds.
+  EXPECT_THROW(nl.configure({s.pipe_radius(), s.pipe.length, 0.0012, 0.5 * d, {12, d, 0.02 * d, 0.4 * d}}, tex),
+               std::invalid_argument);
+  nl.configure({s.pipe_radius(), s.pipe.length, 0.0012, 0.1 * d, {12, d, 0.02 * d, 0.4 * d}}, tex);
+  EXPECT_TRUE(nl.valid_skin(0.4 * d));
+  EXPECT_FALSE(nl.valid_skin(0.41 * d));
+  EXPECT_FALSE(nl.valid_skin(0.01 * d));
+  EXPECT_FALSE(nl.valid_skin(std::nan("")));
+  EXPECT_THROW(nl.set_skin(0.5 * d), std::invalid_argument);
+  // A rule whose largest skin exceeds what the texture bins were sized for is refused.
+  EXPECT_THROW(nl.set_rule({12, d, 0.02 * d, 0.8 * d}), std::invalid_argument);
+  EXPECT_EQ(nl.rule().max, 0.4 * d);  // and the old rule stays
+}
+
+// The skins a run chooses follow its displacement rate: a column falling four times as fast,
+// rebuilt by absolute motion, chooses about twice the skin (sqrt 4; the slow radial motion and
+// the step count's rounding put it a few per cent under 2).
+TEST(Neighbors, RunsChooseSkinsAsTheSquareRootOfTheirSpeed) {
+  const Scene s = scene_from_json(Json::parse(
+      R"({"contact_model":"liggghts-hertz","volume_fraction":0.3,"initial":{"radial_speed":0.02},"pipe":{"length":0.04}})"));
+  const auto tex = make_texture(s);
+  double skin[2] = {0, 0};
+  for (int k = 0; k < 2; ++k) {
+    Particles init = make_initial_state(s, tex).particles;
+    for (std::size_t i = 0; i < init.size(); ++i) init.v[i].z() = k == 0 ? -1.0 : -4.0;
+    auto e = make_engine(s, init, tex);
+    e->set_rebuild_criterion(RebuildCriterion::Absolute);
+    e->advance(3000);
+    ASSERT_GE(e->neighbor_builds(), 3);
+    skin[k] = e->neighbor_skin();
+  }
+  EXPECT_GT(skin[1] / skin[0], 1.8);
+  EXPECT_LT(skin[1] / skin[0], 2.05);
+}
+
 // The blocked build (threads inside a run) gives the serial build's lists and order, including
 // the histories carried over, for any number of blocks; on a 3-thread arena so the blocks run
 // concurrently (TSan checks them in scripts/sanitize.sh thread).

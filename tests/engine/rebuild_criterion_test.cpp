@@ -94,6 +94,8 @@ TEST(RebuildCriterion, TexturedCriterionMatchesTheGeneralPathAndTheReference) {
   auto textured = make_engine(s, init, tex);
   auto general = make_engine(s, init, tex, EngineChoice::General);
   general->set_rebuild_criterion(RebuildCriterion::Absolute);
+  textured->set_skin_rule(SkinRule{});  // one fixed skin: the build counts compare the criteria
+  general->set_skin_rule(SkinRule{});
   ReferenceSimulation ref(s, init, tex);
   ASSERT_EQ(textured->rebuild_criterion(), RebuildCriterion::BulkRelativeTextured);
   std::int64_t texture_contacts = 0;
@@ -127,6 +129,10 @@ TEST(RebuildCriterion, BulkRelativeMatchesTheGeneralPathAndTheReference) {
     auto bulk = make_engine(s, init, tex);
     auto general = make_engine(s, init, tex, EngineChoice::General);
     general->set_rebuild_criterion(RebuildCriterion::Absolute);
+    // One fixed skin for both, so the build counts compare the criteria alone (with the rate
+    // rule each criterion would choose its own skin: the bulk-relative one a smaller one).
+    bulk->set_skin_rule(SkinRule{});
+    general->set_skin_rule(SkinRule{});
     ReferenceSimulation ref(s, init, tex);
     ASSERT_EQ(bulk->rebuild_criterion(), RebuildCriterion::BulkRelative);
     std::int64_t contacts = 0;
@@ -160,4 +166,29 @@ TEST(RebuildCriterion, CheckpointKeepsTheCriterion) {
   EXPECT_EQ(b->rebuild_criterion(), RebuildCriterion::Absolute);
   b->advance(3000);
   EXPECT_TRUE(a->particles().x == b->particles().x);  // bit for bit (Vec3Array ==)
+}
+
+// The rate rule at its smallest skin (0.02 d, a gain that always asks for less): many builds, and
+// still every contact the all-pairs reference has (tolerance 1e-9 m as above: the rebuilds
+// reorder the force sums).
+TEST(RebuildCriterion, SmallestSkinOfTheRateRuleMissesNoContact) {
+  const Scene s = parse(R"({"contact_model":"liggghts-hertz","volume_fraction":0.3,"initial":{"radial_speed":0.3},
+      "pipe":{"length":0.04,"texture":{"kind":"rings","pitch":0.01}}})");
+  auto tex = make_texture(s);
+  Particles init = make_initial_state(s, tex).particles;
+  for (std::size_t i = 0; i < init.size(); ++i) init.v[i].z() = -2.0;
+  auto e = make_engine(s, init, tex);
+  const SkinRule rule = skin_rule(s);
+  e->set_skin_rule({1e-6 * rule.gain, rule.d, rule.min, rule.max});
+  ReferenceSimulation ref(s, init, tex);
+  std::int64_t contacts = 0;
+  for (int k = 0; k < 4; ++k) {
+    e->advance(1000);
+    contacts += e->last_counters().pair_contacts + e->last_counters().texture_contacts;
+  }
+  ref.advance(4000);
+  EXPECT_EQ(e->neighbor_skin(), rule.min);
+  EXPECT_GT(e->neighbor_builds(), 20);
+  EXPECT_GT(contacts, static_cast<std::int64_t>(init.size()) / 4);
+  EXPECT_LT(worst_distance(e->particles(), ref.particles(), s.pipe.length), 1e-9);
 }

@@ -20,7 +20,7 @@ inline std::unique_ptr<Engine> fresh_engine(const Scene& s, EngineChoice c = Eng
 }
 
 /// Two engines hold the same grains bit for bit: state, ids, wall flags and histories, list
-/// builds and contact onsets (`at` names the comparison in a failure).
+/// builds, the skin and contact onsets (`at` names the comparison in a failure).
 inline void expect_same_grains(const Engine& a, const Engine& b, const std::string& at) {
   const Particles &p = a.particles(), &q = b.particles();
   EXPECT_TRUE(p.x == q.x && p.v == q.v && p.omega == q.omega && p.f == q.f && p.tau == q.tau) << at;
@@ -28,6 +28,7 @@ inline void expect_same_grains(const Engine& a, const Engine& b, const std::stri
   EXPECT_EQ(p.wall_touch, q.wall_touch) << at;
   EXPECT_EQ(0, std::memcmp(p.wall_spring.data(), q.wall_spring.data(), p.size() * sizeof(Vec3))) << at;
   EXPECT_EQ(a.neighbor_builds(), b.neighbor_builds()) << at;
+  EXPECT_EQ(a.neighbor_skin(), b.neighbor_skin()) << at;  // the same skins chosen (SkinRule)
   ASSERT_EQ(a.contact_onsets().size(), b.contact_onsets().size());
   for (std::size_t k = 0; k < a.contact_onsets().size(); ++k) {
     EXPECT_EQ(a.contact_onsets()[k].grain, b.contact_onsets()[k].grain) << at;
