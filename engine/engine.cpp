@@ -87,14 +87,15 @@ double neighbor_skin(const Scene& scene) {
 }
 
 SkinRule skin_rule(const Scene& scene) {
-  // s = 8 sqrt(u d_min), within [0.005, 0.4] d_min (u the last build's displacement rate, m per
-  // step). Measured (docs/performance.md, "Skin from the displacement rate"): at dt = 5e-7 s the
-  // gains 2-4 were best on scenes A-D (+5 to +28 % against the fixed 0.1 d), 6-8 a little less;
-  // at the auto step (time to answer) gains 3 and 5 lost 10-18 % against the fixed 0.2 d and 8 was
-  // even. The linear cost model behind the square root does not carry one gain across both
-  // regimes; 8 keeps the auto step (the default) even and still gains at 5e-7 s.
+  // s = 5 sqrt(u d_min), within [0.005, 0.4] d_min (u the last build's displacement rate, m per
+  // step), held while within a factor 1.2 (SkinRule::next). Measured (docs/performance.md, "Skin
+  // from the displacement rate"): at dt = 5e-7 s gains 2-5 were best on scenes A-D (+4 to +28 %
+  // against the fixed 0.1 d), 8 a few per cent less; at the auto step (time to answer) gain 3 lost
+  // about 8 % against the fixed 0.2 d and 5 to 8 were even with it. The linear cost model behind
+  // the square root does not carry one gain across both regimes; 5 is the smallest that keeps the
+  // auto step (the default) even.
   const double d = scene.d_min();
-  return {8.0, d, 0.005 * d, 0.4 * d};
+  return {5.0, d, 0.005 * d, 0.4 * d};
 }
 
 std::unique_ptr<Engine> make_engine(const Scene& scene, Particles initial,

@@ -13,7 +13,12 @@ double SkinRule::next(double skin, std::int64_t steps) const {
   if (gain <= 0) return skin;
   // u = s / (2 n) [m/step]: the rate at which the last build used up its skin.
   const double u = skin / (2.0 * static_cast<double>(std::max<std::int64_t>(steps, 1)));
-  return std::clamp(gain * std::sqrt(u * d), min, max);
+  const double target = std::clamp(gain * std::sqrt(u * d), min, max);
+  // Held while the target stays within a factor kHold of it: near its optimum the cost is flat,
+  // and every new skin may re-make the cell grid (grid_cells), which at a build every ~50 steps
+  // (the auto step) cost as much as the skin saved.
+  if (target * kHold >= skin && target <= skin * kHold) return skin;
+  return target;
 }
 
 bool NeighborList::valid_skin(double s) const {

@@ -37,8 +37,10 @@ struct SkinRule {
   double d = 0;     ///< smallest grain diameter [m]
   double min = 0;   ///< smallest skin [m]
   double max = 0;   ///< largest skin [m]
-  /// The skin for the build after one that used `skin` [m] for `steps` steps.
+  /// The skin for the build after one that used `skin` [m] for `steps` steps: the rule's value,
+  /// or `skin` itself while that value lies within a factor kHold of it.
   double next(double skin, std::int64_t steps) const;
+  static constexpr double kHold = 1.2;
 };
 
 struct NeighborSettings {

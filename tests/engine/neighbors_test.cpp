@@ -152,7 +152,8 @@ TEST(Neighbors, SkinGrowsAsTheSquareRootOfTheTimeStep) {
   EXPECT_DOUBLE_EQ(neighbor_skin(s), 0.1 * 0.0024);
 }
 
-// SkinRule (neighbors.hpp): u = s / (2 n) from the last build, s' = gain sqrt(u d), clamped.
+// SkinRule (neighbors.hpp): u = s / (2 n) from the last build, s' = gain sqrt(u d), clamped, and
+// s kept while s' lies within a factor 1.2 of it.
 // Hand values: s = 0.24 mm used for n = 8000 steps gives u = 1.5e-8 m/step, and with gain 12,
 // d = 2.4 mm: sqrt(1.5e-8 * 2.4e-3) = 6e-6 m, s' = 7.2e-5 m (0.03 d).
 TEST(Neighbors, SkinRuleGoesAsTheSquareRootOfTheRate) {
@@ -165,6 +166,10 @@ TEST(Neighbors, SkinRuleGoesAsTheSquareRootOfTheRate) {
   EXPECT_EQ(r.next(2.4e-4, 0), 0.4 * d);                      // (no steps counts as one)
   EXPECT_EQ(r.next(2.4e-4, std::int64_t{1} << 50), 0.02 * d);  // ... and below
   EXPECT_EQ(SkinRule{}.next(2.4e-4, 10), 2.4e-4);              // gain 0: the skin stays
+  // Held within a factor 1.2: s = 8.4e-5 m for 2800 steps and s = 9e-5 m for 3000 steps both give
+  // u = 1.5e-8 m/step, so the rule's value 7.2e-5 m; 8.4 / 7.2 = 1.17 holds, 9 / 7.2 = 1.25 moves.
+  EXPECT_EQ(r.next(8.4e-5, 2800), 8.4e-5);
+  EXPECT_NEAR(r.next(9e-5, 3000), 7.2e-5, 1e-18);
 }
 
 TEST(Neighbors, SkinOutsideTheRuleIsRefused) {
@@ -187,8 +192,9 @@ TEST(Neighbors, SkinOutsideTheRuleIsRefused) {
 }
 
 // The skins a run chooses follow its displacement rate: a column falling four times as fast,
-// rebuilt by absolute motion, chooses about twice the skin (sqrt 4; the slow radial motion and
-// the step count's rounding put it a few per cent under 2).
+// rebuilt by absolute motion, chooses about twice the skin (sqrt 4). Each run holds its skin
+// while the rule's value stays within a factor 1.2 of it, so the ratio lies in [2 / 1.2, 2 * 1.2]
+// (a skin linear in the rate would give 4, a fixed one 1).
 TEST(Neighbors, RunsChooseSkinsAsTheSquareRootOfTheirSpeed) {
   const Scene s = scene_from_json(Json::parse(
       R"({"contact_model":"liggghts-hertz","volume_fraction":0.3,"initial":{"radial_speed":0.02},"pipe":{"length":0.04}})"));
@@ -203,8 +209,8 @@ TEST(Neighbors, RunsChooseSkinsAsTheSquareRootOfTheirSpeed) {
     ASSERT_GE(e->neighbor_builds(), 3);
     skin[k] = e->neighbor_skin();
   }
-  EXPECT_GT(skin[1] / skin[0], 1.8);
-  EXPECT_LT(skin[1] / skin[0], 2.05);
+  EXPECT_GT(skin[1] / skin[0], 2 / 1.2);
+  EXPECT_LT(skin[1] / skin[0], 2 * 1.2);
 }
 
 // The blocked build (threads inside a run) gives the serial build's lists and order, including
