@@ -77,8 +77,9 @@ double Engine::neighbor_skin() const { return neighbors().skin(); }
 void Engine::set_skin_rule(const SkinRule& rule) { neighbors().set_rule(rule); }
 
 double neighbor_skin(const Scene& scene) {
-  // The first build's skin (the later ones: skin_rule). Verlet skin s: the overhead per step is a rebuild every s / (2 v dt) steps plus pair checks
-  // growing with s, so the optimum grows as sqrt(dt). Anchored at 0.1 d_min for dt = 5e-7 s
+  // The first build's skin (the later ones: skin_rule). Verlet skin s: the overhead per step is
+  // a rebuild every s / (2 v dt) steps plus pair checks growing with s, so the optimum grows as
+  // sqrt(dt). Anchored at 0.1 d_min for dt = 5e-7 s
   // (flat within noise for 0.05-0.15 d, -8 % at 0.25 d) and capped at 0.2 d_min, the best of
   // 0.15 / 0.2 / 0.3 d at the auto step 8.3e-6 s once list builds became cheap (per-cell
   // stencil; docs/performance.md, "Skin").
@@ -88,8 +89,8 @@ double neighbor_skin(const Scene& scene) {
 
 SkinRule skin_rule(const Scene& scene) {
   // s = 5 sqrt(u d_min), within [0.005, 0.4] d_min (u the last build's displacement rate, m per
-  // step), held while within a factor 1.2 (SkinRule::next). Measured (docs/performance.md, "Skin
-  // from the displacement rate"): at dt = 5e-7 s gains 2-5 were best on scenes A-D (+4 to +28 %
+  // step), held while within a factor 1.2 (SkinRule::next). Measured (docs/performance.md,
+  // "Calibrating the gain"): at dt = 5e-7 s gains 2-5 were best on scenes A-D (+4 to +28 %
   // against the fixed 0.1 d), 8 a few per cent less; at the auto step (time to answer) gain 3 lost
   // about 8 % against the fixed 0.2 d and 5 to 8 were even with it. The linear cost model behind
   // the square root does not carry one gain across both regimes; 5 is the smallest that keeps the
