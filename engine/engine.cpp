@@ -275,7 +275,7 @@ void Engine::restore(std::istream& i) {
   if (head.particles != p_.size() || head.texture_spheres != texture_.size() ||
       !neighbors().valid_skin(head.skin) || !dt_ok || head.variant != variant_bits(variant()))
     throw std::runtime_error("checkpoint was written by a different engine configuration");
-  if (head.built_at < 0 || head.built_at > step_ + 1)
+  if (head.built_at < 0 || head.built_at > step_)  // a build lists the positions of a step already taken
     throw std::runtime_error("checkpoint is inconsistent (corrupt or from another scene)");
   if (!(clock.max_approach >= 0) || !std::isfinite(clock.t0) || clock.step0 < 0 || clock.step0 > step_)
     throw std::runtime_error("checkpoint is inconsistent (corrupt or from another scene)");

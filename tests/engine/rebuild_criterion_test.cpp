@@ -31,6 +31,12 @@ double worst_distance(const Particles& a, const Particles& b, double L) {
   }
   return worst;
 }
+/// The scene's initial grains with their axial velocity set to vz [m/s]: a falling column.
+Particles falling_column(const Scene& s, const std::vector<TextureSphere>& tex, double vz) {
+  Particles p = make_initial_state(s, tex).particles;
+  for (std::size_t i = 0; i < p.size(); ++i) p.v[i].z() = vz;
+  return p;
+}
 }  // namespace
 
 TEST(RebuildCriterion, ChosenByTheWall) {
@@ -89,8 +95,7 @@ TEST(RebuildCriterion, TexturedCriterionMatchesTheGeneralPathAndTheReference) {
   const Scene s = parse(R"({"contact_model":"liggghts-hertz","volume_fraction":0.3,"initial":{"radial_speed":0.3},
       "pipe":{"length":0.04,"texture":{"kind":"helix","pitch":0.02}}})");
   auto tex = make_texture(s);
-  Particles init = make_initial_state(s, tex).particles;
-  for (std::size_t i = 0; i < init.size(); ++i) init.v[i].z() = -1.0;
+  const Particles init = falling_column(s, tex, -1.0);
   auto textured = make_engine(s, init, tex);
   auto general = make_engine(s, init, tex, EngineChoice::General);
   general->set_rebuild_criterion(RebuildCriterion::Absolute);
@@ -124,8 +129,7 @@ TEST(RebuildCriterion, BulkRelativeMatchesTheGeneralPathAndTheReference) {
     const Scene s = parse(std::string(R"({"contact_model":")") + law +
                           R"(","volume_fraction":0.3,"initial":{"radial_speed":0.3},"pipe":{"length":0.04}})");
     auto tex = make_texture(s);
-    Particles init = make_initial_state(s, tex).particles;
-    for (std::size_t i = 0; i < init.size(); ++i) init.v[i].z() = -2.0;
+    const Particles init = falling_column(s, tex, -2.0);
     auto bulk = make_engine(s, init, tex);
     auto general = make_engine(s, init, tex, EngineChoice::General);
     general->set_rebuild_criterion(RebuildCriterion::Absolute);
@@ -168,15 +172,14 @@ TEST(RebuildCriterion, CheckpointKeepsTheCriterion) {
   EXPECT_TRUE(a->particles().x == b->particles().x);  // bit for bit (Vec3Array ==)
 }
 
-// The rate rule at its smallest skin (0.02 d, a gain that always asks for less): many builds, and
-// still every contact the all-pairs reference has (tolerance 1e-9 m as above: the rebuilds
-// reorder the force sums).
+// The rate rule at its smallest skin (0.005 d_min, a gain that always asks for less): many
+// builds, and still every contact the all-pairs reference has (tolerance 1e-9 m as above: the
+// rebuilds reorder the force sums).
 TEST(RebuildCriterion, SmallestSkinOfTheRateRuleMissesNoContact) {
   const Scene s = parse(R"({"contact_model":"liggghts-hertz","volume_fraction":0.3,"initial":{"radial_speed":0.3},
       "pipe":{"length":0.04,"texture":{"kind":"rings","pitch":0.01}}})");
   auto tex = make_texture(s);
-  Particles init = make_initial_state(s, tex).particles;
-  for (std::size_t i = 0; i < init.size(); ++i) init.v[i].z() = -2.0;
+  const Particles init = falling_column(s, tex, -2.0);
   auto e = make_engine(s, init, tex);
   const SkinRule rule = skin_rule(s);
   e->set_skin_rule({1e-6 * rule.gain, rule.d, rule.min, rule.max});
