@@ -33,7 +33,7 @@ enum class RebuildCriterion : std::uint32_t {
 /// rate. u = s_old / (2 n) is read off the build that just ended (n steps after it), so the rule
 /// needs no clock and gives the same skins at any thread count, and after a resume.
 struct SkinRule {
-  double gain = 0;  ///< gain above [1]; 0 keeps the skin fixed
+  double gain = 0;  ///< the gain of s* = gain sqrt(u d) [dimensionless]; 0 keeps the skin fixed
   double d = 0;     ///< smallest grain diameter [m]
   double min = 0;   ///< smallest skin [m]
   double max = 0;   ///< largest skin [m]

@@ -18,8 +18,9 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 // "FLOWRUN3": the runner's fastest approach speed and smallest and largest steps, the engine
-// checkpoint is format 4 (its variable-step clock) or later (engine.cpp refuses older ones). "FLOWRUN2" (radial profiles and onset counts,
-// engine format 3) and "FLOWRUN1" (before them) are refused by name; the run then restarts from t = 0.
+// checkpoint is format 4 (its variable-step clock) or later (engine.cpp refuses the ones it no
+// longer reads). "FLOWRUN2" (radial profiles and onset counts, engine format 3) and "FLOWRUN1"
+// (before them) are refused by name; the run then restarts from t = 0.
 constexpr std::uint64_t kRunnerMagic = 0x33'4e'55'52'57'4f'4c'46ull;         // "FLOWRUN3"
 constexpr std::uint64_t kRunnerMagicFormat2 = 0x32'4e'55'52'57'4f'4c'46ull;  // "FLOWRUN2"
 constexpr std::uint64_t kRunnerMagicFormat1 = 0x31'4e'55'52'57'4f'4c'46ull;  // "FLOWRUN1"
