@@ -76,7 +76,7 @@ double Engine::neighbor_skin() const { return neighbors().skin(); }
 
 void Engine::set_skin_rule(const SkinRule& rule) { neighbors().set_rule(rule); }
 
-double neighbor_skin(const Scene& scene) {
+double first_neighbor_skin(const Scene& scene) {
   // The first build's skin (the later ones: skin_rule). Verlet skin s: the overhead per step is
   // a rebuild every s / (2 v dt) steps plus pair checks growing with s, so the optimum grows as
   // sqrt(dt). Anchored at 0.1 d_min for dt = 5e-7 s

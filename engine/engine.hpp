@@ -163,7 +163,7 @@ std::unique_ptr<Engine> make_engine(const Scene& scene, Particles initial,
 std::unique_ptr<Engine> restore_engine(const Scene& scene, std::istream& checkpoint);
 
 /// Verlet skin of the first neighbour-list build [m].
-double neighbor_skin(const Scene& scene);
+double first_neighbor_skin(const Scene& scene);
 /// How the later builds choose their skins from the displacement rate (engine/neighbors.hpp).
 SkinRule skin_rule(const Scene& scene);
 

@@ -21,19 +21,18 @@ double SkinRule::next(double skin, std::int64_t steps) const {
   return target;
 }
 
-bool NeighborList::valid_skin(double s) const {
+bool NeighborList::fits(const SkinRule& rule, double s) const {
   if (!(s > 0) || !std::isfinite(s) || s > bin_skin_) return false;
-  return s_.rule.gain <= 0 || (s >= s_.rule.min && s <= s_.rule.max);
+  return rule.gain <= 0 || (rule.min > 0 && rule.max <= bin_skin_ && s >= rule.min && s <= rule.max);
 }
 
+bool NeighborList::valid_skin(double s) const { return fits(s_.rule, s); }
+
 void NeighborList::set_rule(const SkinRule& rule) {
-  const SkinRule old = s_.rule;
-  s_.rule = rule;
-  if (!valid_skin(s_.skin) || (rule.gain > 0 && !(rule.min > 0 && rule.max <= bin_skin_))) {
-    s_.rule = old;
+  if (!fits(rule, s_.skin))
     throw std::invalid_argument("neighbour skin rule: the current skin " + std::to_string(s_.skin) +
                                 " m lies outside its bounds, or they exceed the texture bins' skin");
-  }
+  s_.rule = rule;
 }
 
 void NeighborList::set_skin(double s) {
@@ -50,9 +49,10 @@ void NeighborList::rebuild(Particles& p, std::size_t blocks, std::int64_t now) {
 }
 
 void NeighborList::configure(const NeighborSettings& s, const std::vector<TextureSphere>& tex) {
-  s_ = s;
-  if (s.rule.gain > 0 && !(s.rule.min > 0 && s.rule.min <= s.skin && s.skin <= s.rule.max))
+  bin_skin_ = s.rule.gain > 0 ? s.rule.max : s.skin;
+  if (!fits(s.rule, s.skin))
     throw std::invalid_argument("neighbour skin rule: the first skin must lie within its bounds");
+  s_ = s;
   built_at = 0;
   stencil_start_.clear();
   grid_cells();
@@ -61,7 +61,6 @@ void NeighborList::configure(const NeighborSettings& s, const std::vector<Textur
   // skin (never re-binned: the lists and histories name texture spheres by their index here).
   double rg = 0;
   for (const auto& t : tex) rg = std::max(rg, t.radius);
-  bin_skin_ = s.rule.gain > 0 ? s.rule.max : s.skin;
   const double tcut = s.max_radius + rg + bin_skin_;
   tbins_ = static_cast<int>(std::floor(s.length / tcut));
   if (tbins_ < 3) tbins_ = 1;

@@ -106,6 +106,9 @@ class NeighborList {
   };
   void collect_history(const Particles& p);
   void grid_cells();  // cell grid and stencil for the cut-off 2 max_radius + skin
+  // Whether skin s is valid under `rule`: positive, finite, within the rule's bounds, and the
+  // bounds within what the texture bins allow.
+  bool fits(const SkinRule& rule, double s) const;
   // The further steps of build, in this order (engine/neighbors.cpp). Always inlined: build stays
   // one function as before the split, and its inner pair loop the same instructions.
   [[gnu::always_inline]] inline void sort_by_cell(Particles& p, std::size_t blocks);   // cell_start_; permutes p

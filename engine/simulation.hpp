@@ -55,7 +55,7 @@ class Simulation final : public Engine {
     }
     double rmax = 0;
     for (const auto& s : scene_.species) rmax = std::max(rmax, 0.5 * s.diameter);
-    nl_.configure({scene_.pipe_radius(), scene_.pipe.length, rmax, pipeflow::neighbor_skin(scene_), skin_rule(scene_)},
+    nl_.configure({scene_.pipe_radius(), scene_.pipe.length, rmax, first_neighbor_skin(scene_), skin_rule(scene_)},
                   texture_);
     // Grain pairs follow the motion relative to the bulk; a texture list, the absolute motion.
     nl_.criterion = texture_.empty() ? RebuildCriterion::BulkRelative : RebuildCriterion::BulkRelativeTextured;

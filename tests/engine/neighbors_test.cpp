@@ -141,15 +141,15 @@ TEST(Neighbors, HistoryFollowsTheGrainsAcrossRebuilds) {
 }
 
 TEST(Neighbors, SkinGrowsAsTheSquareRootOfTheTimeStep) {
-  // engine.cpp neighbor_skin: 0.1 d_min sqrt(dt / 5e-7 s), clamped to [0.1, 0.2] d_min.
+  // engine.cpp first_neighbor_skin: 0.1 d_min sqrt(dt / 5e-7 s), clamped to [0.1, 0.2] d_min.
   Scene s = scene_from_json(Json::object());
-  EXPECT_DOUBLE_EQ(neighbor_skin(s), 0.1 * 0.0024);
+  EXPECT_DOUBLE_EQ(first_neighbor_skin(s), 0.1 * 0.0024);
   s.time.dt = 1.125e-6;  // sqrt(2.25) = 1.5
-  EXPECT_NEAR(neighbor_skin(s), 0.15 * 0.0024, 1e-15);
+  EXPECT_NEAR(first_neighbor_skin(s), 0.15 * 0.0024, 1e-15);
   s.time.dt = 8.3e-6;  // sqrt(16.6) = 4.07 -> capped
-  EXPECT_DOUBLE_EQ(neighbor_skin(s), 0.2 * 0.0024);
+  EXPECT_DOUBLE_EQ(first_neighbor_skin(s), 0.2 * 0.0024);
   s.time.dt = 1e-7;  // below the anchor: never under 0.1 d
-  EXPECT_DOUBLE_EQ(neighbor_skin(s), 0.1 * 0.0024);
+  EXPECT_DOUBLE_EQ(first_neighbor_skin(s), 0.1 * 0.0024);
 }
 
 // SkinRule (neighbors.hpp): u = s / (2 n) from the last build, s' = gain sqrt(u d), clamped, and

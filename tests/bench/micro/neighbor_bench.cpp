@@ -20,7 +20,7 @@ namespace {
 
 NeighborList configured(const Scene& s) {
   NeighborList nl;
-  nl.configure({s.pipe_radius(), s.pipe.length, 0.5 * s.d_ref(), neighbor_skin(s)}, bench::texture_of(s));
+  nl.configure({s.pipe_radius(), s.pipe.length, 0.5 * s.d_ref(), first_neighbor_skin(s)}, bench::texture_of(s));
   return nl;
 }
 
