@@ -35,7 +35,8 @@ pipeflow_test(sweep_unit_tests unit pipeflow_sweep sweep/spec_test.cpp sweep/sce
 # Analysis (issue 4): each routine on synthetic input with a known answer; figures are pictures.
 pipeflow_test(analysis_unit_tests unit pipeflow_analysis analysis/flux_regime_test.cpp
   analysis/wave_speed_test.cpp analysis/segregation_test.cpp analysis/fundamental_test.cpp
-  analysis/run_analysis_test.cpp analysis/radial_segregation_test.cpp analysis/growth_test.cpp)
+  analysis/run_analysis_test.cpp analysis/radial_segregation_test.cpp analysis/growth_test.cpp
+  analysis/index_history_test.cpp analysis/layering_test.cpp analysis/core_share_test.cpp)
 pipeflow_test(plot_unit_tests unit pipeflow_plot analysis/plot_test.cpp)
 add_test(NAME e2e_analysis COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/analysis_test.sh $<TARGET_FILE:pipeflow>)
 set_tests_properties(e2e_analysis PROPERTIES LABELS unit TIMEOUT 600 COST 30)

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "analysis/run_analysis.hpp"
 
@@ -159,6 +160,44 @@ TEST(RunAnalysis, ThreeSpeciesCompareTheSmallestWithTheLargest) {
   EXPECT_NEAR(out.at("radial_segregation"), 0.7 / 0.81 - 0.16 / 0.64, 1e-9);
   EXPECT_GT(out.at("radial_last_third_over_floor"), 20);
   EXPECT_NEAR(out.at("radial_slope"), 0.0, 1e-9);  // a steady state: no growth
+  // From t = 0: the same state throughout, so no build-up, no slope from the start, no error.
+  EXPECT_TRUE(std::isnan(out.at("radial_build_up_time")));
+  EXPECT_NEAR(out.at("radial_slope_from_start"), 0.0, 1e-9);
+  EXPECT_NEAR(out.at("radial_segregation_stderr"), 0.0, 1e-9);
+  // <u> of every species, the layering control's input: the two above and the middle species
+  // over bins [0, 18) of its reach 0.7225: (18 / 25 / 2) / 0.7225.
+  EXPECT_NEAR(out.at("radial_u_s1"), 0.7 / 0.81, 1e-9);
+  EXPECT_NEAR(out.at("radial_u_s0"), 0.16 / 0.64, 1e-9);
+  EXPECT_NEAR(out.at("radial_u_s2"), 0.36 / 0.7225, 1e-9);
+  // Core rho < R - 2 d_large = 1.2 mm: w < 0.04, bin 0, where no smallest grain is: share 0. Its
+  // random value from the totals (400 small, 320 large grains) and each one's reach:
+  // f_s = 0.04 / 0.81, f_l = 0.04 / 0.64, c_random = v_s 400 f_s / (v_s 400 f_s + v_l 320 f_l).
+  EXPECT_NEAR(out.at("core_share"), 0.0, 1e-12);
+  const double vs = 1.2 * 1.2 * 1.2, vl = 2.4 * 2.4 * 2.4, es = 400 * 0.04 / 0.81, el = 320 * 0.04 / 0.64;
+  EXPECT_NEAR(out.at("core_share_random"), vs * es / (vs * es + vl * el), 1e-9);
+}
+
+TEST(RunAnalysis, OneSpeciesGetsItsMeanU) {
+  // A single-species control run (analysis/layering.hpp): no S_r, but <u> of its species. Grains
+  // of 2.4 mm over bins [0, 16) of 25 (its whole reach, w <= 0.64): uniform, <u> = 1/2.
+  RunInput in = base_input();
+  in.mass_flux.assign(in.time.size(), 0.03);
+  in.species_diameters = {0.0024};
+  const double R = 0.006, dz = R * R / 25;
+  DensityMap m;
+  m.rows = static_cast<int>(in.time.size());
+  m.cols = 25;
+  m.dt = 0.002;
+  m.dz = dz;
+  m.z0 = 0.5 * dz;
+  for (int r = 0; r < m.rows; ++r)
+    for (int c = 0; c < 25; ++c) m.data.push_back(c < 16 ? 1e6 : 0.0);
+  in.radial_maps = {m};
+  const auto out = analyze_run(in);
+  EXPECT_NEAR(out.at("radial_u_s0"), 0.5, 1e-9);
+  EXPECT_NEAR(out.at("radial_u_stderr_s0"), 0.0, 1e-9);
+  EXPECT_TRUE(std::isnan(out.at("radial_segregation")));
+  EXPECT_TRUE(std::isnan(out.at("core_share")));
 }
 
 TEST(RunAnalysis, GrowingAxialSegregationHasAPositiveSlope) {
@@ -177,10 +216,19 @@ TEST(RunAnalysis, GrowingAxialSegregationHasAPositiveSlope) {
   EXPECT_NEAR(out.at("vfd_cell_width"), 1.0 / 83, 1e-12);  // cells of about D = 12 mm: 83 in 1 m
   // Last third of the window (t >= 0.2 s: rows 100..500, the last 134 of them): VFD = f = t, and
   // the floor is constant (both species together are spread evenly at every t), so the ratio is
-  // <t> over those rows / vfd_random.
+  // <t> over those rows / floor. The floor from its definition (analysis/segregation.hpp), not from
+  // the code: 400 grains of each species, 8 grains per bin of 1 cm; bin j goes to cell
+  // floor(83 j / 100), so 17 cells hold 2 bins (16 grains) and 66 hold one (8 grains);
+  // floor = sum_k 1/2 sqrt(2/pi) sqrt(p_k (1 - p_k) (1/400 + 1/400)), p_k = n_k / 800.
+  int two = 0;
+  for (int k = 0; k < 83; ++k) two += (100 * (k + 1) + 82) / 83 - (100 * k + 82) / 83 == 2 ? 1 : 0;
+  ASSERT_EQ(two, 17);
+  auto term = [](double n) { return 0.5 * std::sqrt(2 / std::numbers::pi * n / 800 * (1 - n / 800) * (2.0 / 400)); };
+  const double floor = two * term(16) + (83 - two) * term(8);
+  EXPECT_NEAR(out.at("vfd_random"), floor, 1e-9);
   double mt = 0, mt2 = 0;
   for (std::size_t r = 367; r <= 500; ++r) mt += in.time[r] / 134, mt2 += in.time[r] * in.time[r] / 134;
-  EXPECT_NEAR(out.at("vfd_last_third_over_floor"), mt / out.at("vfd_random"), 1e-9);
+  EXPECT_NEAR(out.at("vfd_last_third_over_floor"), mt / floor, 1e-9);
   // Lacey: x = (1 +- f) / 2 in the two halves, P = 1/2, so s^2 = f^2 / 4; 400 + 400 grains in 83
   // cells: E[s^2] = P (1 - P) (83 - 1) / (800 - 1). Ratio = <f^2> / 4 / (82 / (4 * 799)).
   EXPECT_NEAR(out.at("lacey_last_third_over_floor"), mt2 * 799 / 82, 1e-9);
