@@ -25,6 +25,9 @@ pipeflow_test(engine_validation_tests validation pipeflow_engine
 pipeflow_test(db_unit_tests unit pipeflow_db db/sqlite_test.cpp db/store_test.cpp db/merge_test.cpp)
 
 # End-to-end: the binary itself (bad input, --help, JSON output).
+# Every shipped campaign spec passes `plan` (the long campaigns are not CI work, their specs are).
+add_test(NAME e2e_campaign_specs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/campaign_specs_test.sh $<TARGET_FILE:pipeflow>)
+set_tests_properties(e2e_campaign_specs PROPERTIES LABELS unit COST 5)
 add_test(NAME e2e_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/cli_test.sh $<TARGET_FILE:pipeflow>
          ${PROJECT_SOURCE_DIR})
 set_tests_properties(e2e_cli PROPERTIES LABELS unit COST 55)
