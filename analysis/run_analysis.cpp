@@ -35,7 +35,7 @@ const std::vector<std::string>& run_scalar_names() {
       "lacey_over_floor", "lacey_over_floor_stderr", "lacey_over_floor_slope", "lacey_over_floor_slope_stderr",
       "lacey_over_floor_slope_from_start", "lacey_over_floor_slope_from_start_stderr",
       "lacey_over_floor_build_up_time",
-      "core_share", "core_share_stderr", "core_share_random", "core_share_noise",
+      "core_share", "core_share_stderr", "core_share_random", "core_share_noise", "core_share_over_random",
       // Measured collision rates, all grains together [1/s per grain].
       "collision_rate_grain", "collision_rate_wall", "collision_rate_texture"};
   return names;
@@ -146,6 +146,7 @@ void add_radial_segregation(Scalars& out, const RunInput& in, const SpeciesPair&
   out["core_share"] = cs.mean;
   out["core_share_stderr"] = cs.stderr_;
   out["core_share_random"] = batch_means(random).mean;
+  out["core_share_over_random"] = out["core_share"] / out["core_share_random"];
   out["core_share_noise"] = batch_means(noise).mean;
 }
 

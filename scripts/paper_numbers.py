@@ -9,18 +9,26 @@ is typed in.
 import json
 import math
 
-import numpy as np
 import sqlite3
 import sys
 from collections import defaultdict
+
+try:
+    import numpy as np
+
+    import paper_segregation
+    import seg_stats
+except ImportError as e:  # never a silent skip: say which Debian package brings it
+    sys.exit(f"paper_numbers.py: {e}: install python3-numpy and python3-scipy (scripts/setup.sh does) "
+             "and run it with /usr/bin/python3")
 
 REGIME = {0: "jammed", 1: "steady", 2: "waves", 3: "free fall"}
 RHO = 2650.0  # grain density of every campaign [kg/m^3]
 
 
 def load(con, campaign):
-    """{run_id: {"axes": {path: value}, "res": {name: value}, "state": s}} of one campaign."""
-    runs = defaultdict(lambda: {"axes": {}, "res": {}, "state": None})
+    """{run_id: {"axes": {path: value}, "res": {name: value}, "state": s, "params": scene}} of one campaign."""
+    runs = defaultdict(lambda: {"axes": {}, "res": {}, "state": None, "params": None})
     for rid, path, value in con.execute(
             "SELECT run_id, path, value FROM campaign_grid WHERE campaign = ?", (campaign,)):
         try:
@@ -29,7 +37,8 @@ def load(con, campaign):
             pass
         runs[rid]["axes"][path] = value
     for rid in runs:
-        runs[rid]["state"] = con.execute("SELECT state FROM runs WHERE run_id = ?", (rid,)).fetchone()[0]
+        state, params = con.execute("SELECT state, params_json FROM runs WHERE run_id = ?", (rid,)).fetchone()
+        runs[rid]["state"], runs[rid]["params"] = state, json.loads(params)
         runs[rid]["res"] = dict(con.execute("SELECT name, value FROM results WHERE run_id = ?", (rid,)))
     return runs
 
@@ -208,13 +217,17 @@ def search_tables(con, names):
     if not rows:
         return
     print("### Segregation search: summary\n")
-    sig = [r for r in rows if math.isfinite(r[3]["slope"]) and abs(r[3]["slope"]) > 2 * r[3]["slope_se"]]
+    k = seg_stats.SIGMAS
+    sig = [r for r in rows if math.isfinite(r[3]["slope"]) and abs(r[3]["slope"]) > k * r[3]["slope_se"]]
     up = [r for r in sig if r[3]["slope"] > 0]
-    print(f"- points (ratio × texture, seeds averaged): {len(rows)}; radial index growing beyond 2 standard errors "
-          f"at {len(up)}, falling at {len(sig) - len(up)}: "
+    m = sum(1 for r in rows if math.isfinite(r[3]["slope"]))
+    print(f"- points (ratio × texture, seeds averaged): {len(rows)}; radial index growing beyond {k:.0f} standard errors "
+          f"at {len(up)}, falling at {len(sig) - len(up)} (chance alone: {seg_stats.chance_hits(m):.2f} each way of {m}): "
           + ", ".join(f"{r[0]} {r[1]} ({r[3]['slope']:+.4f} ± {r[3]['slope_se']:.4f} /s)" for r in sig))
-    vsig = [r for r in rows if math.isfinite(r[3]["vfd_slope"]) and r[3]["vfd_slope"] > 2 * r[3]["vfd_slope_se"]]
-    print(f"- axial VFD growing beyond 2 standard errors at {len(vsig)} points: "
+    vsig = [r for r in rows if math.isfinite(r[3]["vfd_slope"]) and r[3]["vfd_slope"] > k * r[3]["vfd_slope_se"]]
+    mv = sum(1 for r in rows if math.isfinite(r[3]["vfd_slope"]))
+    print(f"- axial VFD growing beyond {k:.0f} standard errors at {len(vsig)} points "
+          f"(chance alone: {seg_stats.chance_hits(mv):.2f} of {mv}): "
           + (", ".join(f"{r[0]} {r[1]}" for r in vsig) or "none"))
     for label in dict.fromkeys(r[0] for r in rows):
         sub = [r for r in rows if r[0] == label]
@@ -238,10 +251,10 @@ def search_tables(con, names):
     pts = [(r[3]["coll_ratio"], r[3]["radial_segregation"]) for r in rows
            if not r[2] and math.isfinite(r[3]["coll_ratio"]) and math.isfinite(r[3]["radial_segregation"])]
     if len(pts) >= 3:
-        x = np.array([p[0] for p in pts]); y = np.array([p[1] for p in pts])
-        rho = float(np.corrcoef(x, y)[0, 1])
-        print(f"- mechanism check over the {len(pts)} textured points: Pearson correlation of S_r with the small/large "
-              f"texture collision rate ratio r = {rho:+.2f}")
+        # The ratios span two orders of magnitude: a rank correlation, not Pearson's.
+        rho, p = seg_stats.spearman([q[0] for q in pts], [q[1] for q in pts])
+        print(f"- mechanism check over the {len(pts)} textured points: Spearman rank correlation of S_r with the "
+              f"small/large texture collision rate ratio ρ = {rho:+.2f} (two-sided p = {p:.2f})")
     if "seg-ratio-1.33-L1" in names:
         short = {json.dumps(r["axes"].get("pipe.texture"), sort_keys=True): r for r in load(con, "seg-ratio-1.33").values()
                  if r["axes"].get("initial.seed") == 1}
@@ -379,6 +392,12 @@ def main():
                   f"| {fmt(res.get('vfd_random'), '.3f')} | {fmt(res.get('lacey_index'), '.2f')} | {sc} |")
         print()
     search_tables(con, names)
+    if paper_segregation.PAPER in names:
+        paper_segregation.paper_scale(con, load(con, paper_segregation.PAPER),
+                                      load(con, paper_segregation.CONTROLS) if paper_segregation.CONTROLS in names else {})
+    if paper_segregation.MAP in names:
+        paper_segregation.fig6_map(con, load(con, paper_segregation.MAP),
+                                   load(con, paper_segregation.PAPER) if paper_segregation.PAPER in names else None)
     print("### Cost: wall time on this machine against LIGGGHTS at dt = 5e-7 s\n")
     print(f"LIGGGHTS estimate: Σ grains × (simulated time / 5e-7 s) / ({LIGGGHTS_RATE:.2g} particle-steps/s per core "
           "× 2 cores); the rate is the issue's figure for LIGGGHTS 3.8 on this machine (we measured 2.0–3.8e7, "
@@ -405,7 +424,9 @@ def main():
             "WHERE c.campaign = ? AND r.state = 'done'", (name,)).fetchone()[0] / 2
         print(f"| {name} | {len(done)} / {len(runs)} | {work:.3g} | {busy / 60:.1f} | {span / 60:.1f} | {lig / 3600:.2f} "
               f"| {lig / busy:.0f}× |")
-        t = totals["the segregation search (seg-*)" if name.startswith("seg-") else "the figure campaigns (fig*)"]
+        t = totals["the segregation search (seg-ratio-*)" if name.startswith("seg-ratio-")
+                   else "the paper-scale segregation (seg-paper-*, seg-fig6-map)" if name.startswith("seg-")
+                   else "the figure campaigns (fig*)"]
         for i, v in enumerate((len(done), len(runs), work, busy, lig)):
             t[i] += v
     for group, (nd, n, work, busy, lig) in sorted(totals.items()):

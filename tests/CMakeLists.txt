@@ -41,6 +41,12 @@ pipeflow_test(analysis_unit_tests unit pipeflow_analysis analysis/flux_regime_te
   analysis/run_analysis_test.cpp analysis/radial_segregation_test.cpp analysis/growth_test.cpp
   analysis/index_history_test.cpp analysis/layering_test.cpp analysis/core_share_test.cpp)
 pipeflow_test(plot_unit_tests unit pipeflow_plot analysis/plot_test.cpp)
+# The statistics of the reproduction's tables (scripts/seg_stats.py), and its number script on short
+# versions of the segregation campaigns; Debian's interpreter, where python3-numpy and python3-scipy
+# install (scripts/setup.sh).
+add_test(NAME analysis_seg_stats COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/analysis/seg_stats_test.py)
+add_test(NAME e2e_paper_scripts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/paper_scripts_test.sh $<TARGET_FILE:pipeflow>)
+set_tests_properties(analysis_seg_stats e2e_paper_scripts PROPERTIES LABELS unit COST 15)
 add_test(NAME e2e_analysis COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/analysis_test.sh $<TARGET_FILE:pipeflow>)
 set_tests_properties(e2e_analysis PROPERTIES LABELS unit TIMEOUT 600 COST 30)
 

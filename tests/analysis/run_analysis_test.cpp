@@ -175,6 +175,7 @@ TEST(RunAnalysis, ThreeSpeciesCompareTheSmallestWithTheLargest) {
   EXPECT_NEAR(out.at("core_share"), 0.0, 1e-12);
   const double vs = 1.2 * 1.2 * 1.2, vl = 2.4 * 2.4 * 2.4, es = 400 * 0.04 / 0.81, el = 320 * 0.04 / 0.64;
   EXPECT_NEAR(out.at("core_share_random"), vs * es / (vs * es + vl * el), 1e-9);
+  EXPECT_NEAR(out.at("core_share_over_random"), 0.0, 1e-12);
 }
 
 TEST(RunAnalysis, OneSpeciesGetsItsMeanU) {
