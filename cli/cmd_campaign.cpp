@@ -60,13 +60,6 @@ Json json_of(const db::Value& v) {
   return std::get<std::string>(v);
 }
 
-std::string csv_cell(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
-}
-
 void print_table(const db::Table& t, const std::string& format) {
   if (format == "json") {
     Json arr = Json::array();

@@ -90,7 +90,7 @@ void add_phase_plot_command(CLI::App* plot) {
   auto o = std::make_shared<PhaseOptions>();
   auto* cmd = plot->add_subcommand("phase", "Heat map of a scalar result over two grid axes (faceted by a third)");
   add_common(cmd, *o, true);
-  cmd->callback([o]() { plot_phase(*o, o->metric, o->metric + " over " + o->x + " and " + o->y); });
+  cmd->callback([o]() { plot_phase(*o, o->metric, phase_what(o->metric, o->x, o->y)); });
 }
 
 void add_fundamental_plot_command(CLI::App* plot) {

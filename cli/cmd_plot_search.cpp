@@ -194,10 +194,33 @@ void plot_across(const AcrossOptions& o) {
 }
 
 struct RadialOptions {
-  std::string db, out;
+  std::string db, out, csv;
   std::vector<std::string> runs, labels;
   double from = 2.0 / 3.0;
+  bool overlay = false;
 };
+
+/// The time-averaged profile of one species: x = rho / R at the bins' centres in rho^2, y = n_s over
+/// its mean over the section (1 = as dense as on average).
+struct Profile {
+  std::vector<double> x, y;
+};
+
+Profile radial_profile(const db::SpaceTimeMap& m, double from) {
+  Profile p;
+  const int r0 = static_cast<int>(std::floor(from * m.rows));
+  std::vector<double> mean(static_cast<std::size_t>(m.cols), 0.0);
+  for (int r = r0; r < m.rows; ++r)
+    for (int b = 0; b < m.cols; ++b)
+      mean[static_cast<std::size_t>(b)] += m.data[static_cast<std::size_t>(r) * static_cast<std::size_t>(m.cols) + static_cast<std::size_t>(b)];
+  double section = 0;
+  for (double v : mean) section += v / m.cols;
+  for (int b = 0; b < m.cols; ++b) {
+    p.x.push_back(std::sqrt((b + 0.5) / m.cols));  // equal-area bins: centre in rho^2
+    p.y.push_back(section > 0 ? mean[static_cast<std::size_t>(b)] / section : kNaN);
+  }
+  return p;
+}
 
 void plot_radial(const RadialOptions& o) {
   check_out(o.out);
@@ -207,45 +230,45 @@ void plot_radial(const RadialOptions& o) {
     throw InputError({{"--labels", std::to_string(labels.size()) + " labels",
                        "needs one label per --run (" + std::to_string(o.runs.size()) + ")"}});
   db::Reader store = open_results_to_read(o.db);
-  plot::PhaseFigure f;
-  f.title = "radial profiles per species, time-averaged over the last " +
-            std::to_string(static_cast<int>(std::lround(100 * (1 - o.from)))) + " % of each run";
-  f.subtitle = "n_s(r) / mean n_s: above 1 = the species is enriched there; bins of equal cross-section area";
-  f.xlabel = "radius r / R (bin centre; equal-area bins)";
-  f.ylabel = "species";
-  f.metric_label = "n_s(r) / mean over the section";
+  const std::string ylabel = "n_s(r) / mean over the section";
+  std::vector<plot::Panel> panels;
+  std::ostringstream table;
+  table << "run,label,species,diameter_m,rho_over_R,density_over_mean\n";
+  int colour = 0;
   for (std::size_t k = 0; k < o.runs.size(); ++k) {
     const StoredRun run = load_done_run(store, o.runs[k], o.db);
-    plot::PhaseFacet facet;
-    facet.title = labels.empty() ? "run " + o.runs[k] : labels[k];
+    const std::string label = labels.empty() ? "run " + o.runs[k] : labels[k];
+    if (!o.overlay || panels.empty())
+      panels.push_back(plot::Panel{o.overlay ? "" : label, "radius r / R", ylabel, {}, false});
+    if (!o.overlay) colour = 0;
     for (std::size_t s = 0; s < run.scene.species.size(); ++s) {
       const auto it = std::find_if(run.maps.begin(), run.maps.end(),
                                    [&](const db::SpaceTimeMap& m) { return m.name == "radial_s" + std::to_string(s); });
       if (it == run.maps.end()) throw InputError({{"--run", o.runs[k], "run has no radial profiles (stored before them)"}});
-      const db::SpaceTimeMap& m = *it;
-      if (facet.xlevels.empty()) {
-        for (int b = 0; b < m.cols; ++b) {
-          char buf[24];
-          std::snprintf(buf, sizeof buf, "%.2f", std::sqrt((b + 0.5) / m.cols));  // rho / R of the bin's centre in rho^2
-          facet.xlevels.push_back(buf);
-        }
-      }
-      char name[48];
-      std::snprintf(name, sizeof name, "d = %g mm", 1e3 * run.scene.species[s].diameter);
-      facet.ylevels.push_back(name);
-      // Rows from `from` of the run to its end, then each bin over the section's mean.
-      const int r0 = static_cast<int>(std::floor(o.from * m.rows));
-      std::vector<double> mean(static_cast<std::size_t>(m.cols), 0.0);
-      for (int r = r0; r < m.rows; ++r)
-        for (int b = 0; b < m.cols; ++b)
-          mean[static_cast<std::size_t>(b)] += m.data[static_cast<std::size_t>(r) * static_cast<std::size_t>(m.cols) + static_cast<std::size_t>(b)];
-      double section = 0;
-      for (double v : mean) section += v / m.cols;
-      for (double v : mean) facet.values.push_back(section > 0 ? v / section : kNaN);
+      const Profile p = radial_profile(*it, o.from);
+      const double d = run.scene.species[s].diameter;
+      char name[96];
+      std::snprintf(name, sizeof name, "%s%s grains of %g mm", o.overlay ? label.c_str() : "", o.overlay ? ":" : "", 1e3 * d);
+      // Overlaid runs: one colour per run, the species told apart by the line (solid: first).
+      plot::Series line{name, p.x, p.y, {}, plot::category_colour(colour), true, o.overlay && s > 0, 0};
+      if (!o.overlay) ++colour;
+      panels.back().series.push_back(std::move(line));
+      for (std::size_t b = 0; b < p.x.size(); ++b)
+        table << o.runs[k] << ',' << csv_cell(label) << ',' << s << ',' << d << ',' << p.x[b] << ',' << p.y[b] << '\n';
     }
-    f.facets.push_back(std::move(facet));
+    if (o.overlay) ++colour;
   }
-  plot::render_phase(o.out, f);
+  const std::string title = "radial profile of each species, time-averaged over the last " +
+                            std::to_string(static_cast<int>(std::lround(100 * (1 - o.from)))) + " % of each run";
+  const std::string subtitle =
+      "density at radius r over the species' mean over the cross-section: above 1 = the species is enriched there "
+      "(bins of equal cross-section area; a grain's centre reaches r = R - d/2)";
+  const int columns = std::min<int>(3, static_cast<int>(panels.size()));
+  plot::render_panels(o.out, title, subtitle, panels, columns, o.overlay ? 640 : 420, o.overlay ? 360 : 300);
+  if (!o.csv.empty()) {
+    std::ofstream csv(o.csv);
+    if (!(csv << table.str() && csv.flush())) throw InputError({{"--csv", o.csv, "cannot write this file"}});
+  }
   std::printf("wrote %s (%zu runs)\n", o.out.c_str(), o.runs.size());
 }
 
@@ -277,11 +300,13 @@ void add_across_plot_command(CLI::App* plot) {
 
 void add_radial_plot_command(CLI::App* plot) {
   auto o = std::make_shared<RadialOptions>();
-  auto* cmd = plot->add_subcommand("radial", "Radial profile n_s(r) of each species, time-averaged, of one or more runs");
+  auto* cmd = plot->add_subcommand("radial", "Radial profile n_s(r) of each species as lines, time-averaged, of one or more runs");
   cmd->add_option("--db", o->db, "Results database")->required();
   cmd->add_option("--run", o->runs, "Run id, one panel each (repeatable)")->required();
   cmd->add_option("--labels", o->labels, "Panel titles, comma-separated (default: the run ids)")->delimiter(',');
   cmd->add_option("--from", o->from, "Average from this fraction of the run to its end (default 2/3: the last third)");
+  cmd->add_flag("--overlay", o->overlay, "All runs in one panel (a colour per run, the second species dashed)");
+  cmd->add_option("--csv", o->csv, "Also write the profiles: run,label,species,diameter_m,rho_over_R,density_over_mean");
   cmd->add_option("--out", o->out, "Output file (.png, .svg or .pdf)")->required();
   cmd->callback([o]() { plot_radial(*o); });
 }

@@ -183,7 +183,7 @@ void add_figures(Report& rep, const db::Reader& store, const std::string& db_pat
     o.where = ax.where;
     o.out = (dir.path / ("phase" + std::to_string(k++) + ".png")).string();
     try {
-      const std::string line = write_phase(store, o, m, m + " over " + o.x + " and " + o.y);
+      const std::string line = write_phase(store, o, m, phase_what(m, o.x, o.y));
       rep.figure(o.out, m + " over " + o.x + " x " + o.y + (o.facet.empty() ? "" : ", one panel per " + o.facet) + fixed);
       (void)line;
     } catch (const InputError& e) {

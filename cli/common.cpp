@@ -37,6 +37,13 @@ std::shared_ptr<RunLock> lock_results(const std::string& path) {
   return std::make_shared<RunLock>(path);
 }
 
+std::string csv_cell(const std::string& s) {
+  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
 std::string resolve_campaign(const db::Reader& store, const std::string& name, const std::string& db_path,
                              bool empty_means_all) {
   const auto names = store.campaigns();

@@ -206,6 +206,32 @@ std::string axis_title(const std::string& path) {
   return it != known.end() ? it->second : path;
 }
 
+std::string axis_words(const std::string& path) {
+  const std::string t = axis_title(path);
+  return t.substr(0, t.find(" ["));
+}
+
+std::string metric_words(const std::string& name) {
+  static const std::map<std::string, std::string> words = {
+      {"mass_flux_mean", "mass flux"}, {"mass_flux_stderr", "error of the mass flux"},
+      {"mass_flux_final", "final mass flux"}, {"flux_trend", "flux trend"},
+      {"flux_trend_relative", "relative flux change over the window"}, {"bulk_speed", "bulk speed"},
+      {"line_mass_density", "line mass density"}, {"wave_speed", "density-wave speed"},
+      {"wave_coherence", "density-wave coherence"}, {"wave_amplitude", "density-wave amplitude"},
+      {"regime", "flow regime"}, {"vfd", "volume fraction difference (VFD)"},
+      {"vfd_over_floor", "VFD over its random-mixture floor"},
+      {"lacey_over_floor", "Lacey variance over its random value"}, {"lacey_index", "Lacey mixing index"},
+      {"radial_segregation", "radial segregation index S_r"},
+      {"core_share_over_random", "small grains' core share over its random value"},
+      {"texture_frequency", "texture collision frequency"}};
+  auto it = words.find(name);
+  return it != words.end() ? it->second : name;
+}
+
+std::string phase_what(const std::string& metric, const std::string& x, const std::string& y) {
+  return metric_words(metric) + " over " + axis_words(x) + " and " + axis_words(y);
+}
+
 std::string metric_title(const std::string& name) {
   static const std::map<std::string, std::string> units = {
       {"mass_flux_mean", "kg/s"}, {"mass_flux_stderr", "kg/s"}, {"mass_flux_final", "kg/s"},
@@ -216,7 +242,9 @@ std::string metric_title(const std::string& name) {
       {"total_mass", "kg"}, {"sim_time", "s"}, {"max_overlap_ratio", "-"}, {"achieved_volume_fraction", "-"},
       {"regime", "0 jammed, 1 steady, 2 waves, 3 free fall"}, {"dissipation_a_n", "s"}};
   auto it = units.find(name);
-  return it != units.end() ? name + " [" + it->second + "]" : name;
+  const std::string unit = it != units.end() ? it->second
+                           : name.ends_with("_over_floor") || name.ends_with("_over_random") ? "-" : "";
+  return unit.empty() ? metric_words(name) : metric_words(name) + " [" + unit + "]";
 }
 
 

@@ -56,8 +56,14 @@ Selection select_runs(const CampaignData& c, const std::vector<std::pair<std::st
 
 /// Label of the axis with its unit, e.g. "volume fraction phi [-]".
 std::string axis_title(const std::string& path);
-/// Label of a result with its unit, e.g. "mass_flux_mean [kg/s]".
+/// Label of a result with its unit, in words where known, e.g. "mass flux [kg/s]".
 std::string metric_title(const std::string& name);
+/// Words without units: "volume fraction phi", "VFD over its random-mixture floor" (the key itself
+/// where none are known).
+std::string axis_words(const std::string& path);
+std::string metric_words(const std::string& name);
+/// "<metric> over <x> and <y>" in words: the title of a phase diagram.
+std::string phase_what(const std::string& metric, const std::string& x, const std::string& y);
 
 /// "fixed: L = 0.1 m, d = 2.4 mm, ..., pipe.texture = none" for the subtitle: the base parameters
 /// of the first selected run that are not in `varying`, and every axis with one level.

@@ -87,7 +87,7 @@ plot::PhaseFigure phase_figure(const CampaignData& c, const Selection& s, const 
   const bool any_missed = c.column(kSeedTargetMet) >= 0;
   for (const auto& fv : facets) {
     plot::PhaseFacet p;
-    p.title = facet.empty() ? "" : facet + " = " + fv;
+    p.title = facet.empty() ? "" : axis_words(facet) + " = " + fv;
     p.xlevels = xl;
     p.ylevels = yl;
     const std::size_t n = xl.size() * yl.size();

@@ -10,6 +10,7 @@ PF="${PIPEFLOW:-$ROOT/build/pipeflow}"
 [[ "${1:-}" == "-h" || "${1:-}" == "--help" || $# -lt 1 ]] && { sed -n '2,6p' "$0"; exit $(( $# < 1 ? 2 : 0 )); }
 DB="$1" OUT="${2:-$ROOT/docs/figures}"
 mkdir -p "$OUT"
+command -v sqlite3 >/dev/null || { echo "paper_figures.sh: needs the sqlite3 shell (Debian package sqlite3)" >&2; exit 2; }
 have() { sqlite3 "file:$DB?mode=ro" "SELECT count(*) FROM campaigns WHERE name = '$1'" 2>/dev/null | grep -qv '^0$'; }
 run_of() {  # run_of CAMPAIGN TEXTURE_JSON SEED: the run id of that grid point
   sqlite3 "file:$DB?mode=ro" "SELECT a.run_id FROM campaign_grid a JOIN campaign_grid b ON a.run_id = b.run_id
@@ -94,6 +95,37 @@ if ((${#seg[@]})); then
     ((${#ids[@]})) && "$PF" plot radial --db "$DB" "${ids[@]}" --labels "$(IFS=,; echo "${names[*]}")" \
       --out "$OUT/seg-radial-profiles.png"
   fi
+fi
+# Segregation at the paper's scale (issue 26): campaign (a), its layering controls and the Fig. 6 map.
+grid_run() {  # grid_run CAMPAIGN TEXTURE_JSON PATH VALUE: the done run of that texture with PATH = VALUE
+  sqlite3 "file:$DB?mode=ro" "SELECT a.run_id FROM campaign_grid a
+    JOIN campaign_grid b ON b.run_id = a.run_id AND b.campaign = a.campaign JOIN runs r ON r.run_id = a.run_id
+    WHERE a.campaign = '$1' AND a.path = 'pipe.texture' AND a.value = '$2' AND b.path = '$3' AND b.value = $4
+      AND r.state = 'done'"
+}
+if have seg-paper-pipe; then
+  for tex in '{"kind":"none"}:plain' '{"grain_diameter":0.0012,"kind":"helix","pitch":0.05}:helix50-small' \
+             '{"grain_diameter":0.0024,"kind":"helix","pitch":0.05}:helix50-large'; do
+    json="${tex%:*}" name="${tex##*:}"
+    mix="$(grid_run seg-paper-pipe "$json" initial.seed 1)"
+    [[ -n "$mix" ]] || { echo "seg-paper-pipe $name: seed 1 not done, no figure" >&2; continue; }
+    "$PF" plot vfd --db "$DB" --run "$mix" --out "$OUT/seg-paper-vfd-$name.png"
+    # The mixture beside each of its species alone in the same pipe (D/d 5 with 2.4 mm, 10 with 1.2 mm).
+    large="$(grid_run seg-paper-pipe-layering "$json" pipe.aspect_ratio 5)"
+    small="$(grid_run seg-paper-pipe-layering "$json" pipe.aspect_ratio 10)"
+    if [[ -n "$large" && -n "$small" ]]; then
+      "$PF" plot radial --db "$DB" --run "$mix" --run "$large" --run "$small" --overlay \
+        --labels "mixture,2.4 mm grains alone,1.2 mm grains alone" --out "$OUT/seg-paper-radial-$name.png"
+    fi
+    [[ "$name" == helix50-small ]] && "$PF" plot spacetime --db "$DB" --run "$mix" --out "$OUT/seg-paper-spacetime-$name.png"
+  done
+fi
+if have seg-fig6-map; then
+  # VFD over its floor on one normalised scale for the three walls (1 = mixed), and the core share.
+  "$PF" plot phase --db "$DB" --campaign seg-fig6-map --x volume_fraction --y pipe.aspect_ratio \
+    --facet pipe.texture --metric vfd_over_floor --range 0.5:2 --out "$OUT/fig6-vfd-over-floor.png"
+  "$PF" plot phase --db "$DB" --campaign seg-fig6-map --x volume_fraction --y pipe.aspect_ratio \
+    --facet pipe.texture --metric core_share_over_random --range 0.5:1.5 --out "$OUT/fig6-core-share.png"
 fi
 /usr/bin/python3 "$ROOT/scripts/paper_numbers.py" "$DB" | tee "$OUT/numbers.md"
 echo "figures in $OUT"

@@ -67,8 +67,19 @@ rows = [r for r in csv.DictReader(open(sys.argv[2])) if r["level"] == "plain" an
 ok = len(want) == 4 and len(rows) == 2 and all(int(r["runs"]) == 4 and abs(float(r["mean"]) - sum(want) / 4) <= 1e-12 * abs(sum(want)) for r in rows)
 sys.exit(0 if ok else 1)
 PY
-"$bin" plot radial --db "$db" --run "$run" --out "$tmp/radial.png" >/dev/null 2>"$tmp/err" && check_png "$tmp/radial.png" \
-  && ok || bad "plot radial: $(cat "$tmp/err")"
+"$bin" plot radial --db "$db" --run "$run" --out "$tmp/radial.png" --csv "$tmp/radial.csv" >/dev/null 2>"$tmp/err" \
+  && check_png "$tmp/radial.png" && ok || bad "plot radial: $(cat "$tmp/err")"
+# The profiles behind it: per species, the bins' density over the section's mean. The bins have equal
+# areas, so those ratios average to 1 over the bins of each species (to the CSV's 6 digits).
+python3 - "$tmp/radial.csv" <<'PY' && ok || bad "plot radial table: $(head -3 "$tmp/radial.csv")"
+import csv, sys
+by = {}
+for r in csv.DictReader(open(sys.argv[1])):
+    by.setdefault(r["species"], []).append(float(r["density_over_mean"]))
+sys.exit(0 if by and all(len(v) >= 4 and abs(sum(v) / len(v) - 1) < 1e-5 for v in by.values()) else 1)
+PY
+"$bin" plot radial --db "$db" --run "$run" --run "$run" --labels "a,b" --overlay --out "$tmp/radial2.png" >/dev/null \
+  2>"$tmp/err" && check_png "$tmp/radial2.png" && ok || bad "plot radial --overlay: $(cat "$tmp/err")"
 for sub in analyze "plot" "plot phase" "plot fundamental" "plot spacetime" "plot vfd" "plot across" "plot radial"; do
   $bin $sub --help 2>&1 | grep -qi usage && ok || bad "--help of $sub"
 done
