@@ -3,12 +3,13 @@
 # what `simulate --out` writes) and cli/common (opening a results file, resolving a campaign,
 # loading a finished run). Links CLI11 and the figures (cairo); no physics, SQL or scheduling here.
 add_executable(pipeflow main.cpp common.cpp cmd_simulate.cpp cmd_impact.cpp cmd_campaign.cpp
-  cmd_cluster.cpp cmd_analyze.cpp cmd_plot.cpp plot_data.cpp plot_figures.cpp cmd_report.cpp cmd_plot_search.cpp run_files.cpp)
+  cmd_cluster.cpp cmd_analyze.cpp cmd_plot.cpp plot_data.cpp plot_figures.cpp cmd_report.cpp cmd_plot_search.cpp run_files.cpp
+  usage_error.cpp)
 target_include_directories(pipeflow PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(pipeflow PRIVATE pipeflow_sweep pipeflow_plot CLI11::CLI11 pipeflow_version
   OpenSSL::Crypto pipeflow_warnings)
 # The binary lives at build/pipeflow, as the README says.
-# Unity batches of 7 (2 compiler runs for 13 files, one per core): CLI11 2.1 is header-only and
+# Unity batches of 7 (2 compiler runs for 14 files, one per core): CLI11 2.1 is header-only and
 # each file that includes it compiles its validator objects and their code again (an empty file
 # with <CLI/CLI.hpp>: 5 s at -O2, 9 s under ASan at -O1, 18 Dec), 9 times without batches.
 set_target_properties(pipeflow PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}

@@ -6,6 +6,7 @@
 
 #include "engine/scene_error.hpp"
 #include "cli/commands.hpp"
+#include "cli/usage_error.hpp"
 #include "engine/engine.hpp"
 #include "engine/simd.hpp"
 
@@ -33,7 +34,10 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version are "errors" that succeed; every other one is bad input (exit 2).
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+    std::fprintf(stderr, "error: %s\n", pipeflow::usage_error_text(app, e).c_str());
+    return 2;
   } catch (const pipeflow::InputError& e) {
     for (const auto& i : e.issues()) std::fprintf(stderr, "error: %s\n", i.text().c_str());
     return 2;

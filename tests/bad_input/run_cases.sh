@@ -9,9 +9,10 @@
 #
 # Usage: tests/bad_input/run_cases.sh PIPEFLOW_BINARY [NAME_FILTER]
 #   NAME_FILTER: run only the cases whose file name (or, for query, SQL) contains it.
-# cases.tsv: file <TAB> command (simulate|plan|run|query) <TAB> path <TAB> fragment [<TAB> extra]
+# cases.tsv: file <TAB> command (simulate|plan|run|query|usage) <TAB> path <TAB> fragment [<TAB> extra]
 #   extra: more arguments (split at spaces); for query the SQL text, passed as one --sql argument
-#   (file is then "results.sqlite", the results file made here).
+#   (file is then "results.sqlite", the results file made here); for usage the whole command line
+#   (file is then the case's name: a missing, unknown or malformed argument).
 set -uo pipefail
 bin="$(realpath "${1:?usage: run_cases.sh PIPEFLOW_BINARY [NAME_FILTER]}")"
 filter="${2:-}"
@@ -56,6 +57,7 @@ while IFS=$'\t' read -r file cmd path fragment extra || [ -n "$file" ]; do
       make_fixture || { failed "$file" "$cmd" "no results file to query"; continue; }
       cp "$fixture" "$db"; sum_before="$(sha256sum <"$db")"
       args=(query --db "$db" --sql "$extra"); must_not=() ;;
+    usage)    args=("${more[@]}"); must_not=() ;;  # a usage error: `file` names the case, extra is the command line
     *) failed "$file" "$cmd" "manifest: unknown command '$cmd'"; continue ;;
   esac
   (cd "$work" && timeout 120 "$bin" "${args[@]}" >"$tmp/stdout" 2>"$tmp/stderr"); rc=$?
