@@ -46,7 +46,11 @@ pipeflow_test(plot_unit_tests unit pipeflow_plot analysis/plot_test.cpp)
 # install (scripts/setup.sh).
 add_test(NAME analysis_seg_stats COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/analysis/seg_stats_test.py)
 add_test(NAME e2e_paper_scripts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/paper_scripts_test.sh $<TARGET_FILE:pipeflow>)
-set_tests_properties(analysis_seg_stats e2e_paper_scripts PROPERTIES LABELS unit COST 15)
+set_tests_properties(analysis_seg_stats PROPERTIES LABELS unit COST 5)
+# The README's and the tutorial's command blocks, and scripts/demo.sh (label docs: run by
+# scripts/test.sh, not by the sanitizer pass, whose binary is no Release build).
+add_test(NAME e2e_docs_commands COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/docs_commands_test.sh $<TARGET_FILE:pipeflow>)
+set_tests_properties(e2e_paper_scripts e2e_docs_commands PROPERTIES LABELS docs TIMEOUT 900 COST 60)
 add_test(NAME e2e_analysis COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/analysis_test.sh $<TARGET_FILE:pipeflow>)
 set_tests_properties(e2e_analysis PROPERTIES LABELS unit TIMEOUT 600 COST 30)
 
