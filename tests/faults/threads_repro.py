@@ -5,7 +5,8 @@
   C. on 3 threads (more engines than cores), uninterrupted;
   D. in pieces: `run --max-runs 3` on 2 threads, then `resume` on 1 thread stopped with Ctrl-C,
      `resume` on 2 threads with checkpoints every 0.05 s stopped with Ctrl-C, `resume` on 2 threads
-     killed with SIGKILL, and a last `resume` to the end;
+     killed with SIGKILL, and a last `resume` to the end; each signal sent once the session is
+     inside a run, and required to have landed there (interrupt_mid_run);
 must give bit-identical results, series and maps (B, C, D compared with A through `pipeflow query`
 and bitwise through sqlite3). Kills at many more moments: kill_resume.py.
 
@@ -18,6 +19,7 @@ usage: threads_repro.py PIPEFLOW_BIN [SEEDS]   (the campaign has 6 x SEEDS runs;
 import os
 import shutil
 import signal
+import sqlite3
 import subprocess
 import sys
 import tempfile
@@ -25,6 +27,60 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import faultlib as fl  # noqa: E402
+
+
+def checkpoint_keys(db):
+    """{(run_id, step)} of the checkpoints in db, and {run_id: state}."""
+    con = fl.connect_ro(db)
+    try:
+        keys = set(con.execute("SELECT run_id, step FROM checkpoints").fetchall())
+        states = dict(con.execute("SELECT run_id, state FROM runs").fetchall())
+    finally:
+        con.close()
+    return keys, states
+
+
+def interrupt_mid_run(t, b, db, threads, every, how, periodic):
+    """One session of D: `resume` on `threads` threads, stopped with Ctrl-C (how = "int") or SIGKILL
+    ("kill") once it is inside a run, and required to have been stopped there: the signal must land
+    while the process runs and holds a run `running` (with `periodic`, once this session has also
+    checkpointed that run), the exit must be 130 or SIGKILL (never 0: a session that ends by
+    itself makes D a chain of uninterrupted runs), and afterwards a run not done must hold a
+    checkpoint this session wrote (Ctrl-C checkpoints and releases its runs; a SIGKILL leaves its
+    run `running` with the session's last periodic checkpoint), so that the next session continues
+    it from there on other threads."""
+    label = f"D: resume on {threads} thread(s) stopped by {'Ctrl-C' if how == 'int' else 'SIGKILL'}"
+    before, _ = checkpoint_keys(db)
+    proc = subprocess.Popen([b, "resume", "--db", db, "--threads", threads, "--checkpoint-every", every],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    inside = False
+    deadline = time.time() + 120
+    while not inside and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.02)
+        try:
+            keys, states = checkpoint_keys(db)
+        except sqlite3.Error:  # the runner is creating or recovering the file
+            continue
+        running = {r for r, s in states.items() if s == "running"}
+        inside = bool(running) and (not periodic or any(r in running for r, _ in keys - before))
+    alive = proc.poll() is None
+    if alive:
+        proc.send_signal(signal.SIGINT if how == "int" else signal.SIGKILL)
+    _, err = proc.communicate(timeout=120)
+    want = 130 if how == "int" else -signal.SIGKILL
+    t.check(alive, f"{label}: the session ended by itself ({fl.describe_exit(proc.returncode)}) before its "
+                   f"signal: {err[-300:]}")
+    t.check(not alive or inside, f"{label}: no run was under way in the session within the deadline")
+    t.check(proc.returncode == want, f"{label}: {fl.describe_exit(proc.returncode)}, expected "
+                                     f"{fl.describe_exit(want)}: {err[-300:]}")
+    keys, states = checkpoint_keys(db)
+    fresh = {r for r, _ in keys - before if states.get(r) != "done"}
+    left = {r for r in fresh if states.get(r) == ("pending" if how == "int" else "running")}
+    t.check(left, f"{label}: no run left {'pending' if how == 'int' else 'running'} with a checkpoint of this "
+                  f"session (new checkpoints of runs not done: {len(fresh)}; states "
+                  f"{sorted(set(states.values()))})")
+    fl.log(f"{label}: {len(left)} run(s) left with this session's checkpoint, "
+           f"{sum(1 for s in states.values() if s == 'done')} of {len(states)} done")
 
 
 def main():
@@ -52,16 +108,10 @@ def main():
         s = time.time()
         p = fl.run(b, "run", spec, "--db", db, "--threads", "2", "--max-runs", "3")
         t.check(p.returncode == 0, f"D: run --max-runs 3: exit {p.returncode}: {p.stderr[-300:]}")
-        sessions = [("1", "60", "int"), ("2", "0.05", "int"), ("2", "0.05", "kill")]
-        for threads, every, how in sessions:
-            proc = subprocess.Popen([b, "resume", "--db", db, "--threads", threads, "--checkpoint-every", every],
-                                    stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-            time.sleep(1.0)
-            proc.send_signal(signal.SIGINT if how == "int" else signal.SIGKILL)
-            _, err = proc.communicate(timeout=120)
-            want = (130, 0) if how == "int" else (-signal.SIGKILL, 0)
-            t.check(proc.returncode in want, f"D: resume on {threads} threads stopped by {how}: "
-                                             f"{fl.describe_exit(proc.returncode)}: {err[-300:]}")
+        # (threads, checkpoint cadence [s], signal, wait for a periodic checkpoint before it)
+        sessions = [("1", "60", "int", False), ("2", "0.05", "int", True), ("2", "0.05", "kill", True)]
+        for threads, every, how, periodic in sessions:
+            interrupt_mid_run(t, b, db, threads, every, how, periodic)
         p = fl.run(b, "resume", "--db", db, "--threads", "2")
         t.check(p.returncode == 0, f"D: last resume: exit {p.returncode}: {p.stderr[-300:]}")
         con = fl.connect_ro(db)
