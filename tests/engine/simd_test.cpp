@@ -1,12 +1,21 @@
-// Whole runs at every SIMD width this CPU runs give the same bits as the scalar grain loops and
-// contact batches (engine/simd.hpp, engine/contact/batch.hpp), on a plain, a helix and a binary
-// scene and a binary helix with the paper's law, and a checkpoint written at one width continues
-// bit for bit at another.
+// Whole runs at every SIMD width give the same bits as the scalar grain loops and contact batches
+// (engine/simd.hpp, engine/contact/batch.hpp), on a plain, a helix and a binary scene and a binary
+// helix with the paper's law, and a checkpoint written at one width continues bit for bit at
+// another. A width this CPU lacks cannot be compared: the test then ends in GTEST_SKIP naming it
+// (after comparing the widths it has, whose failures still fail it), never in a silent pass.
+//
+// What a sanitizer build compares: it defines PIPEFLOW_ONE_STEP_LOOP (engine/CMakeLists.txt), so
+// every engine, Scalar included, runs the force loop and the contact batches at W = 2
+// (Simulation::advance and flush, engine/simulation.hpp): those are compared with themselves
+// there. What differs between the engines in that build, and what these tests then check, is the
+// kick/drift pass: the kernels at widths 2, 4 and 8 (engine/kernels/kick_drift.hpp) against
+// Simulation::kick_drift_scalar, and a checkpoint carried across them. The per-width force loops
+// against the scalar one are compared only in builds without sanitizers (the Release suite).
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <cstring>
 #include <sstream>
+#include <string>
 #include <type_traits>
 
 #include "engine/contact/brilliantov.hpp"
@@ -44,9 +53,12 @@ void check_scene(const char* text) {
   std::stringstream ckp;
   scalar->save(ckp);
   scalar->advance(1000);
-  int compared = 0;
+  std::string missing;
   for (SimdIsa isa : {SimdIsa::Sse2, SimdIsa::Avx2, SimdIsa::Avx512}) {
-    if (!cpu_supports(isa)) continue;
+    if (!cpu_supports(isa)) {
+      missing += (missing.empty() ? "" : ", ") + to_string(isa);
+      continue;
+    }
     auto e = at_width<F, Law>(s, init, tex, isa);
     e->advance(3000);
     test_support::expect_same_grains(*e, *scalar, to_string(isa) + " " + text);
@@ -56,12 +68,11 @@ void check_scene(const char* text) {
     r->restore(in);
     r->advance(1000);
     test_support::expect_same_grains(*r, *scalar, "resumed at " + to_string(isa) + " " + text);
-    ++compared;
   }
-  EXPECT_GE(compared, 1);  // SSE2 runs everywhere
-  if (compared < 3) std::printf("%d of 3 vector widths compared (the others not on this CPU)\n", compared);
+  EXPECT_TRUE(cpu_supports(SimdIsa::Sse2));  // the x86-64 baseline: at least one width is compared
   EXPECT_GE(scalar->neighbor_builds(), 3) << text;  // rebuilds (and permutations) were compared
   EXPECT_GT(scalar->last_counters().pair_contacts + scalar->last_counters().wall_contacts, 0) << text;
+  if (!missing.empty()) GTEST_SKIP() << "not on this CPU, so not compared: " << missing;
 }
 
 TEST(Simd, PlainPipeRunsGiveTheScalarBitsAtEveryWidth) {
