@@ -81,8 +81,10 @@ if [ "$sanitizers" = address,undefined ]; then
     for t in campaign cluster cluster_rounds refine replicates report; do
       s=$(date +%s)
       if [ -f "$root/tests/e2e/${t}_test.sh" ]; then
-        bash "$root/tests/e2e/${t}_test.sh" "$build/pipeflow" || rc=1
-        echo "sanitize address: tests/e2e/${t}_test.sh took $(($(date +%s) - s)) s"
+        # 77: a part that cannot run instrumented was left out (replicates: its kill/resume).
+        r=0; bash "$root/tests/e2e/${t}_test.sh" "$build/pipeflow" || r=$?
+        case $r in 0) how=passed ;; 77) how="passed, a part skipped (exit 77)" ;; *) how="FAILED (exit $r)"; rc=1 ;; esac
+        echo "sanitize address: tests/e2e/${t}_test.sh $how; took $(($(date +%s) - s)) s"
       fi
     done
   fi

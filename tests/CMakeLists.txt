@@ -107,8 +107,9 @@ pipeflow_test(refine_unit_tests unit pipeflow_sweep sweep/refine_test.cpp sweep/
 add_test(NAME e2e_refine COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/refine_test.sh $<TARGET_FILE:pipeflow>)
 set_tests_properties(e2e_refine PROPERTIES LABELS unit TIMEOUT 600)
 # Replicates (issue 13): seeds until the error target, killed and resumed (tests/e2e/replicates_test.sh).
+# Under a sanitizer it leaves the kill/resume part out and exits 77: skipped, not passed.
 add_test(NAME e2e_replicates COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/replicates_test.sh $<TARGET_FILE:pipeflow>)
-set_tests_properties(e2e_replicates PROPERTIES LABELS unit TIMEOUT 600)
+set_tests_properties(e2e_replicates PROPERTIES LABELS unit TIMEOUT 600 SKIP_RETURN_CODE 77)
 # The HTML report (issue 13): parses, every embedded image decodes (tests/e2e/check_report.py).
 add_test(NAME e2e_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/report_test.sh $<TARGET_FILE:pipeflow>)
 set_tests_properties(e2e_report PROPERTIES LABELS unit TIMEOUT 300)

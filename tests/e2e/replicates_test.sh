@@ -53,9 +53,13 @@ cmp -s "$tmp/agg-cmp.csv" "$tmp/view-cmp.csv" && [ "$(wc -l <"$tmp/view-cmp.csv"
 
 # Under a sanitizer (scripts/sanitize.sh exports ASAN_OPTIONS / TSAN_OPTIONS) the runs are 5-10x
 # slower and landing kills in the seed rounds took 60 of them (8 min, measured with ASan): the
-# kill/resume part is left to the Release build there, the rest runs.
+# kill/resume part is left to the Release build there and the rest runs; the script then exits 77
+# (ctest's SKIP_RETURN_CODE, tests/CMakeLists.txt) rather than 0, so that a pass is never reported
+# for a kill/resume that did not run. Step 4 reruns the spec on a copy of the reference instead.
+skipped=""
 if [ -n "${ASAN_OPTIONS:-}${TSAN_OPTIONS:-}" ]; then
-  echo "sanitizer build: kill/resume part skipped (it runs with the Release binary)"
+  skipped="kill/resume (sanitizer build; it runs with the Release binary)"
+  echo "SKIPPED: $skipped"
   for f in "$tmp"/ref.sqlite*; do cp "$f" "${f/ref.sqlite/kill.sqlite}"; done
 else
   # 2. Killed with SIGKILL at several moments, resumed each time: at least 8 kills, more until one
@@ -76,7 +80,6 @@ else
   [ "$inrounds" -gt 0 ] && ok || bad "no kill landed in the seed rounds beyond min"
   n=$(q "$tmp/kill.sqlite" "SELECT count(*) FROM checkpoints")
   [ "$n" = "0" ] && ok || bad "orphaned checkpoints: $n"
-  
 fi
 
 # 4. Running the finished spec again adds and repeats nothing.
@@ -94,4 +97,5 @@ sed 's/"max": 5/"max": 1/' "$tmp/spec.json" >"$tmp/bad.json"
 "$bin" query --db "$tmp/ref.sqlite" --aggregate --sql "SELECT 1" >"$tmp/agg.log" 2>&1; rc=$?
 [ $rc -eq 2 ] && grep -q "error: --aggregate" "$tmp/agg.log" && ok || bad "--aggregate --sql: exit $rc: $(cat "$tmp/agg.log")"
 
-e2e_verdict
+e2e_verdict "${skipped:+(skipped: $skipped)}" || exit 1
+[ -z "$skipped" ] || exit 77
