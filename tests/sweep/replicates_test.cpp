@@ -27,15 +27,21 @@ struct Noise {
 };
 
 /// Runs the rule on one point as the campaign does: seeds wanted, then their values, until done.
-std::vector<double> replicate(Noise& noise, double mean, double sigma, const Rule& rule, int& rounds) {
+/// `ends` gets the number of seeds at the end of each round.
+std::vector<double> replicate(Noise& noise, double mean, double sigma, const Rule& rule,
+                              std::vector<std::size_t>& ends) {
   std::vector<double> values;
-  rounds = 0;
+  ends.clear();
   while (true) {
     const std::size_t want = seeds_wanted(values.size(), values, rule);
     if (want <= values.size()) return values;
-    ++rounds;
     while (values.size() < want) values.push_back(mean + sigma * noise.gauss());
+    ends.push_back(values.size());
   }
+}
+
+bool met_with(const std::vector<double>& v, std::size_t n, const Rule& rule) {
+  return target_met(stats_of(std::vector<double>(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(n))), rule);
 }
 
 }  // namespace
@@ -51,30 +57,43 @@ TEST(Replicates, StatsOfKnownValues) {
 }
 
 TEST(Replicates, StopAtTheTargetOnSyntheticNoise) {
-  // 1 % noise around 1, target 0.5 %: about 4 seeds; every point ends within the target, and
-  // with one seed fewer it would not have met it (the rule stops as soon as it is met).
+  // 1 % noise around 1, target 0.5 %: about 4 seeds; every point ends within the target, and the
+  // rule stops as soon as it is met: at the end of every round before the last the target was
+  // missed, and where the last round added one seed, one seed fewer would not have met it. (A
+  // round that adds several seeds is the rule's prediction, ceil(n (error / target)^2); the seeds
+  // inside it are not looked at one by one, so only its start is required to miss.)
   const Rule rule{0.005, 2, 30};
   Noise noise{42};
+  int beyond_min = 0, one_seed_last = 0;
   for (int point = 0; point < 200; ++point) {
-    int rounds = 0;
-    const auto v = replicate(noise, 1.0, 0.01, rule, rounds);
-    const Stats s = stats_of(v);
-    ASSERT_TRUE(target_met(s, rule) || v.size() == rule.max) << "point " << point;
+    std::vector<std::size_t> ends;
+    const auto v = replicate(noise, 1.0, 0.01, rule, ends);
+    ASSERT_TRUE(target_met(stats_of(v), rule) || v.size() == rule.max) << "point " << point;
     EXPECT_GE(v.size(), rule.min);
     EXPECT_LE(v.size(), rule.max);
-    if (v.size() > rule.min && target_met(s, rule)) {
-      // The round before the last missed the target, or the last round was not needed.
-      EXPECT_GE(rounds, 2);
+    ASSERT_FALSE(ends.empty());
+    EXPECT_EQ(ends.front(), rule.min) << "point " << point;
+    EXPECT_EQ(ends.back(), v.size()) << "point " << point;
+    for (std::size_t r = 0; r + 1 < ends.size(); ++r)
+      EXPECT_FALSE(met_with(v, ends[r], rule)) << "point " << point << ": met at " << ends[r] << " seeds, "
+                                               << "yet went on to " << v.size();
+    if (ends.size() >= 2 && ends.back() == ends[ends.size() - 2] + 1) {
+      ++one_seed_last;
+      EXPECT_FALSE(met_with(v, v.size() - 1, rule)) << "point " << point;
     }
+    if (v.size() > rule.min) ++beyond_min;
   }
+  // Both cases above occurred (else the loop proved nothing about stopping).
+  EXPECT_GT(beyond_min, 0);
+  EXPECT_GT(one_seed_last, 0);
 }
 
 TEST(Replicates, StopAtMaxWhenTheTargetIsOutOfReach) {
   const Rule rule{0.001, 2, 8};  // 10 % noise needs ~10,000 seeds
   Noise noise{7};
   for (int point = 0; point < 50; ++point) {
-    int rounds = 0;
-    const auto v = replicate(noise, 2.0, 0.2, rule, rounds);
+    std::vector<std::size_t> ends;
+    const auto v = replicate(noise, 2.0, 0.2, rule, ends);
     EXPECT_EQ(v.size(), 8u);
     EXPECT_FALSE(target_met(stats_of(v), rule));
   }
