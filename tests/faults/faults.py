@@ -275,10 +275,17 @@ def read_only_mount(e):
                     break
             except Exception:
                 pass
+        alive = proc.poll() is None
         proc.kill()
         proc.wait()
         wal = fl.wal_state(db)
         fl.log(f"read-only mount with -wal/-shm of a killed run: WAL {wal}")
+        # The premise of this half: the campaign was killed mid-way and left its -wal (with
+        # frames) and -shm, not closed cleanly (which removes both: the first half's case).
+        t.check(alive, f"read-only mount: the campaign ended ({fl.describe_exit(proc.returncode)}) before the kill")
+        t.check(wal is not None and wal["frames"] > 0 and os.path.exists(db + "-shm"),
+                f"read-only mount: the kill left no -wal with frames and -shm (WAL {wal}, "
+                f"-shm {'present' if os.path.exists(db + '-shm') else 'absent'})")
         if t.check(remount(m, "ro"), "read-only mount: remount,ro failed"):
             before = sha256(db)
             p = fl.run(e.bin, "status", "--db", db, "--json")
@@ -346,8 +353,10 @@ def two_runners(e):
     for args in (("status", "--db", db), ("query", "--db", db, "--format", "csv")):
         p = fl.run(b, *args)
         t.check(p.returncode == 0, f"two-runners: `{args[0]}` while a runner works: {p.stderr.strip()}")
-    # The first runner dies: its lock goes with it (the lock file still names its pid).
+    # The first runner dies: its lock goes with it (the lock file still names its pid). It must
+    # still be running here, or the lock's release by a kill is not what the resume below shows.
     alive = a.poll() is None
+    t.check(alive, f"two-runners: the first runner ended ({fl.describe_exit(a.returncode)}) before the kill")
     a.kill()
     a.wait()
     with open(db + ".lock") as f:
