@@ -22,6 +22,11 @@ pipeflow_test(engine_unit_tests unit pipeflow_engine
   engine/contact/batch_test.cpp engine/threads_test.cpp)
 pipeflow_test(engine_validation_tests validation pipeflow_engine
   engine/impact_validation_test.cpp engine/chung_ooi_test.cpp engine/pipe_validation_test.cpp)
+# The Chung & Ooi Test 4 table of chung_ooi_test.cpp against its reference, computed independently
+# of the engine (tests/engine/chung_ooi_reference.py: the contact-point equations in Python).
+add_test(NAME chung_ooi_reference COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/engine/chung_ooi_reference.py
+         --check ${CMAKE_CURRENT_SOURCE_DIR}/engine/chung_ooi_test.cpp)
+set_tests_properties(chung_ooi_reference PROPERTIES LABELS validation TIMEOUT 120)
 pipeflow_test(db_unit_tests unit pipeflow_db db/sqlite_test.cpp db/store_test.cpp db/merge_test.cpp)
 
 # End-to-end: the binary itself (bad input, --help, JSON output).

@@ -1,7 +1,8 @@
 // Chung & Ooi (2011) benchmark tests 1-7 ("Benchmark tests for verifying discrete element
 // modelling codes at particle impact level", Granular Matter 13, 643-656) through the engine's
-// two-body harness simulate_impact, against /work/shared/reference/contact-physics.md §2 and the
-// appendix outputs chung_ooi_normal.out / chung_ooi_oblique.out of its scripts.
+// two-body harness simulate_impact, against contact-physics.md §2 (the project's reference notes;
+// docs/validation.md says where they are) and the appendix outputs chung_ooi_normal.out /
+// chung_ooi_oblique.out of its scripts, and Test 4 also against tests/engine/chung_ooi_reference.py.
 //
 // Conventions of the harness (engine/impact.hpp): sphere target = identical sphere (both move,
 // +-V/2; `speed` is the relative speed); wall target = flat wall of the sphere's material with
@@ -169,14 +170,17 @@ TEST(ChungOoi, Test3RestitutionOutEqualsIn) {
 // from the normal, no spin, mu = 0.092, e = 0.98, model liggghts-hertz (LIGGGHTS hertz +
 // tangential history, as in the LIGGGHTS-PFM and Yade scripts).
 //
-// Reference: the §2 "Test 4 reference (independent integration)" of oblique_impact.py, as
-// corrected in contact-physics.md on 17 Dec 2026: the tangential spring is damped with
-// gamma_t = 2 sqrt(5/6)|beta| sqrt(k_t m*), m* = m for the wall, as LIGGGHTS
-// (src/normal_model_hertz.h: gammat = -2 sqrtFiveOverSix betaeff sqrt(St meff)) and the engine
-// (engine/contact/liggghts_hertz.hpp, gt_coef) do. These rows were first computed here with that
-// one change to the script (N = 10000/20000 steps per contact, Richardson-extrapolated, converged
-// to 4e-6); the corrected §2 table prints the same values (before the correction it used
-// m_t = 2m/7 and differed below 30 deg by up to 2.0e-3 in e_t, 1.7 rad/s and 0.09 deg).
+// Reference: tests/engine/chung_ooi_reference.py, an integration of the two contact-point
+// equations of this law written independently of the engine (standard library only): the rows
+// below are its output at N = 10000/20000 steps per contact (Richardson-extrapolated) digit for
+// digit; its estimates at N = 10000, 20000 and 40000 differ by up to 2e-6 in e_t, 0.003 rad/s and
+// 0.00013 deg (stick-slip jitter), well inside the tolerances. `python3 tests/engine/chung_ooi_reference.py
+// --check tests/engine/chung_ooi_test.cpp` (ctest chung_ooi_reference) compares this table with
+// it. Its tangential spring is damped with gamma_t = 2 sqrt(5/6)|beta| sqrt(k_t m*), m* = m for the
+// wall, as LIGGGHTS (src/normal_model_hertz.h: gammat = -2 sqrtFiveOverSix betaeff sqrt(St meff))
+// does; contact-physics.md §2 (its "Test 4 reference", corrected 17 Dec 2026 to this damping)
+// prints the same values to its fewer digits (before the correction it used m_t = 2m/7 and
+// differed below 30 deg by up to 2.0e-3 in e_t, 1.7 rad/s and 0.09 deg).
 TEST(ChungOoi, Test4ObliqueImpactOnRigidPlane) {
   struct Row {
     double theta, e_t, omega, angle;  // e_t = v_t'/v_t, omega' [rad/s], rebound angle at the contact point [deg]
@@ -217,8 +221,8 @@ TEST(ChungOoi, Test4ObliqueImpactOnRigidPlane) {
   // rounding (e_t 5 decimals, omega' 1 decimal, angle 2 decimals) plus the jitter above.
   for (const Row& row : std::vector<Row>{{5, 0.95091, -16.7, 4.23}, {10, 0.70236, -201.6, -0.43},
                                          {20, 0.62269, -503.3, -6.79},
-                                         {30, 0.68448, -615.3, -3.52}, {40, 0.78288, -544.3, 11.62},
-                                         {60, 0.89482, -355.3, 48.16}, {85, 0.98406, -61.9, 84.81}}) {
+                                         {30, 0.68448, -615.3, -3.52}, {40, 0.78287, -544.3, 11.62},
+                                         {60, 0.89481, -355.3, 48.16}, {85, 0.98406, -61.9, 84.81}}) {
     SCOPED_TRACE(testing::Message() << "contact-physics.md table, theta=" << row.theta);
     const double vn = v * std::cos(row.theta * M_PI / 180.0);
     ImpactSetup s = setup(ContactModel::LiggghtsHertz, material(kAlOxide, true, mu, e), kAlOxide, r,
