@@ -56,14 +56,25 @@ done
 python3 -c "import json,sys; j=json.load(open('$tmp/cal.json')); sys.exit(0 if abs(j['dissipation_a_n']-2.137032e-5)<2e-11 and abs(j['b']-0.46536)<1e-5 else 1)" \
   && ok || bad "calibrate values: $(cat "$tmp/cal.json")"
 
-# collide --json has the documented fields.
-"$bin" collide --json --speed 0.5 --angle 30 --target wall >"$tmp/col.json" || bad "collide exit"
-python3 - "$tmp/col.json" <<'PY' && ok || bad "collide fields"
+# collide --json has the documented fields, and the law's restitution: 2 m/s at 60 deg on the
+# wall is v_n = 1 m/s, where a brilliantov grain of the default material (e = 0.5 at 0.15 m/s for
+# a pair) has e = 0.428818 against a wall of its material (contact-physics.md §1b appendix, "same
+# A for sphere-WALL contact", A from v_ref = 0.15). Tolerance: velocity Verlet's bias at the
+# default dt, 1.54e-3 relative at most with N = t_c/dt = 202 steps per contact (docs/performance.md,
+# the dt table: brilliantov, 1 m/s, 5e-7 s); 1.6e-3, with N >= 202 required (it falls with N).
+"$bin" collide --json --speed 2 --angle 60 --target wall >"$tmp/col.json" || bad "collide exit"
+python3 - "$tmp/col.json" <<'PY' && ok || bad "collide: $(cat "$tmp/col.json")"
 import json, sys
 j = json.load(open(sys.argv[1]))
 need = ["normal_restitution", "tangential_restitution", "rebound_angle_deg", "angular_velocity_after",
         "contact_duration", "max_overlap", "max_normal_force"]
-sys.exit(0 if all(k in j for k in need) and 0.4 < j["normal_restitution"] < 0.7 else 1)
+missing = [k for k in need if k not in j]
+if missing:
+    sys.exit(f"missing fields {missing}")
+if j["contact_duration"] / j["dt"] < 202:
+    sys.exit(f"only {j['contact_duration'] / j['dt']:.0f} steps per contact")
+if abs(j["normal_restitution"] / 0.428818 - 1) > 1.6e-3:
+    sys.exit(f"e = {j['normal_restitution']}, expected 0.428818")
 PY
 
 # A tiny simulate run with --json and --out.
