@@ -48,21 +48,69 @@ TEST(Stress, StiffGrainsAtTheirOwnLimit) {
 }
 
 TEST(Stress, ViolentImpactsRemainPhysical) {
-  // 10 m/s head-on and oblique impacts at the default dt: 0 < e < 1, overlap well below the
-  // radius, for both laws and both targets.
+  // 10 m/s head-on and oblique (45 deg) impacts at the default dt, for both laws and both
+  // targets, with the default material (Table I: Y = 1e8 Pa, nu = 0.24, e = 0.5 at 0.15 m/s):
+  // the normal restitution is the law's to the integrator's bias, no energy is made, and the
+  // overlap stays below the elastic Hertz peak.
+  //   The law's e (independent references): liggghts-hertz e = 0.5 at every speed
+  //   (contact-physics.md §1c). brilliantov, A_n from e = 0.5 at 0.15 m/s for a pair:
+  //   e(10 m/s) = 0.261994, e(5) = 0.297870, e(3) = 0.325613 (§1b table); a wall of the same
+  //   material has R* = r, m* = m, so k/m* is 1/sqrt(2) of the pair's and e, a function of
+  //   A_n (k/m*)^(2/5) v^(1/5), is the pair's at v/2: 0.297870 at 10 m/s, and at v_n = 10 cos 45 =
+  //   7.07 m/s between e(5) and e(3) (e falls with v). An oblique pair has no such reference: its
+  //   contact normal turns while the spheres slide past each other, so e along the initial normal
+  //   is not the law's; it is held to the same run at dt/16 instead.
+  //   The bias: velocity Verlet is first order in e; its mean error is about -0.15/N to -0.19/N
+  //   at N = t_c/dt steps per contact and the worst case over contact phases up to 2.1x that
+  //   (docs/performance.md, the dt table, and contact-physics.md §1d): |error| <= 0.4/N, with N
+  //   counted in each run (here 139...193; at dt/16 over 2000).
+  const Material m;
+  const double d = 0.0024, r = 0.5 * d, rho = 2650, mass = rho * 4.0 / 3.0 * M_PI * r * r * r;
   for (auto model : {ContactModel::Brilliantov, ContactModel::LiggghtsHertz})
     for (auto target : {ImpactTarget::Sphere, ImpactTarget::Wall})
       for (double angle : {0.0, 45.0}) {
+        const bool wall = target == ImpactTarget::Wall, brill = model == ContactModel::Brilliantov;
+        SCOPED_TRACE(testing::Message() << (brill ? "brilliantov" : "liggghts-hertz") << (wall ? " wall " : " pair ")
+                                        << angle << " deg");
         ImpactSetup s;
         s.model = model;
         s.target = target;
         s.speed = 10;
         s.angle_deg = angle;
-        const ImpactResult r = simulate_impact(s);
-        EXPECT_GT(r.normal_restitution, 0.0);
-        EXPECT_LT(r.normal_restitution, 1.0);
-        EXPECT_LT(r.max_overlap, 0.1 * 0.0024);
-        EXPECT_TRUE(std::isfinite(r.angular_velocity_after));
+        const ImpactResult res = simulate_impact(s);
+        ImpactSetup fine_setup = s;
+        fine_setup.dt = s.dt / 16;
+        const ImpactResult fine = simulate_impact(fine_setup);
+        const double n_steps = res.contact_duration / s.dt, n_fine = fine.contact_duration / fine_setup.dt;
+        ASSERT_GT(n_steps, 100);  // the contact is resolved at all (the bias bound assumes it)
+        const double e = res.normal_restitution;
+        EXPECT_NEAR(e, fine.normal_restitution, 0.4 / n_steps + 0.4 / n_fine);
+        // The law's e, where it is known independently: [lo, hi] (a point when lo = hi).
+        double lo = 0.5, hi = 0.5;
+        if (brill && angle == 0) lo = hi = wall ? 0.297870 : 0.261994;
+        if (brill && angle == 45) lo = 0.297870, hi = 0.325613;  // the wall; the pair is skipped below
+        if (wall || angle == 0) {
+          EXPECT_GE(e, lo - 0.4 / n_steps);
+          EXPECT_LE(e, hi + 0.4 / n_steps);
+          EXPECT_GE(fine.normal_restitution, lo - 0.4 / n_fine);
+          EXPECT_LE(fine.normal_restitution, hi + 0.4 / n_fine);
+        }
+        // No energy made: translation (along and across the initial normal) and spin after, per
+        // sphere, against (speed/2)^2 per sphere of the pair, speed^2 for the wall.
+        const double th = angle * M_PI / 180.0, v_share = wall ? s.speed : 0.5 * s.speed;
+        const double vn_after = e * v_share * std::cos(th), vt_after = res.tangential_velocity_after;
+        const double spin = 0.4 * r * r * res.angular_velocity_after * res.angular_velocity_after;
+        EXPECT_LT(vn_after * vn_after + vt_after * vt_after + spin, v_share * v_share);
+        // Elastic Hertz peak at v_n (§1a): xi_max = (15 m* v_n^2 / (16 Y* sqrt(R*)))^(2/5), with
+        // Y* = Y/(2(1 - nu^2)) for either target (the wall is of the same material). Damping
+        // only lowers it.
+        const double vn = s.speed * std::cos(th);
+        const double m_eff = wall ? mass : 0.5 * mass, r_eff = wall ? r : 0.5 * r;
+        const double y_star = m.young_modulus / (2 * (1 - m.poisson_ratio * m.poisson_ratio));
+        const double xi_el = std::pow(15 * m_eff * vn * vn / (16 * y_star * std::sqrt(r_eff)), 0.4);
+        EXPECT_GT(res.max_overlap, 0.0);
+        EXPECT_LT(res.max_overlap, xi_el);
+        EXPECT_TRUE(std::isfinite(res.angular_velocity_after));
       }
 }
 
