@@ -35,8 +35,41 @@ after="$("$bin" query --db "$db" --sql "SELECT run_id, name, value FROM results 
 [ "$before" = "$after" ] && ok || bad "analyze changed stored values (not idempotent)"
 run="$("$bin" query --db "$db" --sql "SELECT run_id FROM runs ORDER BY run_id LIMIT 1" --format csv | tail -1)"
 "$bin" analyze --db "$db" --run "$run" --json --quiet >"$tmp/an.json" || bad "analyze --run --json"
-python3 -c "import json,sys; j=json.load(open('$tmp/an.json')); r=j['$run']; sys.exit(0 if r['regime_name'] in ('jammed','steady','density_waves','free_fall') and 0 <= r['vfd'] <= 1 else 1)" \
-  && ok || bad "analyze json: $(head -c 400 "$tmp/an.json")"
+# Its vfd and vfd_random recomputed here from the run's density maps with the formulas of
+# docs/analysis.md ("Segregation: VFD and Lacey index"), independently of analysis/: the window
+# mean from t = transient on, over cells of vfd_cell_width. The maps are float32; both sides sum
+# the same values in double, in other orders: agreement to 1e-9 relative.
+python3 - "$tmp/an.json" "$db" "$run" 0.02 <<'PY' && ok || bad "analyze json: $(head -c 400 "$tmp/an.json")"
+import json, math, sqlite3, struct, sys
+path, db, run, transient = sys.argv[1], sys.argv[2], sys.argv[3], float(sys.argv[4])
+r = json.load(open(path))[run]
+if r["regime_name"] not in ("jammed", "steady", "density_waves", "free_fall"):
+    sys.exit(f"regime_name {r['regime_name']}")
+con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+maps = {n: (rows, cols, t0, dt, dz, struct.unpack(f"<{rows * cols}f", data)) for n, rows, cols, t0, dt, dz, data in
+        con.execute("SELECT name, rows, cols, t0, dt, dz, data FROM maps WHERE run_id = ? AND name IN "
+                    "('density_s0', 'density_s1')", (run,))}
+(width,) = con.execute("SELECT value FROM results WHERE run_id = ? AND name = 'vfd_cell_width'", (run,)).fetchone()
+rows, cols, t0, dt, dz, a = maps["density_s0"]
+b = maps["density_s1"][5]
+cells = round(cols * dz / width)
+vfd, floor = [], []
+for i in range(rows):
+    if t0 + i * dt < transient - 1e-9 * dt:
+        continue
+    ca, cb = [0.0] * cells, [0.0] * cells
+    for j in range(cols):
+        ca[j * cells // cols] += a[i * cols + j] * dz
+        cb[j * cells // cols] += b[i * cols + j] * dz
+    na, nb = sum(ca), sum(cb)
+    vfd.append(0.5 * sum(abs(x / na - y / nb) for x, y in zip(ca, cb)))
+    floor.append(0.5 * sum(math.sqrt(2 / math.pi * p * (1 - p) * (1 / na + 1 / nb))
+                           for p in ((x + y) / (na + nb) for x, y in zip(ca, cb))))
+want = {"vfd": sum(vfd) / len(vfd), "vfd_random": sum(floor) / len(floor)}
+off = {k: (r[k], v) for k, v in want.items() if not abs(r[k] - v) <= 1e-9 * v}
+if len(vfd) < 5 or cells < 2 or off:
+    sys.exit(f"{len(vfd)} rows, {cells} cells; analyze against the recomputation: {off}")
+PY
 
 # Every plot kind, every format.
 check_png() { [ "$(head -c 8 "$1" | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ] && [ "$(stat -c %s "$1")" -gt 5000 ]; }
