@@ -80,13 +80,25 @@ TEST(Material, HertzContactTimeMatchesAnIntegratedElasticImpact) {
 }
 
 TEST(Material, DissipationRootReproducesTheRestitution) {
-  // The root finder's own check: e(b(e)) = e. Tolerance 1e-9: the separation is located
-  // linearly within one RK4 step (h = 2e-5), an O(h^2) = 4e-10 error in e(b) (material.cpp).
-  for (double e : {0.1, 0.3, 0.5, 0.7, 0.9, 0.99}) {
-    const double b = brilliantov_b_for_restitution(e);
-    EXPECT_NEAR(brilliantov_restitution_of_b(b), e, 1e-9) << "e = " << e;
-    EXPECT_EQ(brilliantov_b_for_restitution(e), b) << "the cached answer is the computed one";
+  // Against contact-physics.md §1b, computed independently of the engine (solve_ivp DOP853,
+  // rtol 1e-12): e(b) of the clamped law (its table, 8 decimals) and b* = 0.4653606254 for
+  // e = 0.5. Tolerances: the table's rounding 5e-9 plus this code's error in e(b), O(h^2) with
+  // h = 2e-5 (the separation located linearly within one RK4 step; material.cpp), 2 h^2 = 8e-10
+  // (7.7e-10 at b*): 1e-8 in e. In b, that over |de/db| >= 0.39 on [0.01, 1] (the table's
+  // smallest slope, between b = 0.5 and 1): 2e-8; b* to its 10 digits: 5e-11 plus 8e-10 over
+  // |de/db(0.47)| = 0.65 (the table's slope between 0.4 and 0.5): 1.3e-9, so 2e-9.
+  const struct {
+    double b, e;
+  } table[] = {{0.01, 0.98288329}, {0.05, 0.91813286}, {0.1, 0.84514381}, {0.2, 0.72208544},
+               {0.3, 0.62364299}, {0.4, 0.54401333}, {0.5, 0.47883827}, {1.0, 0.28113103}};
+  for (const auto& row : table) {
+    EXPECT_NEAR(brilliantov_restitution_of_b(row.b), row.e, 1e-8) << "b = " << row.b;
+    EXPECT_NEAR(brilliantov_b_for_restitution(row.e), row.b, 2e-8) << "e = " << row.e;
   }
+  EXPECT_NEAR(brilliantov_b_for_restitution(0.5), 0.4653606254, 2e-9);
+  // The root finder's round trip e(b(e)) = e, across the range of e a scene may ask for.
+  for (double e : {0.1, 0.3, 0.5, 0.7, 0.9, 0.99})
+    EXPECT_NEAR(brilliantov_restitution_of_b(brilliantov_b_for_restitution(e)), e, 1e-9) << "e = " << e;
   EXPECT_EQ(brilliantov_b_for_restitution(1.0), 0.0);
 }
 
