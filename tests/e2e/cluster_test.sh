@@ -44,7 +44,18 @@ for src in "$tmp/missing.sqlite|no such results database" "$tmp/text.sqlite|not 
     bad "merge with a bad source ${src%%|*}: exit $rc: $(cat "$tmp/badmerge.log")"
 done
 "$bin" merge --into "$tmp/merged.sqlite" "$tmp"/shard-*.sqlite >"$tmp/merge.log" 2>&1 && grep -q "0 pending, 0 running, 6 done" "$tmp/merge.log" && ok || bad "merge: $(cat "$tmp/merge.log")"
-"$bin" merge --into "$tmp/merged.sqlite" "$tmp"/shard-*.sqlite >"$tmp/merge2.log" 2>&1 && ! grep -q "[1-9][0-9]* runs' results copied" "$tmp/merge2.log" && grep -q "6 done" "$tmp/merge2.log" && ok || bad "merge not idempotent: $(cat "$tmp/merge2.log")"
+# Merging the same shards again adds and changes nothing: every table's row count, and the runs'
+# states and finish times, as before (from the file, not from the merge's wording).
+rows_of() {
+  local t
+  for t in campaigns campaign_runs runs results series maps checkpoints; do printf '%s %s\n' "$t" "$(q "$1" "SELECT count(*) FROM $t")"; done
+  q "$1" "SELECT group_concat(run_id || ':' || state || ':' || finished_at, ' ') FROM (SELECT * FROM runs ORDER BY run_id)"
+}
+rows_of "$tmp/merged.sqlite" >"$tmp/rows1.txt"
+"$bin" merge --into "$tmp/merged.sqlite" "$tmp"/shard-*.sqlite >"$tmp/merge2.log" 2>&1 || bad "second merge: $(cat "$tmp/merge2.log")"
+rows_of "$tmp/merged.sqlite" >"$tmp/rows2.txt"
+cmp -s "$tmp/rows1.txt" "$tmp/rows2.txt" && grep -qx "runs 6" "$tmp/rows1.txt" && ! grep -qx "results 0" "$tmp/rows1.txt" && ok ||
+  bad "merge not idempotent: $(paste -d'|' "$tmp/rows1.txt" "$tmp/rows2.txt" | head -8)"
 same_rows "$tmp/local.sqlite" "$tmp/merged.sqlite" "merged differs from local" 6 \
   "SELECT run_id, name, value FROM results ORDER BY 1, 2" "SELECT run_id, name, hex(data) FROM series ORDER BY 1, 2" \
   "SELECT run_id, name, hex(data) FROM maps ORDER BY 1, 2"
