@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
-#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -700,17 +699,32 @@ TEST_F(StoreTest, QueryErrorsThatAreNotRefusalsStayPlainStoreErrors) {
 
 // --------------------------------------------------------------------------- concurrency
 
+namespace {
+/// A Reader whose connection's busy handler counts its calls and never retries: a lock the
+/// reader had to wait for fails at once (SQLITE_BUSY) instead of after the busy timeout.
+class CountingReader : public Reader {
+ public:
+  explicit CountingReader(Reader&& r) : Reader(std::move(r)) {
+    sqlite3_busy_handler(db().handle(), [](void* calls, int) { return ++*static_cast<int*>(calls), 0; }, &calls_);
+  }
+  int busy_calls() const { return calls_; }
+
+ private:
+  int calls_ = 0;
+};
+}  // namespace
+
 TEST_F(StoreTest, ReaderWorksWhileAWriterTransactionIsOpen) {
   Database writer(file.path(), SQLITE_OPEN_READWRITE);
   Transaction tx(writer);
   writer.exec("UPDATE runs SET state = 'running', attempts = 1 WHERE run_id = 'r1'");
 
-  const auto start = std::chrono::steady_clock::now();
-  Reader reader = Reader::open(file.path());
+  // Never blocked, whatever the machine's load: the busy handler is never called (a reader that
+  // waited for the writer's lock would call it, and here fail at once).
+  CountingReader reader(Reader::open(file.path()));
   const auto counts = reader.counts();
   const Table t = reader.query("SELECT state, count FROM campaign_status");
-  const auto elapsed = std::chrono::steady_clock::now() - start;
-  EXPECT_LT(elapsed, std::chrono::seconds(2)) << "the reader waited for the writer";
+  EXPECT_EQ(reader.busy_calls(), 0) << "the reader waited for the writer";
   ASSERT_EQ(counts.size(), 1u);
   EXPECT_EQ(counts[0].pending, 3);  // the uncommitted change is not visible
   EXPECT_EQ(counts[0].running, 0);
