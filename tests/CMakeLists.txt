@@ -100,9 +100,15 @@ endif()
 # ---- MPI mode (issue 7; docs/cluster.md "MPI"), only when built with MPI: mpirun --oversubscribe
 # -n 3 equals a local run byte for byte; a worker rank killed with SIGKILL, then resume --mpi,
 # equals it too; a bad spec under --mpi exits 2 and writes nothing.
+# Built without MPI (none found, or PIPEFLOW_MPI=OFF), e2e_mpi is still registered: it says why
+# and exits 77, so ctest lists it as skipped instead of leaving it out unseen.
 if(PIPEFLOW_HAVE_MPI)
   add_test(NAME e2e_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/mpi_test.sh $<TARGET_FILE:pipeflow> ${MPIEXEC_EXECUTABLE})
   set_tests_properties(e2e_mpi PROPERTIES LABELS unit TIMEOUT 300 RUN_SERIAL TRUE)
+else()
+  add_test(NAME e2e_mpi COMMAND bash -c
+           "echo 'SKIPPED: pipeflow was built without MPI (PIPEFLOW_MPI=${PIPEFLOW_MPI}: OFF, or AUTO and no MPI library found)'; exit 77")
+  set_tests_properties(e2e_mpi PROPERTIES LABELS unit SKIP_RETURN_CODE 77)
 endif()
 
 # Self-refining phase diagrams (issue 13): the refinement rule on synthetic boundaries and the
