@@ -22,6 +22,11 @@ pipeflow_test(engine_unit_tests unit pipeflow_engine
   engine/contact/batch_test.cpp engine/threads_test.cpp)
 pipeflow_test(engine_validation_tests validation pipeflow_engine
   engine/impact_validation_test.cpp engine/chung_ooi_test.cpp engine/pipe_validation_test.cpp)
+# The Chung & Ooi Test 4 table of chung_ooi_test.cpp against its reference, computed independently
+# of the engine (tests/engine/chung_ooi_reference.py: the contact-point equations in Python).
+add_test(NAME chung_ooi_reference COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/engine/chung_ooi_reference.py
+         --check ${CMAKE_CURRENT_SOURCE_DIR}/engine/chung_ooi_test.cpp)
+set_tests_properties(chung_ooi_reference PROPERTIES LABELS validation TIMEOUT 120)
 pipeflow_test(db_unit_tests unit pipeflow_db db/sqlite_test.cpp db/store_test.cpp db/merge_test.cpp)
 
 # End-to-end: the binary itself (bad input, --help, JSON output).
@@ -109,9 +114,15 @@ endif()
 # ---- MPI mode (issue 7; docs/cluster.md "MPI"), only when built with MPI: mpirun --oversubscribe
 # -n 3 equals a local run byte for byte; a worker rank killed with SIGKILL, then resume --mpi,
 # equals it too; a bad spec under --mpi exits 2 and writes nothing.
+# Built without MPI (none found, or PIPEFLOW_MPI=OFF), e2e_mpi is still registered: it says why
+# and exits 77, so ctest lists it as skipped instead of leaving it out unseen.
 if(PIPEFLOW_HAVE_MPI)
   add_test(NAME e2e_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/mpi_test.sh $<TARGET_FILE:pipeflow> ${MPIEXEC_EXECUTABLE})
   set_tests_properties(e2e_mpi PROPERTIES LABELS unit TIMEOUT 300 RUN_SERIAL TRUE)
+else()
+  add_test(NAME e2e_mpi COMMAND bash -c
+           "echo 'SKIPPED: pipeflow was built without MPI (PIPEFLOW_MPI=${PIPEFLOW_MPI}: OFF, or AUTO and no MPI library found)'; exit 77")
+  set_tests_properties(e2e_mpi PROPERTIES LABELS unit SKIP_RETURN_CODE 77)
 endif()
 
 # Self-refining phase diagrams (issue 13): the refinement rule on synthetic boundaries and the
@@ -121,8 +132,9 @@ pipeflow_test(refine_unit_tests unit pipeflow_sweep sweep/refine_test.cpp sweep/
 add_test(NAME e2e_refine COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/refine_test.sh $<TARGET_FILE:pipeflow>)
 set_tests_properties(e2e_refine PROPERTIES LABELS unit TIMEOUT 600)
 # Replicates (issue 13): seeds until the error target, killed and resumed (tests/e2e/replicates_test.sh).
+# Under a sanitizer it leaves the kill/resume part out and exits 77: skipped, not passed.
 add_test(NAME e2e_replicates COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/replicates_test.sh $<TARGET_FILE:pipeflow>)
-set_tests_properties(e2e_replicates PROPERTIES LABELS unit TIMEOUT 600)
+set_tests_properties(e2e_replicates PROPERTIES LABELS unit TIMEOUT 600 SKIP_RETURN_CODE 77)
 # The HTML report (issue 13): parses, every embedded image decodes (tests/e2e/check_report.py).
 add_test(NAME e2e_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/report_test.sh $<TARGET_FILE:pipeflow>)
 set_tests_properties(e2e_report PROPERTIES LABELS unit TIMEOUT 300)
