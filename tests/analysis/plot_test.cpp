@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 #include "analysis/plot/lines.hpp"
@@ -78,19 +79,51 @@ TEST(Plot, PhasePngIsAPicture) {
   std::filesystem::remove(path);
 }
 
+/// The first match of `pattern`'s two groups in a file, as numbers (NaN if none).
+std::pair<double, double> two_numbers(const std::string& path, const std::string& pattern) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string text = ss.str();
+  std::smatch m;
+  if (!std::regex_search(text, m, std::regex(pattern))) return {NAN, NAN};
+  return {std::stod(m[1].str()), std::stod(m[2].str())};
+}
+
 TEST(Plot, SameFigureAsSvgAndPdf) {
-  const std::string svg = temp("phase.svg"), pdf = temp("phase.pdf");
-  render_phase(svg, sample_phase());
-  render_phase(pdf, sample_phase());
+  // One figure, three surfaces: the SVG's width and height, the PDF's page (MediaBox) and the PNG's
+  // pixels (2 per point, figure.hpp) must be the same size, and the SVG must draw the figure's text
+  // (cairo writes each drawn character as one <use> of a glyph: at least the title's letters).
+  const std::string svg = temp("phase.svg"), pdf = temp("phase.pdf"), png = temp("phase_size.png");
+  const PhaseFigure fig = sample_phase();
+  render_phase(svg, fig);
+  render_phase(pdf, fig);
+  render_phase(png, fig);
+  EXPECT_EQ(head(svg, 5), "<?xml");
+  EXPECT_EQ(head(pdf, 5), "%PDF-");
+  const auto [sw, sh] = two_numbers(svg, "<svg[^>]* width=\"([0-9.]+)pt\" height=\"([0-9.]+)pt\"");
+  const auto [pw, ph] = two_numbers(pdf, "/MediaBox \\[ *0 +0 +([0-9.]+) +([0-9.]+) *\\]");
+  cairo_surface_t* image = cairo_image_surface_create_from_png(png.c_str());
+  ASSERT_EQ(cairo_surface_status(image), CAIRO_STATUS_SUCCESS);
+  const double iw = cairo_image_surface_get_width(image), ih = cairo_image_surface_get_height(image);
+  cairo_surface_destroy(image);
+  EXPECT_GT(sw, 100);
+  EXPECT_EQ(sw, pw);
+  EXPECT_EQ(sh, ph);
+  EXPECT_NEAR(iw, 2 * sw, 1);  // the PNG's size is rounded to whole pixels
+  EXPECT_NEAR(ih, 2 * sh, 1);
   std::ifstream f(svg);
   std::stringstream ss;
   ss << f.rdbuf();
-  EXPECT_EQ(ss.str().rfind("<?xml", 0), 0u);
-  EXPECT_NE(ss.str().find("<svg"), std::string::npos);
-  EXPECT_NE(ss.str().find("</svg>"), std::string::npos);
-  EXPECT_EQ(head(pdf, 5), "%PDF-");
-  std::filesystem::remove(svg);
-  std::filesystem::remove(pdf);
+  const std::string text = ss.str();
+  std::size_t uses = 0;
+  for (auto at = text.find("<use xlink:href=\"#glyph"); at != std::string::npos; at = text.find("<use xlink:href=\"#glyph", at + 1))
+    ++uses;
+  std::size_t letters = 0;
+  for (char c : fig.title) letters += c != ' ' ? 1 : 0;
+  EXPECT_GE(uses, letters);
+  EXPECT_NE(text.find("</svg>"), std::string::npos);
+  for (const auto& p : {svg, pdf, png}) std::filesystem::remove(p);
 }
 
 TEST(Plot, SpacetimeAndLinesArePictures) {

@@ -96,7 +96,9 @@ TEST(RunResults, RunsStoredWithoutRadialMapsOrOnsetsAnalyseToNaN) {
   ASSERT_EQ(a.size(), b.size());
   for (const auto& [name, value] : a) {
     ASSERT_TRUE(b.count(name)) << name;
-    const bool needs_new = name.rfind("radial_", 0) == 0 || name.rfind("collision_rate_", 0) == 0;
+    // Everything from the radial maps (S_r, <u> per species, the core share) or the onsets.
+    const bool needs_new = name.rfind("radial_", 0) == 0 || name.rfind("core_share", 0) == 0 ||
+                           name.rfind("collision_rate_", 0) == 0;
     if (needs_new) {
       EXPECT_TRUE(std::isnan(b.at(name))) << name;
     } else if (std::isnan(value)) {
