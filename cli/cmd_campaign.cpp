@@ -14,6 +14,7 @@
 #include "cli/commands.hpp"
 #include "cli/common.hpp"
 #include "sweep/campaign_runs.hpp"
+#include "sweep/cost_probe.hpp"
 #include "sweep/mpi_campaign.hpp"
 #include "sweep/refine_runs.hpp"
 #include "sweep/replicate_spec.hpp"
@@ -28,19 +29,6 @@ namespace pipeflow {
 namespace {
 
 std::string default_db(const Campaign& c) { return "results/" + c.name + ".sqlite"; }
-
-/// Measured throughput of the finished runs in a database (particle-steps per wall second).
-double measured_throughput(const db::Reader& store) {
-  double work = 0, secs = 0;
-  for (const auto& r : store.runs("", db::kDone)) {
-    auto s = store.scalars(r.run_id);
-    if (r.wall_seconds > 0 && s.count("particles") && s.count("steps")) {
-      work += s["particles"] * s["steps"];
-      secs += r.wall_seconds;
-    }
-  }
-  return secs > 0 ? work / secs : 0;
-}
 
 std::string text_of(const db::Value& v) {
   if (std::holds_alternative<std::nullptr_t>(v)) return "";
@@ -164,33 +152,52 @@ void run_session(const std::function<MpiTarget()>& prepare, const SessionOptions
 }
 
 void add_plan_command(CLI::App& app) {
-  struct O { std::string spec, db; bool json = false; };
+  struct O { std::string spec, db; bool json = false, no_probe = false; unsigned threads = 0; };
   auto o = std::make_shared<O>();
   auto* cmd = app.add_subcommand("plan", "Show a campaign's runs, what is already done, and an estimate of its cost");
   cmd->add_option("spec", o->spec, "Campaign spec (JSON; see docs/campaigns.md)")->required();
   cmd->add_option("--db", o->db, "Results database (default results/<name>.sqlite)");
+  cmd->add_option("--threads", o->threads, "Cores the estimate assumes, as for run (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--no-probe", o->no_probe,
+                "Estimate without running a few of the campaign's scenes for a moment (a fixed rate instead)");
   cmd->add_flag("--json", o->json, "Machine-readable output");
   cmd->callback([o]() {
     const Campaign c = load_campaign(o->spec);
     const std::string path = o->db.empty() ? default_db(c) : o->db;
     long already = 0;
-    double throughput = 0;
+    std::vector<bool> done(c.runs.size(), false);
     if (std::filesystem::exists(path)) {
       db::Reader store = open_results_to_read(path);
-      for (const auto& r : c.runs) {
-        auto info = store.run(r.run_id);
-        if (info && info->state == db::kDone) ++already;
+      for (std::size_t k = 0; k < c.runs.size(); ++k) {
+        auto info = store.run(c.runs[k].run_id);
+        if (info && info->state == db::kDone) ++already, done[k] = true;
       }
-      throughput = measured_throughput(store);
     }
-    const CostEstimate e = estimate_cost(c, already, throughput, std::thread::hardware_concurrency());
+    const unsigned cores = o->threads ? o->threads : std::max(1u, std::thread::hardware_concurrency());
+    CostEstimate e = estimate_cost(c, already, cores);
+    // The wall time from the campaign's own scenes, run for a moment here (sweep/cost_probe.hpp).
+    CostProbe probe;
+    if (!o->no_probe && already < static_cast<long>(c.runs.size())) {
+      probe = probe_cost(c);
+      for (std::size_t k = 0; k < c.runs.size(); ++k)
+        if (done[k]) probe.runs[k].seconds = 0;
+      e.wall_seconds = campaign_seconds(c, probe, cores);
+    }
     const auto refine = refine_of(c);
     Json axes = Json::array();
     for (const auto& a : c.axes) axes.push_back({{"path", a.path}, {"values", a.values.size()}, {"zip", a.zip_group >= 0}});
     Json j{{"campaign", c.name}, {"runs", c.runs.size()}, {"excluded", c.excluded}, {"axes", axes},
            {"already_done", already}, {"database", path}, {"particle_steps", e.particle_steps},
            {"particle_steps_to_do", e.particle_steps_to_do}, {"throughput_per_core", e.throughput_per_core},
-           {"throughput_measured", e.throughput_measured}, {"cores", e.cores}, {"estimated_wall_seconds", e.wall_seconds}};
+           {"cores", e.cores}, {"estimated_wall_seconds", e.wall_seconds},
+           {"estimate_from", probe.probed.empty() ? "a fixed rate" : "probe"}};
+    Json probed = Json::array();
+    for (const auto& p : probe.probed)
+      probed.push_back({{"run_id", c.runs[p.run].run_id}, {"setup_seconds", p.setup_seconds},
+                        {"particle_steps_per_second", p.steps_per_second}});
+    if (probe.probed.empty()) j["throughput_per_core"] = e.throughput_per_core;
+    else j["probed"] = probed;
     if (refine)
       j["refine"] = {{"axes", {refine->x_axis, refine->y_axis}}, {"by", refine->by}, {"rounds", refine->rounds},
                      {"max_runs", refine->max_runs}};
@@ -215,9 +222,16 @@ void add_plan_command(CLI::App& app) {
                   reps->rule.min, reps->rule.max, reps->result.c_str(), reps->rule.stderr_rel, reps->rule.max - 1);
     std::printf("already done in %s: %ld%s\n", path.c_str(), already, refine || reps ? " (of the base grid)" : "");
     std::printf("work: %.3g particle-steps in all, %.3g to do\n", e.particle_steps, e.particle_steps_to_do);
-    std::printf("estimate: %s on %u cores at %.3g particle-steps/s per core (%s)\n", eta_text(e.wall_seconds).c_str(),
-                e.cores, e.throughput_per_core,
-                e.throughput_measured ? "measured on this database's finished runs" : "default from docs/performance.md");
+    if (probe.probed.empty()) {
+      std::printf("estimate: %s on %u cores at a fixed %.3g particle-steps/s per core (--no-probe)\n",
+                  eta_text(e.wall_seconds).c_str(), e.cores, e.throughput_per_core);
+      return;
+    }
+    double lo = INFINITY, hi = 0;
+    for (const auto& p : probe.probed) lo = std::min(lo, p.steps_per_second), hi = std::max(hi, p.steps_per_second);
+    std::printf("estimate: %s on %u cores, from %zu of its scenes run here for a moment: %.3g-%.3g particle-steps/s "
+                "per core (docs/campaigns.md, \"The estimate\")\n",
+                eta_text(e.wall_seconds).c_str(), e.cores, probe.probed.size(), lo, hi);
   });
 }
 

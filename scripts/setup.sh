@@ -9,7 +9,7 @@ PIPEFLOW_BUILD="${PIPEFLOW_BUILD:-$PIPEFLOW_ROOT/build}"
 PIPEFLOW_PACKAGES=(g++ cmake make libeigen3-dev libtbb-dev nlohmann-json3-dev libsqlite3-dev
                    libgtest-dev libgmock-dev libcli11-dev libbenchmark-dev libssl-dev python3
                    pkg-config libcairo2-dev fonts-dejavu-core
-                   python3-numpy python3-scipy sqlite3  # the reproduction's scripts and their tests
+                   python3-numpy python3-scipy python3-pandas sqlite3  # the paper scripts, the tutorial, their tests
                    gdb                          # the targeted kills of faults_kill_targeted (else skipped)
                    openmpi-bin libopenmpi-dev)  # MPI: optional for the build (run --mpi), used by e2e_mpi
 

@@ -13,10 +13,8 @@ std::vector<db::Store::NewRun> grid_runs(const Campaign& c) {
   return out;
 }
 
-CostEstimate estimate_cost(const Campaign& c, long already_done, double measured_throughput, unsigned cores) {
+CostEstimate estimate_cost(const Campaign& c, long already_done, unsigned cores) {
   CostEstimate e;
-  e.throughput_measured = measured_throughput > 0;
-  e.throughput_per_core = e.throughput_measured ? measured_throughput : kDefaultThroughput;
   e.cores = std::max(1u, cores);
   for (const auto& r : c.runs) {
     double grains = 0;
