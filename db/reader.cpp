@@ -80,6 +80,12 @@ Value column_value(const Statement& st, int column) {
 // through (BEGIN/COMMIT/SAVEPOINT, ATTACH/DETACH, PRAGMAs that change connection settings,
 // load_extension). `denied` (a bool) records a refusal: prepare does not always report it as
 // SQLITE_AUTH (CREATE TEMP TABLE comes back as SQLITE_SCHEMA, "not authorized").
+bool is_schema_table(const char* name) {
+  for (const char* t : {"sqlite_master", "sqlite_schema", "sqlite_temp_master", "sqlite_temp_schema"})
+    if (sqlite3_stricmp(name, t) == 0) return true;
+  return false;
+}
+
 int decide(int action, const char* arg1, const char* arg2) {
   switch (action) {
     case SQLITE_FUNCTION:  // arg2: the function's name
@@ -88,6 +94,13 @@ int decide(int action, const char* arg1, const char* arg2) {
     case SQLITE_READ:
     case SQLITE_RECURSIVE:
       return SQLITE_OK;
+    case SQLITE_UPDATE:  // arg1: the table
+      // A table-valued function (json_each, json_tree, pragma_table_info, dbstat) declares its
+      // columns when the statement is prepared, and SQLite asks the authorizer to update every
+      // column of sqlite_master while it parses that declaration; nothing is written. A real
+      // UPDATE of sqlite_master is refused by SQLite itself ("may not be modified": writable_schema
+      // is one of the refused pragmas), and every statement must still pass sqlite3_stmt_readonly.
+      return arg1 && is_schema_table(arg1) ? SQLITE_OK : SQLITE_DENY;
     case SQLITE_PRAGMA: {
       std::string name = arg1 ? arg1 : "";
       std::transform(name.begin(), name.end(), name.begin(),
@@ -239,10 +252,14 @@ Table Reader::query(const std::string& sql) const {
       st.emplace(db, sql);
     } catch (const NotOneStatement&) {
       throw refused("the text is not exactly one statement");
-    } catch (const StoreError&) {
+    } catch (const StoreError& e) {
       // The authorizer's refusal (usually SQLITE_AUTH from prepare); any other failure (syntax,
       // no such table, I/O) is not a refusal and keeps its own message.
-      if (reading_only.denied() || (sqlite3_extended_errcode(db.handle()) & 0xFF) == SQLITE_AUTH)
+      // "may not be modified": an UPDATE of sqlite_master, which the authorizer lets through for
+      // the table-valued functions and SQLite itself refuses.
+      const std::string_view message = e.what();
+      if (reading_only.denied() || (sqlite3_extended_errcode(db.handle()) & 0xFF) == SQLITE_AUTH ||
+          message.find("may not be modified") != std::string_view::npos)
         throw refused("the statement reads and writes more than tables and views");
       throw;
     }

@@ -626,7 +626,13 @@ TEST_F(StoreTest, QueryRefusesAnythingButReading) {
                           "CREATE TABLE t (x)", "BEGIN", "COMMIT", "SAVEPOINT s",
                           "ATTACH DATABASE 'other.db' AS other", "PRAGMA user_version = 5",
                           "PRAGMA foreign_keys = OFF", "PRAGMA journal_mode = DELETE", "VACUUM",
-                          "WITH x AS (SELECT 1) DELETE FROM runs", "REINDEX", "ANALYZE"}) {
+                          "WITH x AS (SELECT 1) DELETE FROM runs", "REINDEX", "ANALYZE",
+                          // the authorizer lets SQLite's own sqlite_master updates of a
+                          // table-valued function through (issue 30); none of these writes
+                          "UPDATE sqlite_master SET sql = ''", "PRAGMA writable_schema = ON",
+                          "DELETE FROM runs WHERE run_id IN (SELECT value FROM json_each('[\"r1\"]'))",
+                          "INSERT INTO results SELECT 'r1', key, value FROM json_each('{\"a\": 1}')",
+                          "CREATE VIRTUAL TABLE j USING json_each('[1]')"}) {
     const std::string message = error_of([&] { store.query(sql); });
     EXPECT_TRUE(contains(message, "query refused")) << sql << " -> " << message;
     EXPECT_TRUE(contains(message, "read-only")) << message;
@@ -654,6 +660,11 @@ TEST_F(StoreTest, QueryRefusesAnythingButReading) {
                 .rows[0][0],
             Value(std::int64_t{15}));
   EXPECT_EQ(store.query("PRAGMA user_version").rows[0][0], Value(std::int64_t{2}));
+  // Table-valued functions that only read (issue 30: "vtable constructor failed" before).
+  EXPECT_EQ(store.query("SELECT sum(value) FROM json_each('[1, 2, 3]')").rows[0][0], Value(std::int64_t{6}));
+  EXPECT_EQ(store.query("SELECT count(*) FROM json_tree('{\"a\": [1, 2]}')").rows[0][0], Value(std::int64_t{4}));
+  EXPECT_EQ(store.query("SELECT count(*) FROM pragma_table_info('runs')").rows[0][0], Value(std::int64_t{12}));
+  EXPECT_EQ(store.query("SELECT count(*) FROM runs AS r, json_each(r.params_json) AS p").rows.size(), 1u);
   EXPECT_EQ(store.query("PRAGMA table_info(runs)").rows.size(), 12u);
   EXPECT_FALSE(store.query("EXPLAIN QUERY PLAN SELECT * FROM runs").rows.empty());
   // The connection still writes normally afterwards (no authorizer left behind).
