@@ -248,17 +248,23 @@ void add_run_command(CLI::App& app) {
 }
 
 void add_resume_command(CLI::App& app) {
-  struct O { std::string db, campaign; SessionOptions session; };
+  struct O { std::string db, campaign; SessionOptions session; bool retry_failed = false; };
   auto o = std::make_shared<O>();
   auto* cmd = app.add_subcommand("resume", "Continue whatever is unfinished in a results database");
   cmd->add_option("--db", o->db, "Results database")->required();
   cmd->add_option("--campaign", o->campaign, "Only this campaign (default: all)");
+  cmd->add_flag("--retry-failed", o->retry_failed,
+                "Give every failed run a new set of attempts, also one failed because its process died "
+                "while it ran (docs/faults.md, poison runs)");
   add_session_options(cmd, o->session);
   cmd->callback([o]() {
     run_session([o]() {
       db::Store store = open_results_to_write(o->db);
       auto lock = lock_results(o->db);
       resolve_campaign(store, o->campaign, o->db, true);
+      if (o->retry_failed)
+        std::fprintf(stderr, "pipeflow: %d failed runs get new attempts (--retry-failed)\n",
+                     store.retry_failed(o->campaign));
       return MpiTarget{o->db, o->campaign, lock};
     }, o->session);
   });

@@ -193,12 +193,21 @@ void add_slurm_command(CLI::App& app) {
     s << "fi\n"
       << "# --signal=B:INT@120 gives the engines two minutes to checkpoint before the time limit. On an\n"
       << "# existing shard file `shard` continues it (interrupted runs from their checkpoints).\n"
-      << "\"$bin\" shard " << shell_quote(std::filesystem::absolute(o->spec).string()) << " --shards " << o->shards
+      << "# A shard process that dies of a signal of its own (a crash, an OOM kill) is started again: its\n"
+      << "# next start counts that death against the runs it had in flight, fails a run at its third\n"
+      << "# death in a row (docs/faults.md, poison runs) and goes on with the others. The cap ends a task\n"
+      << "# whose every run kills it after two such runs; the merge job submits the rest again.\n"
+      << "interrupted=0 pid=\n"
+      << "trap 'interrupted=1; kill -INT $pid 2>/dev/null' INT TERM\n"
+      << "for restart in 0 1 2 3 4 5 6; do\n"
+      << "  \"$bin\" shard " << shell_quote(std::filesystem::absolute(o->spec).string()) << " --shards " << o->shards
       << " --index \"$SLURM_ARRAY_TASK_ID\" --db \"$db\" --threads \"$threads\" ${from[@]+\"${from[@]}\"} &\n"
-      << "pid=$!\n"
-      << "trap 'kill -INT $pid' INT TERM\n"
-      << "wait $pid; rc=$?\n"
-      << "if [ $rc -gt 128 ]; then wait $pid; rc=$?; fi  # interrupted: let the engines checkpoint\n"
+      << "  pid=$!\n"
+      << "  wait $pid; rc=$?\n"
+      << "  if [ $interrupted = 1 ]; then wait $pid; exit $?; fi  # interrupted: let the engines checkpoint\n"
+      << "  [ $rc -gt 128 ] || exit $rc\n"
+      << "  echo \"pipeflow: the shard process died (exit $rc, signal $((rc - 128))); starting it again\"\n"
+      << "done\n"
       << "exit $rc\n";
     if (o->out.empty()) {
       std::cout << s.str();

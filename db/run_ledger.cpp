@@ -69,6 +69,24 @@ int Store::requeue_failed(int max_attempts, const std::string& campaign) {
   return static_cast<int>(db().changes());
 }
 
+bool Store::give_up(const std::string& run_id, const std::string& error, int attempts) {
+  Statement st(db(),
+               "UPDATE runs SET state = 'failed', error = ?2, attempts = max(attempts, ?3), finished_at = " PF_NOW
+               " WHERE run_id = ?1 AND state = 'running'");
+  st.bind_text(1, run_id).bind_text(2, error).bind_int64(3, attempts).run();
+  if (db().changes() == 1) return true;
+  if (!state_of(db(), run_id)) no_run(db(), "give_up", run_id);
+  return false;
+}
+
+int Store::retry_failed(const std::string& campaign) {
+  Statement st(db(),
+               "UPDATE runs SET state = 'pending', attempts = 0 WHERE state = 'failed' AND "
+               "(?1 = '' OR run_id IN (SELECT run_id FROM campaign_runs WHERE campaign = ?1))");
+  st.bind_text(1, campaign).run();
+  return static_cast<int>(db().changes());
+}
+
 void Store::set_progress(const std::string& run_id, double progress) {
   if (!(progress >= 0)) progress = 0;  // also NaN
   if (progress > 1) progress = 1;

@@ -63,6 +63,14 @@ class Store : public Reader {
   int requeue_running(const std::string& campaign = "");
   /// failed runs with attempts < max_attempts back to pending.
   int requeue_failed(int max_attempts, const std::string& campaign = "");
+  /// running -> failed for good, in one statement: the error kept and attempts raised to at least
+  /// `attempts` (the caller's max_attempts), so that no requeue_failed retries it, `status
+  /// --all-final` counts it final and a merge takes the failure. For a run that kept killing its
+  /// process (sweep/process_deaths.hpp). False if the run was not running.
+  bool give_up(const std::string& run_id, const std::string& error, int attempts);
+  /// Every failed run of `campaign` ("" for all) back to pending with no attempts used (`resume
+  /// --retry-failed`: another full set of retries, e.g. after fixing what killed them).
+  int retry_failed(const std::string& campaign = "");
   void set_progress(const std::string& run_id, double progress);
   /// In ONE transaction: scalar results, series, maps, state = done, finished_at, and the run's
   /// checkpoints deleted.

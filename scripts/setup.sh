@@ -11,7 +11,8 @@ PIPEFLOW_PACKAGES=(g++ cmake make libeigen3-dev libtbb-dev nlohmann-json3-dev li
                    pkg-config libcairo2-dev fonts-dejavu-core
                    python3-numpy python3-scipy  # the reproduction's scripts and their tests (paper_numbers.py)
                    gdb                          # the targeted kills of faults_kill_targeted (else skipped)
-                   openmpi-bin libopenmpi-dev)  # MPI: optional for the build (run --mpi), used by e2e_mpi
+                   openmpi-bin libopenmpi-dev   # MPI: optional for the build (run --mpi), used by e2e_mpi
+                   slurm-wlm munge)             # the one-node Slurm that e2e_slurm starts (skipped without root)
 
 source "$(dirname "${BASH_SOURCE[0]}")/ensure_packages.sh"
 ensure_packages "${PIPEFLOW_PACKAGES[@]}"

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "engine/json_reader.hpp"
+#include "sweep/process_deaths.hpp"
 #include "sweep/run_results.hpp"
 #include "sweep/scene_run.hpp"
 
@@ -33,10 +34,12 @@ RunEnd drive_run(const std::string& run_id, const Scene& scene, const std::vecto
   const double grains = static_cast<double>(runner->particles());
   auto last_checkpoint = Clock::now(), last_progress = Clock::now();
   std::int64_t counted = runner->engine().step_count();
+  const CurrentRun current(run_id);  // a fatal signal on this thread is this run's
   RunEnd end;
   while (true) {
     runner->set_threads(sink.threads());
     if (!runner->advance()) break;
+    crash_if_asked(run_id);
     const std::int64_t step = runner->engine().step_count();
     sink.advanced(grains * static_cast<double>(step - counted));
     counted = step;
@@ -68,7 +71,9 @@ int threads_per_run(int threads, long running, bool runs_waiting) {
 
 std::vector<QueuedRun> prepare_queue(db::Store& store, const std::string& campaign, const SchedulerOptions& opt,
                                      long* failed) {
-  store.requeue_running(campaign);  // the caller holds the lock: anything "running" is stale
+  // The caller holds the lock: anything "running" is stale, left by a process that died.
+  const long poisoned = count_deaths_and_requeue(store, campaign, opt);
+  if (failed) *failed += poisoned;
   store.requeue_failed(opt.max_attempts, campaign);
   std::vector<QueuedRun> queue;
   for (db::RunInfo& info : store.runs(campaign, db::kPending)) {

@@ -60,11 +60,13 @@ struct QueuedRun {
   Scene scene;
 };
 
-/// The runs to do in this process: stale `running` runs and failed runs with attempts left go
-/// back to pending first (the caller holds the run lock), then every pending run of `campaign`
-/// ("" for all), at most opt.max_runs of them. A pending run whose stored parameters no longer
-/// parse as a scene (written by another version, edited by hand) is marked failed with the parse
-/// error stored, once, and left out; `failed` counts those.
+/// The runs to do in this process: stale `running` runs (their process died: its death is counted,
+/// and a run at opt.death_limit deaths in a row is failed for good, sweep/process_deaths.hpp) and
+/// failed runs with attempts left go back to pending first (the caller holds the run lock), then
+/// every pending run of `campaign` ("" for all), at most opt.max_runs of them. A pending run whose
+/// stored parameters no longer parse as a scene (written by another version, edited by hand) is
+/// marked failed with the parse error stored, once, and left out; `failed` counts those and the
+/// runs failed for their deaths.
 std::vector<QueuedRun> prepare_queue(db::Store& store, const std::string& campaign, const SchedulerOptions& opt,
                                      long* failed = nullptr);
 

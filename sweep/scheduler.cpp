@@ -21,6 +21,7 @@
 #include <mutex>
 #include <thread>
 
+#include "sweep/process_deaths.hpp"
 #include "sweep/run_driver.hpp"
 #include "sweep/scene_run.hpp"
 
@@ -68,13 +69,23 @@ RunLock::RunLock(const std::string& db_path) {
                              ") is running campaigns on " + db_path +
                              "; wait for it, or stop it (Ctrl-C) and use `pipeflow resume`");
   }
-  const std::string pid = std::to_string(getpid());
-  [[maybe_unused]] auto t = ftruncate(fd_, 0);
-  [[maybe_unused]] auto w = pwrite(fd_, pid.data(), pid.size(), 0);
+  // The file also keeps the death ledger of poison runs (sweep/process_deaths.hpp): what the
+  // previous holder left is read before this holder writes its pid.
+  std::string text;
+  char buf[4096];
+  for (off_t at = 0;;) {
+    const ssize_t n = pread(fd_, buf, sizeof buf, at);
+    if (n <= 0) break;
+    text.append(buf, static_cast<std::size_t>(n));
+    at += n;
+  }
+  hold_lock_record(fd_, parse_lock_record(text));
 }
 
 RunLock::~RunLock() {
-  if (fd_ >= 0) ::close(fd_);  // closing releases the flock
+  if (fd_ < 0) return;
+  release_lock_record();
+  ::close(fd_);  // closing releases the flock
 }
 
 // ------------------------------------------------------------------------------ the writer

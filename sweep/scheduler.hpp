@@ -12,6 +12,7 @@ struct SchedulerOptions {
   long max_runs = -1;             ///< run at most this many (-1: all)
   double checkpoint_every = 60;   ///< wall seconds between a run's checkpoints
   int max_attempts = 3;           ///< a failed run is retried until it has this many attempts
+  int death_limit = 3;            ///< process deaths in a row while a run runs before it is failed (process_deaths.hpp)
   bool live = false;              ///< live progress line (a terminal) instead of log lines
   double log_every = 10;          ///< seconds between log lines when not live
   double worker_timeout = 60;     ///< MPI mode: a worker rank silent this long [s] is taken for dead

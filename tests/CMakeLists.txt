@@ -110,6 +110,19 @@ if(PIPEFLOW_HAVE_MPI)
   set_tests_properties(e2e_mpi PROPERTIES LABELS unit TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
 
+# ---- Poison runs (issue 30; docs/faults.md "Poison runs"): a run that kills its process is failed
+# at its third death in a row, locally (SIGSEGV, SIGKILL) and under MPI (a worker rank dies); the
+# others finish with the local bytes. Real Slurm (docs/cluster.md "Under a real Slurm"): a one-node
+# cluster started by the test, skipped (77) where its daemons cannot start.
+set(PIPEFLOW_POISON_MPI "")
+if(PIPEFLOW_HAVE_MPI)
+  set(PIPEFLOW_POISON_MPI ${MPIEXEC_EXECUTABLE})
+endif()
+add_test(NAME e2e_poison COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/poison_test.sh $<TARGET_FILE:pipeflow> ${PIPEFLOW_POISON_MPI})
+set_tests_properties(e2e_poison PROPERTIES LABELS unit TIMEOUT 300 RUN_SERIAL TRUE)
+add_test(NAME e2e_slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/slurm_test.sh $<TARGET_FILE:pipeflow> ${PIPEFLOW_POISON_MPI})
+set_tests_properties(e2e_slurm PROPERTIES LABELS unit TIMEOUT 400 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+
 # Self-refining phase diagrams (issue 13): the refinement rule on synthetic boundaries and the
 # refine spec block; tests/e2e/refine_test.sh runs a refined campaign, killed and resumed.
 pipeflow_test(refine_unit_tests unit pipeflow_sweep sweep/refine_test.cpp sweep/refine_spec_test.cpp
