@@ -31,7 +31,7 @@ others="run_id <> '$poison'"
 poisoned() {
   local label="$1" db="$2" sig="$3"
   local want="the process died 3 times while this run was running (last: $sig)"
-  [ "$(q "$db" "SELECT state || ' ' || attempts || ' ' || error FROM runs WHERE run_id = '$poison'")" = "failed 3 $want" ] &&
+  [ "$(q "$db" "SELECT state || ' ' || attempts || ' ' || error FROM runs WHERE run_id = '$poison'" | tr -d '"')" = "failed 3 $want" ] &&
     ok || bad "$label: poison run: $(q "$db" "SELECT state, attempts, error FROM runs WHERE run_id = '$poison'")"
   [ "$(q "$db" "SELECT count(*) FROM runs WHERE $others AND state = 'done'")" = 3 ] && ok ||
     bad "$label: other runs: $("$bin" status --db "$db" 2>&1)"
@@ -78,8 +78,11 @@ local_case kill "$poison:KILL" 1 "signal not recorded: SIGKILL, or a death outsi
 # A run killed from outside while it is moving keeps the attempt rule: killed three times, each
 # time after a checkpoint of that session (frozen first, so that the kill lands where the check
 # was made), no run is failed, and the campaign ends with the local bytes.
+# Longer runs, so that every kill finds one moving.
+sed 's/"duration": 0.06/"duration": 0.15/' "$tmp/spec.json" >"$tmp/long.json"
+"$bin" run "$tmp/long.json" --db "$tmp/long-local.sqlite" --threads 2 >/dev/null 2>&1 || bad "local run of the long campaign"
 db="$tmp/moving.sqlite"
-"$bin" run "$tmp/spec.json" --db "$db" --threads 1 --max-runs 0 >/dev/null 2>&1
+"$bin" run "$tmp/long.json" --db "$db" --threads 1 --max-runs 0 >/dev/null 2>&1
 moved=0
 for k in 1 2 3; do
   "$bin" resume --db "$db" --threads 1 --checkpoint-every 0.05 >"$tmp/moving-$k.log" 2>&1 &
@@ -96,7 +99,8 @@ for k in 1 2 3; do
 done
 "$bin" resume --db "$db" --threads 2 >"$tmp/moving-end.log" 2>&1 && ok || bad "moving: final resume: $(tail -3 "$tmp/moving-end.log")"
 [ $moved = 3 ] && ok || bad "moving: only $moved of 3 kills landed on a running run with a checkpoint"
-same_rows "$tmp/local.sqlite" "$db" "moving: differs from local" 4 "SELECT run_id, state FROM runs ORDER BY 1" \
+[ "$(q "$db" "SELECT count(*) FROM runs WHERE state = 'failed'")" = 0 ] && ok || bad "moving: a run was failed"
+same_rows "$tmp/long-local.sqlite" "$db" "moving: differs from local" 4 "SELECT run_id, state FROM runs ORDER BY 1" \
   "SELECT run_id, name, hex(data) FROM series ORDER BY 1, 2"
 
 # MPI: the worker rank that runs the poison run dies; mpirun ends the job. Each `resume --mpi`

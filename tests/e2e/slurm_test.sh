@@ -116,7 +116,7 @@ done
 want="failed 3 the process died 3 times while this run was running (last: signal 11, SIGSEGV)"
 pmerged="$tmp/slurm/po/po.sqlite"
 grep -q "campaign complete" "$tmp/slurm/po/merge.log" 2>/dev/null &&
-  [ "$(q "$pmerged" "SELECT state || ' ' || attempts || ' ' || error FROM runs WHERE run_id = '$poison'")" = "$want" ] && ok ||
+  [ "$(q "$pmerged" "SELECT state || ' ' || attempts || ' ' || error FROM runs WHERE run_id = '$poison'" | tr -d '"')" = "$want" ] && ok ||
   bad "slurm poison run: $(q "$pmerged" "SELECT state, error FROM runs WHERE run_id = '$poison'"): $(tail -3 "$tmp/slurm/po/merge.log" 2>&1)"
 [ "$(grep -c "the shard process died (exit 139, signal 11)" "$tmp/slurm/po/shard-1.log")" = 3 ] && ok ||
   bad "slurm poison: the task did not restart its shard 3 times: $(grep -c "shard process died" "$tmp/slurm/po/shard-1.log")"
