@@ -31,8 +31,8 @@ trap 'slurm_stop; kill $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
 q() { "$bin" query --db "$1" --sql "$2" --format csv 2>/dev/null | tail -1; }
 started=$(date +%s)
 
-why="$(slurm_start)"; rc=$?
-if [ $rc -ne 0 ]; then echo "SKIPPED: slurm: $why"; exit 77; fi
+slurm_start >"$tmp/why.txt"; rc=$?  # not in $( ): the daemons' pids must reach slurm_stop
+if [ $rc -ne 0 ]; then echo "SKIPPED: slurm: $(cat "$tmp/why.txt")"; exit 77; fi
 export SLURM_CONF="$tmp/slurm-cluster/slurm.conf"
 
 # The campaign of cluster_rounds_test.sh: 2 x 2 base grid, one round of refinement (3 points),
@@ -88,6 +88,7 @@ for _ in $(seq 1 900); do
 done
 grep -q "campaign complete" "$out/merge.log" 2>/dev/null && ok || bad "merge log: $(cat "$out/merge.log" 2>&1 | tail -5)"
 arrays=$(grep -c "Submitted batch job" "$out/merge.log")
+echo "slurm: the merge jobs submitted $arrays more arrays; shard 0 log: $(grep -c "interrupted" "$out/shard-0.log") interrupted sessions"
 [ "$arrays" -ge 3 ] && ok || bad "the merge jobs submitted $arrays arrays (the rounds and the interrupted tasks need at least 3)"
 merged="$out/rounds.sqlite"
 "$bin" status --db "$merged" --all-final >/dev/null && ok || bad "merged file not all final"
