@@ -11,15 +11,7 @@ bin="$1"
 tmp="$(mktemp -d)"; trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
-# 2 x 2 base grid, one round of refinement (3 more points), then 2 or 3 seeds per point: the
-# third seed depends on the first two's results, so the seeds are a round of their own.
-cat >"$tmp/spec.json" <<'J'
-{"name": "rounds", "base": {"pipe": {"length": 0.05}, "initial": {"radial_speed": 0.2},
-  "time": {"duration": 0.04, "transient": 0.01, "sample_interval": 0.002}},
- "grid": {"volume_fraction": [0.15, 0.45], "pipe.aspect_ratio": [4, 6]},
- "refine": {"axes": ["volume_fraction", "pipe.aspect_ratio"], "by": "mass_flux_mean", "rounds": 1, "max_runs": 3},
- "replicates": {"result": "mass_flux_mean", "stderr_rel": 0.002, "min": 2, "max": 3}}
-J
+rounds_spec 0.04 >"$tmp/spec.json"
 "$bin" run "$tmp/spec.json" --db "$tmp/local.sqlite" --threads 2 >"$tmp/local.log" 2>&1 || bad "local run: $(tail -3 "$tmp/local.log")"
 
 # The stand-in for Slurm: `sbatch` queues the job; the loop below runs the queue in order. An

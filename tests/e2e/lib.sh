@@ -50,3 +50,17 @@ kill_resume_until() {
   done
   "$bin" resume --db "$db" --threads 2 --checkpoint-every 0.2 >>"$log" 2>&1 || bad "final resume failed: $(tail -3 "$log")"
 }
+
+# rounds_spec DURATION: the campaign of the tests of shards across rounds (cluster_rounds_test.sh,
+# slurm_test.sh) with runs of DURATION simulated seconds: a 2 x 2 base grid, one round of
+# refinement (3 more points), then 2 or 3 seeds per point: the third seed depends on the first
+# two's results, so the seeds are a round of their own.
+rounds_spec() {
+  cat <<J
+{"name": "rounds", "base": {"pipe": {"length": 0.05}, "initial": {"radial_speed": 0.2},
+  "time": {"duration": $1, "transient": 0.01, "sample_interval": 0.002}},
+ "grid": {"volume_fraction": [0.15, 0.45], "pipe.aspect_ratio": [4, 6]},
+ "refine": {"axes": ["volume_fraction", "pipe.aspect_ratio"], "by": "mass_flux_mean", "rounds": 1, "max_runs": 3},
+ "replicates": {"result": "mass_flux_mean", "stderr_rel": 0.002, "min": 2, "max": 3}}
+J
+}

@@ -37,13 +37,7 @@ export SLURM_CONF="$tmp/slurm-cluster/slurm.conf"
 
 # The campaign of cluster_rounds_test.sh: 2 x 2 base grid, one round of refinement (3 points),
 # 2 or 3 seeds per point: 18 runs in 3 arrays. Longer runs, so that the signals land mid-run.
-cat >"$tmp/spec.json" <<'J'
-{"name": "rounds", "base": {"pipe": {"length": 0.05}, "initial": {"radial_speed": 0.2},
-  "time": {"duration": 0.08, "transient": 0.01, "sample_interval": 0.002}},
- "grid": {"volume_fraction": [0.15, 0.45], "pipe.aspect_ratio": [4, 6]},
- "refine": {"axes": ["volume_fraction", "pipe.aspect_ratio"], "by": "mass_flux_mean", "rounds": 1, "max_runs": 3},
- "replicates": {"result": "mass_flux_mean", "stderr_rel": 0.002, "min": 2, "max": 3}}
-J
+rounds_spec 0.08 >"$tmp/spec.json"
 "$bin" run "$tmp/spec.json" --db "$tmp/local.sqlite" --threads 2 >"$tmp/local.log" 2>&1 || bad "local run: $(tail -3 "$tmp/local.log")"
 "$bin" slurm "$tmp/spec.json" --shards 2 --cpus 1 --time 10:00 --dir "$tmp/slurm" --out "$tmp/job.sh" 2>"$tmp/slurm.log" ||
   bad "slurm script: $(cat "$tmp/slurm.log")"
