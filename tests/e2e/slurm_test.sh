@@ -47,18 +47,29 @@ out="$tmp/slurm/rounds"
 job="$(sbatch --parsable "$tmp/job.sh")" || bad "sbatch: $job"
 
 # signal_once_checkpointed SHARD TASK HOW: once a run of SHARD is running with a checkpoint, the
-# task is signalled (HOW: scancel options); sets landed to 1 if the file still shows that run so
-# right after (the task frozen in between would need its pids: the shard is checked again below).
+# shard process (its pid is the first line of its lock file) is frozen and checked again, so that
+# its run cannot finish between the check and the signal (seen: the task's runs all done before
+# the signal came); then the task is signalled (HOW: scancel options), and thawed once the signal
+# has reached the shard (pending SIGINT) or killed it. Sets landed to 1 if it was so signalled.
 running_checkpointed="SELECT count(*) FROM runs AS r JOIN checkpoints AS c USING (run_id) WHERE r.state = 'running'"
+pending_int() { local m; m="$(awk '/^ShdPnd|^SigPnd/ {print $2}' "/proc/$1/status" 2>/dev/null | tr '\n' ' ')"; for m in $m; do (( 0x$m & 2 )) && return 0; done; return 1; }
 signal_once_checkpointed() {
-  local shard="$1" task="$2" k
+  local shard="$1" task="$2" k j pid
   shift 2
   landed=0
   for ((k = 0; k < 600; k++)); do
-    [ -f "$shard" ] && [ "$(q "$shard" "$running_checkpointed")" -gt 0 ] 2>/dev/null && break
     sleep 0.05
+    [ -f "$shard" ] && [ "$(q "$shard" "$running_checkpointed")" -gt 0 ] 2>/dev/null || continue
+    pid="$(head -1 "$shard.lock" 2>/dev/null)"
+    [ -n "$pid" ] && kill -STOP "$pid" 2>/dev/null || continue
+    if [ "$(q "$shard" "$running_checkpointed")" -gt 0 ]; then
+      scancel "$@" "$task" && landed=1
+      for ((j = 0; j < 200; j++)); do kill -0 "$pid" 2>/dev/null && ! pending_int "$pid" || break; sleep 0.05; done
+      kill -CONT "$pid" 2>/dev/null
+      return
+    fi
+    kill -CONT "$pid" 2>/dev/null
   done
-  scancel "$@" "$task" && landed=1
 }
 signal_once_checkpointed "$out/shard-0.sqlite" "${job}_0" --signal=INT --batch
 int_landed=$landed
