@@ -53,38 +53,36 @@ job="$(sbatch --parsable "$tmp/job.sh")" || bad "sbatch: $job"
 # has reached the shard (pending SIGINT) or killed it. Sets landed to 1 if it was so signalled.
 running_checkpointed="SELECT count(*) FROM runs AS r JOIN checkpoints AS c USING (run_id) WHERE r.state = 'running'"
 pending_int() { local m; m="$(awk '/^ShdPnd|^SigPnd/ {print $2}' "/proc/$1/status" 2>/dev/null | tr '\n' ' ')"; for m in $m; do (( 0x$m & 2 )) && return 0; done; return 1; }
+live_task() { squeue -h -t R -n pf-rounds -o "%i %K" 2>/dev/null | awk -v k="$1" '$2 == k {print $1}' | head -1; }
 signal_once_checkpointed() {
-  local shard="$1" task="$2" k j pid
-  shift 2
+  local shard="$1" index="$2" check="$3" k j pid task
+  shift 3
   landed=0
   for ((k = 0; k < 600; k++)); do
     sleep 0.05
     [ -f "$shard" ] && [ "$(q "$shard" "$running_checkpointed")" -gt 0 ] 2>/dev/null || continue
     pid="$(head -1 "$shard.lock" 2>/dev/null)"
     [ -n "$pid" ] && kill -STOP "$pid" 2>/dev/null || continue
-    if [ "$(q "$shard" "$running_checkpointed")" -gt 0 ]; then
-      scancel "$@" "$task" && landed=1
+    task="$(live_task "$index")"  # whichever array runs this shard now
+    if [ -n "$task" ] && [ "$(q "$shard" "$running_checkpointed")" -gt 0 ]; then
+      scancel "$@" "$task" || { kill -CONT "$pid"; continue; }
       for ((j = 0; j < 200; j++)); do kill -0 "$pid" 2>/dev/null && ! pending_int "$pid" || break; sleep 0.05; done
       kill -CONT "$pid" 2>/dev/null
+      # What the task left, read as soon as its shard process is gone (before the merge job and
+      # the next array, which wait for the whole array, can move it on).
+      for ((j = 0; j < 200; j++)); do kill -0 "$pid" 2>/dev/null || break; sleep 0.05; done
+      [ "$(q "$shard" "$check")" -gt 0 ] && landed=1
       return
     fi
     kill -CONT "$pid" 2>/dev/null
   done
 }
-signal_once_checkpointed "$out/shard-0.sqlite" "${job}_0" --signal=INT --batch
-int_landed=$landed
-signal_once_checkpointed "$out/shard-1.sqlite" "${job}_1" --signal=KILL
-kill_landed=$landed
-# The first array's tasks ended: what each left behind.
-for _ in $(seq 1 300); do
-  [ -z "$(squeue -h -j "$job" -o %i 2>/dev/null)" ] && break
-  sleep 0.1
-done
-[ "$int_landed" = 1 ] && grep -q "checkpoint" "$out/shard-0.log" &&
-  [ "$(q "$out/shard-0.sqlite" "SELECT count(*) FROM runs AS r JOIN checkpoints USING (run_id) WHERE r.state = 'pending'")" -gt 0 ] && ok ||
+signal_once_checkpointed "$out/shard-0.sqlite" 0 \
+  "SELECT count(*) FROM runs AS r JOIN checkpoints USING (run_id) WHERE r.state = 'pending'" --signal=INT --batch
+[ "$landed" = 1 ] && grep -q "interrupted" "$out/shard-0.log" && ok ||
   bad "INT before the time limit: no run left pending with its checkpoint: $(tail -3 "$out/shard-0.log")"
-[ "$kill_landed" = 1 ] && [ "$(q "$out/shard-1.sqlite" "$running_checkpointed")" -gt 0 ] && ok ||
-  bad "KILL: no run left running with its checkpoint in shard 1: $(tail -3 "$out/shard-1.log")"
+signal_once_checkpointed "$out/shard-1.sqlite" 1 "$running_checkpointed" --signal=KILL
+[ "$landed" = 1 ] && ok || bad "KILL: no run left running with its checkpoint in shard 1: $(tail -3 "$out/shard-1.log")"
 
 # The merge jobs go on until every run is final.
 for _ in $(seq 1 900); do
