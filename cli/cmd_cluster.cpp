@@ -212,7 +212,7 @@ void add_slurm_command(CLI::App& app) {
     if (o->out.empty()) {
       std::cout << s.str();
     } else {
-      std::ofstream(o->out) << s.str();
+      write_output_file("--out", o->out, s.str());
       std::filesystem::permissions(o->out, std::filesystem::perms::owner_exec, std::filesystem::perm_options::add);
       std::fprintf(stderr, "wrote %s: sbatch %s\n", o->out.c_str(), o->out.c_str());
     }

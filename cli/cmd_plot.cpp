@@ -64,6 +64,7 @@ void add_common(CLI::App* cmd, PhaseOptions& o, bool metric) {
   cmd->add_flag("--no-arrows", o.no_arrows, "No density-wave direction arrows");
   cmd->add_option("--range", o.range, "Colour range LO:HI (default: the data's)");
   add_cells_options(cmd, o);
+  cmd->add_option("--csv", o.csv, "Also write the numbers behind the figure: panel,x,y,value");
   add_out_option(cmd, o.out);
 }
 
@@ -114,13 +115,14 @@ void add_fundamental_plot_command(CLI::App* plot) {
 }
 
 void add_spacetime_plot_command(CLI::App* plot) {
-  struct O { std::string db, run, out; int species = -1; double vmax = 0; };
+  struct O { std::string db, run, out, csv; int species = -1; double vmax = 0; };
   auto o = std::make_shared<O>();
   auto* cmd = plot->add_subcommand("spacetime", "Space-time density maps n_s(z, t) of one run (paper Fig. 4)");
   add_db_option(cmd, o->db);
   cmd->add_option("--run", o->run, "Run id")->required();
   cmd->add_option("--species", o->species, "Only this species (default: every species, one panel each)");
   cmd->add_option("--vmax", o->vmax, "Upper end of the colour scale [1/m] (default: 99th percentile)");
+  cmd->add_option("--csv", o->csv, "Also write the maps drawn: species,time,z,density (one line per bin and sample)");
   add_out_option(cmd, o->out);
   cmd->callback([o]() {
     check_out(o->out);
@@ -150,6 +152,18 @@ void add_spacetime_plot_command(CLI::App* plot) {
       f.panels.push_back({buf, maps[static_cast<std::size_t>(s)]});
     }
     plot::render_spacetime(o->out, f);
+    if (!o->csv.empty()) {
+      std::ostringstream t;
+      t.precision(7);  // the maps hold float32 values
+      t << "species,time,z,density\n";
+      for (int sp = 0; sp < static_cast<int>(maps.size()); ++sp) {
+        if (o->species >= 0 && sp != o->species) continue;
+        const auto& m = maps[static_cast<std::size_t>(sp)];
+        for (int r = 0; r < m.rows; ++r)
+          for (int b = 0; b < m.cols; ++b) t << sp << ',' << m.time(r) << ',' << m.z0 + b * m.dz << ',' << m.at(r, b) << '\n';
+      }
+      write_output_file("--csv", o->csv, t.str());
+    }
     std::printf("wrote %s (%zu panels)\n", o->out.c_str(), f.panels.size());
   });
 }
@@ -170,6 +184,7 @@ void add_vfd_plot_command(CLI::App* plot) {
   cmd->add_flag("--no-values", o->no_values, "Do not print the value in each cell");
   cmd->add_option("--range", o->range, "Colour range LO:HI (campaign mode; default: the data's lowest to highest value)");
   add_cells_options(cmd, *o);
+  cmd->add_option("--csv", o->csv, "Also write the numbers behind the figure (--run: time,vfd,vfd_random,lacey)");
   add_out_option(cmd, o->out);
   cmd->callback([o, run]() {
     if (run->empty()) {
@@ -189,6 +204,14 @@ void add_vfd_plot_command(CLI::App* plot) {
     std::snprintf(buf, sizeof buf, "; cells of %.3g mm (%d), window mean VFD %.3f, Lacey %.3f", 1e3 * s.cell_width, s.cells,
                   s.vfd_mean, s.lacey_mean);
     plot::render_segregation_time(o->out, "run " + *run + ": segregation", scene_text(r.scene) + buf, s);
+    if (!o->csv.empty()) {
+      std::ostringstream t;
+      t.precision(10);
+      t << "time,vfd,vfd_random,lacey\n";
+      for (std::size_t k = 0; k < s.time.size(); ++k)
+        t << s.time[k] << ',' << s.vfd[k] << ',' << s.vfd_random[k] << ',' << s.lacey[k] << '\n';
+      write_output_file("--csv", o->csv, t.str());
+    }
     std::printf("wrote %s\n", o->out.c_str());
   });
 }

@@ -186,10 +186,7 @@ void plot_across(const AcrossOptions& o) {
     f.facets.push_back(std::move(facet));
   }
   plot::render_phase(o.out, f);
-  if (!o.csv.empty()) {
-    std::ofstream csv(o.csv);
-    if (!(csv << table.str())) throw InputError({{"--csv", o.csv, "cannot write this file"}});
-  }
+  if (!o.csv.empty()) write_output_file("--csv", o.csv, table.str());
   std::printf("wrote %s (%zu panels, %zu campaigns)\n", o.out.c_str(), f.facets.size(), names.size());
 }
 
@@ -265,10 +262,7 @@ void plot_radial(const RadialOptions& o) {
       "(bins of equal cross-section area; a grain's centre reaches r = R - d/2)";
   const int columns = std::min<int>(3, static_cast<int>(panels.size()));
   plot::render_panels(o.out, title, subtitle, panels, columns, o.overlay ? 640 : 420, o.overlay ? 360 : 300);
-  if (!o.csv.empty()) {
-    std::ofstream csv(o.csv);
-    if (!(csv << table.str() && csv.flush())) throw InputError({{"--csv", o.csv, "cannot write this file"}});
-  }
+  if (!o.csv.empty()) write_output_file("--csv", o.csv, table.str());
   std::printf("wrote %s (%zu runs)\n", o.out.c_str(), o.runs.size());
 }
 

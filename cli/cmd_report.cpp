@@ -367,9 +367,7 @@ void write_report(const std::string& db_path, const std::string& campaign, const
   add_replicates(rep, c);
   add_run_tables(rep, store, c.name);
 
-  std::ofstream f(out);
-  if (!(f << rep.document("pipeflow report: campaign " + c.name)))
-    throw InputError({{"--out", out, "cannot write"}});
+  write_output_file("--out", out, rep.document("pipeflow report: campaign " + c.name));
 }
 
 }  // namespace

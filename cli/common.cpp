@@ -37,11 +37,13 @@ std::shared_ptr<RunLock> lock_results(const std::string& path) {
   return std::make_shared<RunLock>(path);
 }
 
-std::string csv_cell(const std::string& s) {
-  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
+void write_output_file(const std::string& option, const std::string& path, const std::string& text) {
+  try {
+    write_text_file(path, text);
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what(), prefix = "cannot write " + path + ": ";
+    throw InputError({{option, path, "cannot write this file: " + (what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what)}});
+  }
 }
 
 std::string resolve_campaign(const db::Reader& store, const std::string& name, const std::string& db_path,

@@ -1,5 +1,5 @@
 // What several commands repeat, written once: opening a results file with one error message,
-// resolving --campaign, loading a finished run, a CSV field, and the closing summary of a campaign's session.
+// resolving --campaign, loading a finished run, writing an output file, and the closing summary of a campaign's session.
 #pragma once
 #include <map>
 #include <memory>
@@ -9,6 +9,7 @@
 #include "db/store.hpp"
 #include "engine/scene.hpp"
 #include "sweep/scheduler.hpp"
+#include "sweep/text_file.hpp"
 
 namespace pipeflow {
 
@@ -40,9 +41,9 @@ struct StoredRun {
 StoredRun load_done_run(const db::Reader& store, const std::string& id, const std::string& db_path,
                         bool with_maps = true, const std::string& option = "--run");
 
-/// One CSV field (RFC 4180): quoted, with its quotes doubled, when it holds a comma, a quote or a
-/// line break; as it is otherwise.
-std::string csv_cell(const std::string& s);
+/// `text` written whole to `path` (sweep/text_file.hpp), or an InputError naming `option` = path
+/// with the reason (a missing folder, a full disk, no permission).
+void write_output_file(const std::string& option, const std::string& path, const std::string& text);
 
 /// The closing lines of `run`, `resume` and `shard` (what happened to each run of this session,
 /// and how to continue) and their exit code: 0 all done, 1 some runs failed or the results file

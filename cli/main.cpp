@@ -34,8 +34,11 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    // --help and --version are "errors" that succeed; every other one is bad input (exit 2).
-    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+    // --help and --version are "errors" that succeed, and a command's own exit code (status
+    // --all-done, a session's closing report) comes as a CLI::RuntimeError; every other one is a
+    // usage error: bad input (exit 2).
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success) || dynamic_cast<const CLI::RuntimeError*>(&e))
+      return app.exit(e);
     std::fprintf(stderr, "error: %s\n", pipeflow::usage_error_text(app, e).c_str());
     return 2;
   } catch (const pipeflow::InputError& e) {

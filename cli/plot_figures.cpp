@@ -13,6 +13,8 @@
 #include "engine/scene_error.hpp"
 #include "sweep/replicate_table.hpp"
 
+#include <sstream>
+
 namespace pipeflow {
 namespace {
 
@@ -81,6 +83,14 @@ plot::PhaseFigure phase_figure(const CampaignData& c, const Selection& s, const 
   f.xlabel = axis_title(x);
   f.ylabel = axis_title(y);
   f.metric_label = metric_title(metric);
+  if (metric == "regime") {  // a category: named swatches, not a scale with ticks at 1.5 and 2.5
+    f.metric_label = "flow regime";
+    for (int code = 0; const auto r = analysis::regime_from_code(code); ++code) {
+      std::string name = analysis::regime_name(*r);
+      std::replace(name.begin(), name.end(), '_', ' ');
+      f.categories.push_back(name);
+    }
+  }
   const std::vector<std::string> facets = facet.empty() ? std::vector<std::string>{""} : s.levels.at(facet);
   const auto& xl = s.levels.at(x);
   const auto& yl = s.levels.at(y);
@@ -189,6 +199,28 @@ void require_metric(const CampaignData& c, const std::string& metric, const char
                                          (known.empty() ? "none yet: no run is done" : known) + ")"}});
 }
 
+namespace {
+
+/// The numbers behind a phase diagram: one line per cell (or per run of nearest-point cells).
+std::string phase_csv(const plot::PhaseFigure& f, const std::string& x, const std::string& y, const std::string& metric) {
+  std::ostringstream t;
+  t.precision(10);
+  t << "panel," << csv_cell(x) << ',' << csv_cell(y) << ',' << csv_cell(metric) << '\n';
+  for (const auto& p : f.facets) {
+    if (!p.points.empty()) {
+      for (const auto& q : p.points) t << csv_cell(p.title) << ',' << q.x << ',' << q.y << ',' << q.value << '\n';
+      continue;
+    }
+    for (std::size_t j = 0; j < p.ylevels.size(); ++j)
+      for (std::size_t i = 0; i < p.xlevels.size(); ++i)
+        t << csv_cell(p.title) << ',' << csv_cell(p.xlevels[i]) << ',' << csv_cell(p.ylevels[j]) << ','
+          << p.values[j * p.xlevels.size() + i] << '\n';
+  }
+  return t.str();
+}
+
+}  // namespace
+
 std::string write_phase(const db::Reader& store, const PhaseOptions& o, const std::string& metric, const std::string& what) {
   check_out(o.out);
   if (o.y.empty()) throw InputError({{"--y", "", "a phase diagram needs a second grid axis (--y)"}});
@@ -211,6 +243,7 @@ std::string write_phase(const db::Reader& store, const PhaseOptions& o, const st
   f.title = "campaign " + c.name + ": " + what;
   f.subtitle = fixed_text(c, s, {o.x, o.y, o.facet});
   plot::render_phase(o.out, f);
+  if (!o.csv.empty()) write_output_file("--csv", o.csv, phase_csv(f, o.x, o.y, metric));
   char buf[512];
   std::snprintf(buf, sizeof buf, "wrote %s (%s over %s x %s, %zu runs%s)", o.out.c_str(), metric.c_str(), o.x.c_str(),
                 o.y.c_str(), s.rows.size(), points ? ", nearest-point cells" : "");
@@ -235,10 +268,7 @@ std::string write_fundamental(const db::Reader& store, const FundamentalOptions&
                            fixed_text(c, s, varying) + (fixed_text(c, s, varying).empty() ? "" : "; ") +
                                "filled circles: measured wave speed of runs in the density_waves regime",
                            t.facets);
-  if (!o.csv.empty()) {
-    std::ofstream file(o.csv);
-    if (!(file << t.csv)) throw InputError({{"--csv", o.csv, "cannot write"}});
-  }
+  if (!o.csv.empty()) write_output_file("--csv", o.csv, t.csv);
   return t.csv;
 }
 

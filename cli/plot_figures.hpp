@@ -22,6 +22,7 @@ struct PhaseOptions {
   /// auto: nearest-point cells when the point set is not a full grid of two numeric axes (a
   /// refined campaign), else equal grid cells; grid; voronoi.
   std::string cells = "auto";
+  std::string csv;  ///< also write the cells (panel,x,y,value) to this file
   /// The result whose changes the boundary line marks in nearest-point cells: "" = the refine
   /// block's `by` (none without one), "none", regime_name, or a numeric result.
   std::string boundary;

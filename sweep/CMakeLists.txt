@@ -1,7 +1,7 @@
 # pipeflow_sweep: the workflow — campaign specs and grids, canonical run ids, the scene runner, the
 # run driver, the TBB scheduler with its single writer, and the MPI mode with its wire format.
 # Links the engine, the store and the analysis library; neither CLI11 nor cairo (those are cli/'s).
-add_library(pipeflow_sweep scene_run.cpp spec.cpp campaign_runs.cpp cost_probe.cpp run_results.cpp run_export.cpp derived_results.cpp run_driver.cpp
+add_library(pipeflow_sweep scene_run.cpp spec.cpp campaign_runs.cpp cost_probe.cpp text_file.cpp run_results.cpp run_export.cpp derived_results.cpp run_driver.cpp
   process_deaths.cpp scheduler.cpp wire.cpp refine.cpp refine_spec.cpp refine_runs.cpp replicates.cpp replicate_spec.cpp
   replicate_runs.cpp replicate_table.cpp)
 target_include_directories(pipeflow_sweep PUBLIC ${PROJECT_SOURCE_DIR})

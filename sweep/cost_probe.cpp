@@ -23,17 +23,19 @@ ProbedRun probe_one(const Scene& scene, std::size_t index, double seconds) {
   const auto t0 = Clock::now();
   SceneRunner runner(scene);
   ProbedRun p{index, std::chrono::duration<double>(Clock::now() - t0).count(), 0};
-  // Step in small pieces until the budget is spent or the run ends; the first piece also warms
-  // the neighbour lists, so it is not counted.
+  // Step in small pieces until the budget is spent or the run ends, timing the whole of each
+  // advance (the steps and the samples they record, as a real run pays); the first piece also
+  // builds the neighbour lists, so it is not counted.
   const std::int64_t piece = std::max<std::int64_t>(10, scene.sample_every_steps() / 4);
   runner.advance(piece);
-  const double s0 = runner.stepping_seconds();
-  std::int64_t steps = 0;
-  while (!runner.finished() && runner.stepping_seconds() - s0 < seconds) {
-    runner.advance(piece);
-    steps += piece;
+  const auto s0 = Clock::now();
+  const std::int64_t first = runner.engine().step_count();
+  double spent = 0;
+  while (!runner.finished() && spent < seconds) {
+    runner.advance(piece);  // stops early at a sample: the steps are counted, not assumed
+    spent = std::chrono::duration<double>(Clock::now() - s0).count();
   }
-  const double spent = runner.stepping_seconds() - s0;
+  const std::int64_t steps = runner.engine().step_count() - first;
   if (spent > 0 && steps > 0) p.steps_per_second = static_cast<double>(runner.particles()) * steps / spent;
   return p;
 }

@@ -269,6 +269,21 @@ void colour_bar(cairo_t* cr, Rect r, double lo, double hi, Colormap m, const std
   text(cr, r.x + r.w + 12 + widest + 6, r.y + 0.5 * r.h, label, 12, HAlign::Centre, VAlign::Top, M_PI / 2);
 }
 
+void category_legend(cairo_t* cr, Rect r, const std::vector<std::string>& names, Colormap m, const std::string& label) {
+  const double k = static_cast<double>(names.size()), row = std::min(24.0, r.h / std::max(1.0, k));
+  text(cr, r.x, r.y + r.h - k * row - 6, label, 11, HAlign::Left, VAlign::Bottom, 0, true);
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const double y = r.y + r.h - (static_cast<double>(i) + 1) * row;
+    set_colour(cr, colour(m, (static_cast<double>(i) + 0.5) / k));
+    cairo_rectangle(cr, r.x, y + 3, r.w, row - 6);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_set_line_width(cr, 0.8);
+    cairo_stroke(cr);
+    text(cr, r.x + r.w + 6, y + 0.5 * row, names[i], 11, HAlign::Left, VAlign::Middle);
+  }
+}
+
 // ---------------------------------------------------------------- line panels
 namespace {
 void marker(cairo_t* cr, int kind, double x, double y, Rgb c) {

@@ -79,6 +79,10 @@ struct Scale {
 /// A vertical colour bar in r with ticks on its right and a rotated label beyond them.
 void colour_bar(cairo_t* cr, Rect r, double lo, double hi, Colormap m, const std::string& label);
 
+/// In place of a colour bar, for category codes 0 .. K-1 drawn on [-0.5, K - 0.5] of the map: one
+/// swatch per category, code 0 at the bottom, with its name, and the label above them.
+void category_legend(cairo_t* cr, Rect r, const std::vector<std::string>& names, Colormap m, const std::string& label);
+
 /// Data range of finite values; [0, 1] if none; widened if lo == hi.
 void finite_range(const std::vector<double>& v, double& lo, double& hi);
 

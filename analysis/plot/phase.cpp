@@ -171,7 +171,11 @@ void draw_cell(cairo_t* cr, const PhaseFigure& f, const PhaseFacet& p, int i, in
   }
   if (f.annotate && s >= 40 && std::isfinite(v) && m != CellMark::Jammed) {
     cairo_set_source_rgb(cr, ink, ink, ink);
-    text(cr, x0 + (dir ? 0.4 : 0.5) * cw, y0 + 0.5 * ch, number_text(v).substr(0, 7), std::min(10.0, s / 4.5), HAlign::Centre, VAlign::Middle);
+    const auto code = static_cast<std::size_t>(std::lround(v));
+    const std::string label =
+        f.categories.empty() ? number_text(v).substr(0, 7) : code < f.categories.size() ? f.categories[code] : "?";
+    text(cr, x0 + (dir ? 0.4 : 0.5) * cw, y0 + 0.5 * ch, fit_text(cr, label, std::min(10.0, s / 4.5), 0.9 * cw),
+         std::min(10.0, s / 4.5), HAlign::Centre, VAlign::Middle);
   }
 }
 
@@ -414,7 +418,9 @@ void render_phase(const std::string& path, const PhaseFigure& f) {
   Canvas canvas(path, l.width, l.head + l.rows * l.fh + l.legend + 10 + (roomy ? 14 : 0));
   cairo_t* cr = canvas.cr();
   ColourRange range{f.lo, f.hi};
-  if (!f.fixed_range) {
+  const double codes = static_cast<double>(f.categories.size());
+  if (!f.categories.empty()) range = {-0.5, codes - 0.5};  // code k at the middle of its 1/K of the map
+  else if (!f.fixed_range) {
     std::vector<double> all;
     for (const auto& x : f.facets) {
       all.insert(all.end(), x.values.begin(), x.values.end());
@@ -428,8 +434,9 @@ void render_phase(const std::string& path, const PhaseFigure& f) {
   cairo_translate(cr, shift, 0);
   SymbolsUsed used;
   for (int k = 0; k < static_cast<int>(f.facets.size()); ++k) draw_facet(cr, f, k, l, range, used);
-  colour_bar(cr, Rect{20 + l.columns * l.fw - 4, l.head + l.top, 16, std::min(l.ah, l.rows * l.fh - l.top - l.bottom)},
-             range.lo, range.hi, f.colormap, f.metric_label);
+  const Rect bar{20 + l.columns * l.fw - 4, l.head + l.top, 16, std::min(l.ah, l.rows * l.fh - l.top - l.bottom)};
+  if (f.categories.empty()) colour_bar(cr, bar, range.lo, range.hi, f.colormap, f.metric_label);
+  else category_legend(cr, bar, f.categories, f.colormap, f.metric_label);
   const double legend_x = 10 + l.left - shift + 10;
   draw_symbol_legend(cr, f, used, legend_x, canvas.height() - 12, canvas.width() - shift - legend_x - 10, roomy);
   canvas.finish();

@@ -53,6 +53,9 @@ struct PhaseFigure {
   std::string boundary_label;   ///< what the boundary line separates, for the legend ("" : no line)
   /// What the arrows mean, for the legend ("": density waves with / against the flow).
   std::string direction_legend;
+  /// Non-empty: the values are category codes 0 .. size() - 1 (e.g. the flow regime), drawn with
+  /// one colour each, a legend of named swatches instead of the colour bar, and the name in the cell.
+  std::vector<std::string> categories;
 };
 
 void render_phase(const std::string& path, const PhaseFigure& f);
