@@ -10,6 +10,7 @@
 #include <random>
 
 #include "analysis/core_share.hpp"
+#include "synthetic_radial.hpp"
 
 namespace pipeflow::analysis {
 namespace {
@@ -23,22 +24,8 @@ constexpr double kWCore = 0.25;
 const double kWSmall = std::pow((kR - kDs / 2) / kR, 2), kWLarge = std::pow((kR - kDl / 2) / kR, 2);
 constexpr double kVs = kDs * kDs * kDs, kVl = kDl * kDl * kDl;
 
-void add_row(DensityMap& m, const std::vector<double>& w) {
-  const double dz = kR * kR / kBins;
-  if (m.cols == 0) m.cols = kBins, m.dz = dz, m.z0 = 0.5 * dz, m.dt = 0.01;
-  std::vector<double> row(kBins, 0.0);
-  for (double x : w)
-    row[static_cast<std::size_t>(std::clamp(static_cast<int>(x * kBins), 0, kBins - 1))] +=
-        1 / (std::numbers::pi * dz * kL);
-  m.data.insert(m.data.end(), row.begin(), row.end());
-  ++m.rows;
-}
-
-std::vector<double> even(int n, double lo, double hi) {
-  std::vector<double> w;
-  for (int i = 0; i < n; ++i) w.push_back(lo + (hi - lo) * (i + 0.5) / n);
-  return w;
-}
+void add_row(DensityMap& m, const std::vector<double>& w) { synthetic::add_radial_row(m, w, kR, kL, kBins); }
+std::vector<double> even(int n, double lo, double hi) { return synthetic::evenly(n, lo, hi); }
 
 CoreShare one_row(const std::vector<double>& small, const std::vector<double>& large) {
   DensityMap a, b;

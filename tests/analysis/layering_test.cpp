@@ -12,6 +12,7 @@
 #include "analysis/batch_means.hpp"
 #include "analysis/layering.hpp"
 #include "analysis/radial_segregation.hpp"
+#include "synthetic_radial.hpp"
 
 namespace pipeflow::analysis {
 namespace {
@@ -24,22 +25,8 @@ constexpr int kBins = 36;
 const double kWLarge = kReachLarge * kReachLarge / (kR * kR);  // 0.64
 const double kWSmall = kReachSmall * kReachSmall / (kR * kR);  // 0.81
 
-void add_row(DensityMap& m, const std::vector<double>& w) {
-  const double dz = kR * kR / kBins;
-  if (m.cols == 0) m.cols = kBins, m.dz = dz, m.z0 = 0.5 * dz, m.dt = 0.01;
-  std::vector<double> row(kBins, 0.0);
-  for (double x : w)
-    row[static_cast<std::size_t>(std::clamp(static_cast<int>(x * kBins), 0, kBins - 1))] +=
-        1 / (std::numbers::pi * dz * kL);
-  m.data.insert(m.data.end(), row.begin(), row.end());
-  ++m.rows;
-}
-
-std::vector<double> even(int n, double lo, double hi) {
-  std::vector<double> w;
-  for (int i = 0; i < n; ++i) w.push_back(lo + (hi - lo) * (i + 0.5) / n);
-  return w;
-}
+void add_row(DensityMap& m, const std::vector<double>& w) { synthetic::add_radial_row(m, w, kR, kL, kBins); }
+std::vector<double> even(int n, double lo, double hi) { return synthetic::evenly(n, lo, hi); }
 
 /// Half the grains even over [0, reach_w], half in the band [band_lo, reach_w] at the wall.
 std::vector<double> layered(int n, double reach_w, double band_lo) {

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "analysis/radial_segregation.hpp"
+#include "synthetic_radial.hpp"
 
 namespace pipeflow::analysis {
 namespace {
@@ -18,29 +19,8 @@ constexpr double kR = 0.006, kL = 1.0;
 constexpr double kReachLarge = kR - 0.0012, kReachSmall = kR - 0.0009;
 constexpr int kBins = 25;
 
-/// One row of a radial map from grains' w = rho^2 / R^2, binned as the engine's recorder does:
-/// bin floor(w bins), value 1 / (pi (R^2 / bins) L) per grain [1/m^3].
-void add_row(DensityMap& m, const std::vector<double>& w) {
-  const double dz = kR * kR / kBins;
-  if (m.cols == 0) {
-    m.cols = kBins;
-    m.dz = dz;
-    m.z0 = 0.5 * dz;
-    m.dt = 0.01;
-  }
-  std::vector<double> row(kBins, 0.0);
-  for (double x : w) row[static_cast<std::size_t>(std::clamp(static_cast<int>(x * kBins), 0, kBins - 1))] +=
-      1 / (std::numbers::pi * dz * kL);
-  m.data.insert(m.data.end(), row.begin(), row.end());
-  ++m.rows;
-}
-
-/// n grains evenly spread in w over [lo, hi] (a deterministic uniform density in area).
-std::vector<double> even(int n, double lo, double hi) {
-  std::vector<double> w;
-  for (int i = 0; i < n; ++i) w.push_back(lo + (hi - lo) * (i + 0.5) / n);
-  return w;
-}
+void add_row(DensityMap& m, const std::vector<double>& w) { synthetic::add_radial_row(m, w, kR, kL, kBins); }
+std::vector<double> even(int n, double lo, double hi) { return synthetic::evenly(n, lo, hi); }
 
 RadialSegregation of_rows(const std::vector<double>& small, const std::vector<double>& large) {
   DensityMap a, b;

@@ -22,6 +22,21 @@ RunInput base_input() {
   return in;
 }
 
+/// A radial map over R = 6 mm in 25 bins of equal area (as the engine records D = 12 mm), the same
+/// at every sample of `in`: `per_bin` grains in each of bins [from, to), none elsewhere.
+DensityMap uniform_radial_map(const RunInput& in, int from, int to, double per_bin) {
+  const double R = 0.006, dz = R * R / 25, per_grain = 1 / (std::numbers::pi * dz * in.length);
+  DensityMap m;
+  m.rows = static_cast<int>(in.time.size());
+  m.cols = 25;
+  m.dt = 0.002;
+  m.dz = dz;
+  m.z0 = 0.5 * dz;
+  for (int r = 0; r < m.rows; ++r)
+    for (int c = 0; c < 25; ++c) m.data.push_back(c >= from && c < to ? per_bin * per_grain : 0.0);
+  return m;
+}
+
 TEST(RunAnalysis, FreeFallRun) {
   RunInput in = base_input();
   for (double t : in.time) in.mass_flux.push_back(in.mass * 9.81 * t / in.length);
@@ -134,20 +149,8 @@ TEST(RunAnalysis, ThreeSpeciesCompareTheSmallestWithTheLargest) {
   in.species_maps = {axial_map(in, [](int, int c) { return c >= 50 ? 400.0 : 0.0; }),
                      axial_map(in, [](int, int c) { return c < 50 ? 800.0 : 0.0; }),
                      axial_map(in, [](int, int) { return 300.0; })};
-  // Radial: the smallest at the wall, the largest on the axis, the middle one evenly: 25 bins of
-  // R = 6 mm; counts chosen per bin so that the density is uniform over the bins used.
-  const double R = 0.006, dz = R * R / 25, per_grain = 1 / (3.141592653589793 * dz * in.length);
-  auto radial = [&](int from, int to, double per_bin) {
-    DensityMap m;
-    m.rows = static_cast<int>(in.time.size());
-    m.cols = 25;
-    m.dt = 0.002;
-    m.dz = dz;
-    m.z0 = 0.5 * dz;
-    for (int r = 0; r < m.rows; ++r)
-      for (int c = 0; c < 25; ++c) m.data.push_back(c >= from && c < to ? per_bin * per_grain : 0.0);
-    return m;
-  };
+  // Radial: the smallest at the wall, the largest on the axis, the middle one evenly.
+  auto radial = [&](int from, int to, double per_bin) { return uniform_radial_map(in, from, to, per_bin); };
   // Reach of the centres: w_reach = (R - r)^2 / R^2 = 0.64 (2.4 mm), 0.81 (1.2 mm): bins [0, 16)
   // and [0, 20.25). Smallest over bins [15, 20) (u from 0.6 / 0.81 to 0.8 / 0.81), largest over [0, 8).
   in.radial_maps = {radial(0, 8, 40), radial(15, 20, 80), radial(0, 18, 10)};
@@ -184,16 +187,7 @@ TEST(RunAnalysis, OneSpeciesGetsItsMeanU) {
   RunInput in = base_input();
   in.mass_flux.assign(in.time.size(), 0.03);
   in.species_diameters = {0.0024};
-  const double R = 0.006, dz = R * R / 25;
-  DensityMap m;
-  m.rows = static_cast<int>(in.time.size());
-  m.cols = 25;
-  m.dt = 0.002;
-  m.dz = dz;
-  m.z0 = 0.5 * dz;
-  for (int r = 0; r < m.rows; ++r)
-    for (int c = 0; c < 25; ++c) m.data.push_back(c < 16 ? 1e6 : 0.0);
-  in.radial_maps = {m};
+  in.radial_maps = {uniform_radial_map(in, 0, 16, 40)};
   const auto out = analyze_run(in);
   EXPECT_NEAR(out.at("radial_u_s0"), 0.5, 1e-9);
   EXPECT_NEAR(out.at("radial_u_stderr_s0"), 0.0, 1e-9);
