@@ -231,6 +231,13 @@ Scene scene_from_json(const Json& j, const std::string& prefix) {
     s.stop.jam_flux = r.number("jam_flux", s.stop.jam_flux);
     r.finish();
   }
+  {
+    ObjectReader r(top.raw("output"), top.child_path("output"), issues);
+    const std::int64_t every = r.integer("vtk_every", 0);
+    if (every < 0) r.issue("vtk_every", "must be a whole number of steps >= 0 (0: no snapshots)");
+    s.output.vtk_every = std::max<std::int64_t>(every, 0);
+    r.finish();
+  }
   top.finish();
   if (issues.empty() && s.time.dt_auto) {
     // Resolved only from valid inputs; a non-finite result is reported by validate_scene.
@@ -468,6 +475,9 @@ Json scene_to_json(const Scene& s) {
     if (s.time.impact_speed > 0) j["time"]["impact_speed"] = s.time.impact_speed;
   }
   j["stop"] = {{"flux_stderr", s.stop.flux_stderr}, {"jam_time", s.stop.jam_time}, {"jam_flux", s.stop.jam_flux}};
+  // Only when asked for: a scene without snapshots keeps the canonical text, hence the run id, it
+  // had before the key existed.
+  if (s.output.vtk_every > 0) j["output"] = {{"vtk_every", s.output.vtk_every}};
   return j;
 }
 

@@ -75,6 +75,12 @@ struct StopSettings {
   double jam_flux = 1e-6;  ///< flux below which the pipe counts as jammed [kg/s]
 };
 
+/// What a run writes besides its results. Not physics: reading it never changes a result, and its
+/// default is left out of the canonical scene (scene_to_json), so run ids of scenes without it stay.
+struct OutputSettings {
+  std::int64_t vtk_every = 0;  ///< a ParaView snapshot of the grains every this many steps (0: none)
+};
+
 struct Scene {
   ContactModel contact_model = ContactModel::Brilliantov;
   Material material;
@@ -84,6 +90,7 @@ struct Scene {
   Initial initial;
   TimeSettings time;
   StopSettings stop;
+  OutputSettings output;
 
   double d_ref() const;            ///< largest species diameter [m]
   double d_min() const;            ///< smallest species diameter [m]
