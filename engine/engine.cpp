@@ -33,6 +33,21 @@ Engine::Engine(Scene scene, Particles p, std::vector<TextureSphere> texture, dou
 
 std::int64_t Engine::neighbor_builds() const { return neighbors().builds; }
 
+std::vector<std::uint32_t> Engine::contact_counts() const {
+  const NeighborList& nl = neighbors();
+  std::vector<std::uint32_t> n(p_.size(), 0);
+  for (std::size_t i = 0; i + 1 < nl.start.size() && i < n.size(); ++i)
+    for (std::uint32_t k = nl.start[i]; k < nl.start[i + 1]; ++k)
+      if (nl.touch[k]) {
+        ++n[i];
+        ++n[nl.partner[k]];
+      }
+  for (std::size_t i = 0; i + 1 < nl.tstart.size() && i < n.size(); ++i)
+    for (std::uint32_t k = nl.tstart[i]; k < nl.tstart[i + 1]; ++k) n[i] += nl.ttouch[k] ? 1u : 0u;
+  for (std::size_t i = 0; i < p_.wall_touch.size() && i < n.size(); ++i) n[i] += p_.wall_touch[i] ? 1u : 0u;
+  return n;
+}
+
 void Engine::set_time_step(double dt, double t) {
   // v_{n-1/2} = v_n - h_old/2 a_n  ->  v_n - h_new/2 a_n: add (h_old - h_new)/2 a_n.
   const double shift = 0.5 * (dt_ - dt);

@@ -97,6 +97,10 @@ class Engine {
     wall_impulse_z_ = 0;
   }
   std::int64_t neighbor_builds() const;
+  /// Contacts of each grain slot as of the last force evaluation: touching grains, the cylinder
+  /// wall and texture spheres, from the touch flags the force loop keeps (for snapshots; reads
+  /// only, so a run that asks for it keeps its bits).
+  std::vector<std::uint32_t> contact_counts() const;
   /// Neighbour-list rebuild criterion of this run (neighbors.hpp). Default: BulkRelative when the
   /// wall has no texture, else BulkRelativeTextured. Setting BulkRelative on a textured wall throws
   /// std::invalid_argument. Absolute is the general path the bulk criterion is tested against.
