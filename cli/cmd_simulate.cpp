@@ -2,7 +2,6 @@
 #include <tbb/task_arena.h>
 
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 
 #include "engine/texture.hpp"
@@ -10,6 +9,7 @@
 #include "cli/run_files.hpp"
 #include "sweep/run_driver.hpp"
 #include "sweep/scene_run.hpp"
+#include "sweep/snapshot_series.hpp"
 
 namespace pipeflow {
 
@@ -27,7 +27,7 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--set", o->set, "Override a scene key, e.g. --set volume_fraction=0.3");
   cmd->add_flag("--json", o->json, "Print the summary as JSON on stdout");
   cmd->add_option("--out", o->out, "Write time series, density maps and the scene to this folder");
-  cmd->add_option("--vtk-every", o->vtk_every, "Write a VTK particle snapshot every N steps (needs --out)")
+  cmd->add_option("--vtk-every", o->vtk_every, "Write a ParaView snapshot every N steps into OUT/vtk (needs --out; default: the scene's output.vtk_every)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--quiet", o->quiet, "No progress lines on stderr");
   cmd->add_option("--threads", o->threads,
@@ -43,14 +43,13 @@ void add_simulate_command(CLI::App& app) {
     SchedulerOptions threads;  // 0: every core, as `run --threads 0`
     threads.threads = o->threads;
     hooks.threads = engine_threads(threads);
-    if (o->vtk_every > 0) {
-      std::filesystem::create_directories(o->out + "/vtk");
-      hooks.every_steps = o->vtk_every;
-      hooks.on_every = [o](const Engine& e) {
-        char name[64];
-        std::snprintf(name, sizeof name, "/vtk/grains_%012lld.vtk", static_cast<long long>(e.step_count()));
-        write_vtk_snapshot(o->out + name, e);
-      };
+    // Snapshots: --vtk-every, else the scene's output.vtk_every (written only with --out).
+    const std::int64_t vtk_every = o->vtk_every > 0 ? o->vtk_every : scene.output.vtk_every;
+    std::shared_ptr<SnapshotSeries> snapshots;
+    if (vtk_every > 0 && !o->out.empty()) {
+      snapshots = std::make_shared<SnapshotSeries>(o->out + "/vtk", vtk_every);
+      hooks.every_steps = vtk_every;
+      hooks.on_every = [snapshots](const Engine& e) { snapshots->maybe_write(e); };
     }
     // The run's threads: an arena of that many (TBB allows cores - 1 workers unless told more).
     tbb::global_control allow(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(hooks.threads));
@@ -58,7 +57,6 @@ void add_simulate_command(CLI::App& app) {
     RunOutcome run = arena.execute([&] { return run_scene(scene, hooks); });
     if (!o->out.empty()) {
       write_run_files(o->out, scene, run);
-      if (o->vtk_every > 0) write_vtk_texture(o->out + "/vtk/texture.vtk", run.texture);
     }
     const Json j = summary_to_json(run.summary);
     if (o->json) {

@@ -89,42 +89,4 @@ void write_run_files(const std::string& dir, const Scene& scene, const RunOutcom
   open_out(dir + "/summary.json") << summary_to_json(run.summary).dump(2) << '\n';
 }
 
-void write_vtk_snapshot(const std::string& path, const Engine& e) {
-  const Particles& p = e.particles();
-  auto f = open_out(path);
-  f.precision(9);
-  f << "# vtk DataFile Version 3.0\npipeflow grains t=" << e.time() << " s\nASCII\nDATASET POLYDATA\n";
-  f << "POINTS " << p.size() << " double\n";
-  for (std::size_t i = 0; i < p.size(); ++i) f << p.x[i].x() << ' ' << p.x[i].y() << ' ' << p.x[i].z() << '\n';
-  f << "VERTICES " << p.size() << ' ' << 2 * p.size() << '\n';
-  for (std::size_t i = 0; i < p.size(); ++i) f << "1 " << i << '\n';
-  f << "POINT_DATA " << p.size() << "\nSCALARS radius double 1\nLOOKUP_TABLE default\n";
-  for (double r : p.radius) f << r << '\n';
-  f << "SCALARS species int 1\nLOOKUP_TABLE default\n";
-  for (auto s : p.species) f << s << '\n';
-  f << "SCALARS id int 1\nLOOKUP_TABLE default\n";
-  for (auto i : p.id) f << i << '\n';
-  f << "VECTORS velocity double\n";
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const Vec3 v = e.velocity(i);
-    f << v.x() << ' ' << v.y() << ' ' << v.z() << '\n';
-  }
-  f << "VECTORS angular_velocity double\n";
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const Vec3 w = e.angular_velocity(i);
-    f << w.x() << ' ' << w.y() << ' ' << w.z() << '\n';
-  }
-}
-
-void write_vtk_texture(const std::string& path, const std::vector<TextureSphere>& tex) {
-  auto f = open_out(path);
-  f << "# vtk DataFile Version 3.0\npipeflow texture spheres\nASCII\nDATASET POLYDATA\n";
-  f << "POINTS " << tex.size() << " double\n";
-  for (const auto& t : tex) f << t.x.x() << ' ' << t.x.y() << ' ' << t.x.z() << '\n';
-  f << "VERTICES " << tex.size() << ' ' << 2 * tex.size() << '\n';
-  for (std::size_t i = 0; i < tex.size(); ++i) f << "1 " << i << '\n';
-  f << "POINT_DATA " << tex.size() << "\nSCALARS radius double 1\nLOOKUP_TABLE default\n";
-  for (const auto& t : tex) f << t.radius << '\n';
-}
-
 }  // namespace pipeflow

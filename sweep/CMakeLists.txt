@@ -3,7 +3,8 @@
 # Links the engine, the store and the analysis library; neither CLI11 nor cairo (those are cli/'s).
 add_library(pipeflow_sweep scene_run.cpp spec.cpp campaign_runs.cpp run_results.cpp run_export.cpp derived_results.cpp run_driver.cpp
   scheduler.cpp wire.cpp refine.cpp refine_spec.cpp refine_runs.cpp replicates.cpp replicate_spec.cpp
-  replicate_runs.cpp replicate_table.cpp)
+  replicate_runs.cpp replicate_table.cpp vtk_xml.cpp snapshot_series.cpp run_table.cpp
+  results_file.cpp)
 target_include_directories(pipeflow_sweep PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pipeflow_sweep PUBLIC pipeflow_engine pipeflow_analysis pipeflow_db TBB::tbb
   PRIVATE OpenSSL::Crypto pipeflow_version pipeflow_warnings)

@@ -9,6 +9,7 @@
 #include "engine/json_reader.hpp"
 #include "sweep/run_results.hpp"
 #include "sweep/scene_run.hpp"
+#include "sweep/snapshot_series.hpp"
 
 namespace pipeflow {
 
@@ -34,9 +35,19 @@ RunEnd drive_run(const std::string& run_id, const Scene& scene, const std::vecto
   auto last_checkpoint = Clock::now(), last_progress = Clock::now();
   std::int64_t counted = runner->engine().step_count();
   RunEnd end;
+  // Snapshots (output.vtk_every) stop the stepping at their steps, between steps: the engine's
+  // bits are those of a run without them.
+  std::unique_ptr<SnapshotSeries> snapshots;
+  if (scene.output.vtk_every > 0 && !opt.snapshot_db.empty()) {
+    snapshots = std::make_unique<SnapshotSeries>(snapshot_dir(opt.snapshot_db, run_id), scene.output.vtk_every);
+    snapshots->resume_at(runner->engine().time());
+    snapshots->maybe_write(runner->engine());
+  }
   while (true) {
     runner->set_threads(sink.threads());
-    if (!runner->advance()) break;
+    const bool more = runner->advance(snapshots ? snapshots->steps_to_next(runner->engine().step_count()) : INT64_MAX);
+    if (snapshots) snapshots->maybe_write(runner->engine());
+    if (!more) break;
     const std::int64_t step = runner->engine().step_count();
     sink.advanced(grains * static_cast<double>(step - counted));
     counted = step;

@@ -275,8 +275,9 @@ RunOutcome run_scene(const Scene& scene, const RunHooks& hooks) {
                    runner.engine().time(), scene.time.duration, 100 * frac, rate,
                    eta_text(runner.stepping_seconds() / frac * (1 - frac)).c_str());
     }
-    if (!more) break;
+    if (!more || (hooks.stop && hooks.stop())) break;
   }
+  if (hooks.on_end) hooks.on_end(runner);
   return RunOutcome{runner.summary(), runner.recorder(), runner.texture(), runner.initial()};
 }
 

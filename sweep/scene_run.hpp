@@ -110,6 +110,10 @@ struct RunHooks {
   double progress_seconds = 0;
   /// Threads inside the run (Engine::set_threads), on the calling TBB arena.
   int threads = 1;
+  /// Asked after every advance: true stops the run there (the Python module's Ctrl-C).
+  std::function<bool()> stop;
+  /// Called once with the runner when the run ends (the Python module stores results_of it).
+  std::function<void(const SceneRunner&)> on_end;
 };
 
 struct RunOutcome {

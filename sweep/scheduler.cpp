@@ -41,6 +41,7 @@ void install_stop_handlers() {
   std::signal(SIGTERM, on_signal);
 }
 bool stop_requested() { return g_signals.load() > 0; }
+void clear_stop_requests() { g_signals.store(0); }
 
 // ------------------------------------------------------------------------------ run lock
 RunLock::RunLock(const std::string& db_path) {
@@ -319,10 +320,12 @@ SchedulerReport run_campaign(const std::string& db_path, const std::string& camp
   SchedulerReport report;
   std::vector<QueuedRun> queue = prepare_queue(store, campaign, opt, &report.failed);
   const int threads = engine_threads(opt);
+  SchedulerOptions with_snapshots = opt;
+  with_snapshots.snapshot_db = db_path;
   std::fprintf(stderr, "pipeflow: %zu runs to do on %d threads (database %s)\n", queue.size(), threads,
                db_path.c_str());
   if (queue.empty()) return report;
-  LocalCampaign local(store, std::move(queue), db_path, opt);
+  LocalCampaign local(store, std::move(queue), db_path, with_snapshots);
   SchedulerReport r = local.run(threads);
   r.failed += report.failed;
   return r;

@@ -15,6 +15,9 @@ struct SchedulerOptions {
   bool live = false;              ///< live progress line (a terminal) instead of log lines
   double log_every = 10;          ///< seconds between log lines when not live
   double worker_timeout = 60;     ///< MPI mode: a worker rank silent this long [s] is taken for dead
+  /// Where runs whose scene asks for snapshots (output.vtk_every) write them: run_campaign sets
+  /// it beside the results file (snapshot_dir); empty: no snapshots.
+  std::string snapshot_db;
 };
 
 struct SchedulerReport {
@@ -54,5 +57,8 @@ class RunLock {
 /// the second exits at once (nothing is lost beyond the last checkpoint).
 void install_stop_handlers();
 bool stop_requested();
+/// Forgets earlier Ctrl-Cs, so that a process can run a campaign again after one stopped (the
+/// Python module: pipeflow.run after a KeyboardInterrupt).
+void clear_stop_requests();
 
 }  // namespace pipeflow
