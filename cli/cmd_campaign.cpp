@@ -9,7 +9,6 @@
 #include <sstream>
 #include <thread>
 
-#include "analysis/regime.hpp"
 #include "db/store.hpp"
 #include "cli/commands.hpp"
 #include "cli/common.hpp"
@@ -19,6 +18,7 @@
 #include "sweep/replicate_spec.hpp"
 #include "sweep/replicate_table.hpp"
 #include "sweep/run_export.hpp"
+#include "sweep/run_table.hpp"
 #include "sweep/scene_run.hpp"
 #include "sweep/scheduler.hpp"
 #include "sweep/spec.hpp"
@@ -101,21 +101,6 @@ void print_table(const db::Table& t, const std::string& format) {
     for (std::size_t c = 0; c < row.size(); ++c) cell(text_of(row[c]), c);
     std::cout << "\n";
   }
-}
-
-/// Adds a text column `regime_name` right after a numeric `regime` column (docs/analysis.md).
-db::Table with_regime_names(db::Table t) {
-  const auto it = std::find(t.columns.begin(), t.columns.end(), "regime");
-  if (it == t.columns.end()) return t;
-  const auto k = static_cast<std::size_t>(it - t.columns.begin());
-  t.columns.insert(t.columns.begin() + static_cast<std::ptrdiff_t>(k + 1), "regime_name");
-  for (auto& row : t.rows) {
-    db::Value name = nullptr;
-    if (const double* d = std::get_if<double>(&row[k]))
-      if (auto r = analysis::regime_from_code(*d)) name = std::string(analysis::regime_name(*r));
-    row.insert(row.begin() + static_cast<std::ptrdiff_t>(k + 1), name);
-  }
-  return t;
 }
 
 /// The options `run` and `resume` share, and the scheduler options they make.

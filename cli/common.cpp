@@ -25,18 +25,6 @@ db::Store open_results_to_write(const std::string& path, const std::string& opti
   return db::Store::open(path);
 }
 
-db::Store create_results(const std::string& path) {
-  const auto parent = std::filesystem::path(path).parent_path();
-  if (!parent.empty()) std::filesystem::create_directories(parent);
-  return db::Store::open(path, {.create = true});
-}
-
-std::shared_ptr<RunLock> lock_results(const std::string& path) {
-  const auto parent = std::filesystem::path(path).parent_path();
-  if (!parent.empty()) std::filesystem::create_directories(parent);
-  return std::make_shared<RunLock>(path);
-}
-
 std::string resolve_campaign(const db::Reader& store, const std::string& name, const std::string& db_path,
                              bool empty_means_all) {
   const auto names = store.campaigns();

@@ -8,6 +8,7 @@
 
 #include "db/store.hpp"
 #include "engine/scene.hpp"
+#include "sweep/results_file.hpp"  // create_results, lock_results
 #include "sweep/scheduler.hpp"
 
 namespace pipeflow {
@@ -17,12 +18,6 @@ namespace pipeflow {
 db::Reader open_results_to_read(const std::string& path, const std::string& option = "--db", bool snapshot = false);
 /// An existing results file for writing (analyze, resume): the same error when it is missing.
 db::Store open_results_to_write(const std::string& path, const std::string& option = "--db");
-/// A results file for writing, created (with its folder) when missing (run, shard, merge).
-db::Store create_results(const std::string& path);
-/// The run lock of a results file (sweep/scheduler.hpp RunLock), its folder created first: one
-/// process at a time registers, runs, resumes or merges into a file.
-std::shared_ptr<RunLock> lock_results(const std::string& path);
-
 /// The campaign `name` of the file (InputError naming --campaign if it has none such). An empty
 /// name means the file's only campaign (InputError if it holds several or none), or, with
 /// `empty_means_all`, every campaign ("" is returned).
