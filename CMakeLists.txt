@@ -10,6 +10,9 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Position-independent code everywhere: the Python module (a shared object) links the same static
+# libraries as the binary.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(PIPEFLOW_NATIVE "Tune for the build machine (-march=native)" OFF)
 option(PIPEFLOW_BUILD_TESTS "Build the GoogleTest suite" ON)
@@ -71,6 +74,20 @@ add_subdirectory(analysis)
 add_subdirectory(db)
 add_subdirectory(sweep)
 add_subdirectory(cli)
+
+# The Python module (docs/python.md): built when pybind11 is found (Debian pybind11-dev), for the
+# interpreter a fresh Debian machine has (/usr/bin/python3, whose python3-numpy and python3-pandas
+# the module uses). The static libraries it links are then compiled position-independent.
+set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for")
+find_package(Python3 COMPONENTS Interpreter Development.Module)
+if(Python3_FOUND)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 CONFIG QUIET)
+endif()
+if(pybind11_FOUND)
+  add_subdirectory(python)
+endif()
+message(STATUS "pipeflow: Python module: ${pybind11_FOUND} (${Python3_EXECUTABLE})")
 
 if(PIPEFLOW_BUILD_TESTS)
   enable_testing()
