@@ -89,6 +89,9 @@ if(pybind11_FOUND)
 endif()
 message(STATUS "pipeflow: Python module: ${pybind11_FOUND} (${Python3_EXECUTABLE})")
 
+include(cmake/install.cmake)
+include(cmake/package.cmake)
+
 if(PIPEFLOW_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

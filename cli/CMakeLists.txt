@@ -5,6 +5,9 @@
 add_executable(pipeflow main.cpp common.cpp cmd_simulate.cpp cmd_impact.cpp cmd_campaign.cpp
   cmd_cluster.cpp cmd_analyze.cpp cmd_plot.cpp plot_data.cpp plot_figures.cpp cmd_report.cpp cmd_plot_search.cpp run_files.cpp)
 target_include_directories(pipeflow PRIVATE ${PROJECT_SOURCE_DIR})
+# `pipeflow slurm` names the installed binary of this version when there is one (cmd_cluster.cpp).
+include(GNUInstallDirs)
+target_compile_definitions(pipeflow PRIVATE PIPEFLOW_INSTALLED_BINARY="${CMAKE_INSTALL_FULL_BINDIR}/pipeflow")
 target_link_libraries(pipeflow PRIVATE pipeflow_sweep pipeflow_plot CLI11::CLI11 pipeflow_version
   OpenSSL::Crypto pipeflow_warnings)
 # The binary lives at build/pipeflow, as the README says.

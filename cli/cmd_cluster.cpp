@@ -18,6 +18,25 @@ namespace pipeflow {
 
 namespace {
 
+/// The binary a job script names: an installed pipeflow of this version when there is one (the
+/// configured prefix's, then the .deb's /usr/bin), which outlives build trees, else this binary.
+std::string job_binary() {
+  const std::string self = std::filesystem::canonical("/proc/self/exe").string();
+  for (const std::string candidate : {std::string(PIPEFLOW_INSTALLED_BINARY), std::string("/usr/bin/pipeflow")}) {
+    std::error_code ec;
+    const auto path = std::filesystem::canonical(candidate, ec);
+    if (ec || !std::filesystem::is_regular_file(path)) continue;
+    if (path.string() == self) return self;
+    FILE* p = popen(("'" + path.string() + "' --version 2>/dev/null").c_str(), "r");
+    if (!p) continue;
+    char line[128] = {0};
+    const bool read = std::fgets(line, sizeof line, p) != nullptr;
+    pclose(p);
+    if (read && std::string(line) == "pipeflow " PIPEFLOW_VERSION "\n") return path.string();
+  }
+  return self;
+}
+
 std::string shell_quote(const std::string& s) {
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -124,12 +143,13 @@ void add_slurm_command(CLI::App& app) {
   cmd->add_option("--time", o->time, "Time limit per task (Slurm format, default 24:00:00)");
   cmd->add_option("--cpus", o->cpus, "CPUs per task (default: Slurm's; engines = cpus)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--dir", o->dir, "Folder for the shard and merged databases (default results)");
-  cmd->add_option("--pipeflow", o->pipeflow, "Path of the pipeflow binary on the cluster (default: this one)");
+  cmd->add_option("--pipeflow", o->pipeflow,
+                  "Path of the pipeflow binary on the cluster (default: the installed one of this version, else this one)");
   cmd->add_option("--out", o->out, "Write the script here (default: stdout)");
   cmd->callback([o]() {
     const Campaign c = load_campaign(o->spec);  // validated now, not on the cluster
     std::string bin = o->pipeflow;
-    if (bin.empty()) bin = std::filesystem::canonical("/proc/self/exe").string();
+    if (bin.empty()) bin = job_binary();
     const std::string dir = std::filesystem::absolute(o->dir + "/" + c.name).string();
     const std::string merged = dir + "/" + c.name + ".sqlite";
     // The merge job submits the script again for the next round: it needs the script's path.

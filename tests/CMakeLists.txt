@@ -123,8 +123,38 @@ set_tests_properties(e2e_replicates PROPERTIES LABELS unit TIMEOUT 600)
 add_test(NAME e2e_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/report_test.sh $<TARGET_FILE:pipeflow>)
 set_tests_properties(e2e_report PROPERTIES LABELS unit TIMEOUT 300)
 
+# Run ids of existing scenes do not change with new scene keys (issue 28: output.vtk_every):
+# the shipped specs' ids against the list computed by the code before the key existed.
+add_test(NAME e2e_run_ids COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/run_ids_test.sh $<TARGET_FILE:pipeflow>
+         ${PROJECT_SOURCE_DIR})
+set_tests_properties(e2e_run_ids PROPERTIES LABELS unit)
+
+# The Python module (issue 28, docs/python.md), when built: pytest files against the CLI, each
+# under tests/python/run.py (exit 77 when a module they need is missing).
+if(TARGET _pipeflow)
+  set(_py_env PIPEFLOW_BIN=$<TARGET_FILE:pipeflow> PYTHONPATH=${PIPEFLOW_PYTHON_DIR}:${CMAKE_CURRENT_SOURCE_DIR}/python)
+  add_test(NAME python_module COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/run.py
+           ${CMAKE_CURRENT_SOURCE_DIR}/python/test_module.py matplotlib)
+  add_test(NAME python_vtk_series COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/run.py
+           ${CMAKE_CURRENT_SOURCE_DIR}/python/test_vtk_series.py vtkmodules.vtkIOXML)
+  set_tests_properties(python_module python_vtk_series PROPERTIES LABELS unit TIMEOUT 600
+                       SKIP_RETURN_CODE 77 ENVIRONMENT "${_py_env}")
+endif()
+
+# Install and package (issue 28, docs/install.md): cmake --install into a fresh prefix and a
+# project built against it; cpack -G DEB installed with dpkg -i and removed (root only, else 77).
+add_test(NAME package_install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/install_test.sh ${PROJECT_BINARY_DIR}
+         ${PROJECT_SOURCE_DIR})
+add_test(NAME package_deb COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/deb_test.sh ${PROJECT_BINARY_DIR}
+         ${PROJECT_SOURCE_DIR})
+set_tests_properties(package_install package_deb PROPERTIES LABELS unit TIMEOUT 900 RUN_SERIAL TRUE
+                     SKIP_RETURN_CODE 77)
+
 # What `ctest -L unit` needs, and no more: the binary and the unit gtest binaries (not the
 # validation or stress ones, io_failure_test or the benchmarks). The quick sanitizer pass of CI
 # builds only this (scripts/sanitize.sh address with SANITIZE_QUICK=1).
 get_property(pipeflow_quick_binaries GLOBAL PROPERTY PIPEFLOW_QUICK_TEST_BINARIES)
 add_custom_target(pipeflow_quick_tests DEPENDS pipeflow ${pipeflow_quick_binaries})
+if(TARGET _pipeflow)
+  add_dependencies(pipeflow_quick_tests _pipeflow)
+endif()
