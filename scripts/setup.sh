@@ -11,7 +11,7 @@ PIPEFLOW_PACKAGES=(g++ cmake make libeigen3-dev libtbb-dev nlohmann-json3-dev li
                    pkg-config libcairo2-dev fonts-dejavu-core
                    python3-numpy python3-scipy  # the reproduction's scripts and their tests (paper_numbers.py)
                    pybind11-dev python3-pandas python3-pytest python3-matplotlib  # the Python module, its tests, its example
-                   python3-vtk9                 # reading the ParaView snapshots back in their tests
+                   python3-vtk9 paraview        # reading the ParaView snapshots back in their tests (pvpython: the .pvd)
                    dpkg-dev                     # cpack -G DEB (dpkg-shlibdeps) and its test
                    gdb                          # the targeted kills of faults_kill_targeted (else skipped)
                    openmpi-bin libopenmpi-dev)  # MPI: optional for the build (run --mpi), used by e2e_mpi
