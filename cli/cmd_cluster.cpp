@@ -22,7 +22,7 @@ namespace {
 /// configured prefix's, then the .deb's /usr/bin), which outlives build trees, else this binary.
 std::string job_binary() {
   const std::string self = std::filesystem::canonical("/proc/self/exe").string();
-  for (const std::string candidate : {std::string(PIPEFLOW_INSTALLED_BINARY), std::string("/usr/bin/pipeflow")}) {
+  for (const std::string& candidate : {std::string(PIPEFLOW_INSTALLED_BINARY), std::string("/usr/bin/pipeflow")}) {
     std::error_code ec;
     const auto path = std::filesystem::canonical(candidate, ec);
     if (ec || !std::filesystem::is_regular_file(path)) continue;

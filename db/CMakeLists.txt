@@ -5,6 +5,6 @@
 # ledger (run_ledger.cpp), the read side (reader.cpp), merging shard files (merge.cpp).
 add_library(pipeflow_db sqlite.cpp schema.cpp codec.cpp open.cpp campaigns.cpp run_ledger.cpp
   reader.cpp merge.cpp)
-target_include_directories(pipeflow_db PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(pipeflow_db PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(pipeflow_db PUBLIC SQLite::SQLite3
   PRIVATE nlohmann_json::nlohmann_json pipeflow_warnings)

@@ -6,7 +6,7 @@ add_library(pipeflow_engine
   # The 16 Simulation variants, four per file so that they compile in parallel.
   variants/brilliantov_plain.cpp variants/brilliantov_textured.cpp
   variants/liggghts_hertz_plain.cpp variants/liggghts_hertz_textured.cpp)
-target_include_directories(pipeflow_engine PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(pipeflow_engine PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(pipeflow_engine PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json TBB::tbb
   PRIVATE pipeflow_warnings)
 # Sanitizer builds compile the step loop once instead of once per instruction set (the kick/drift

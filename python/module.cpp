@@ -101,16 +101,16 @@ py::dict simulate(const std::string& scene_text, bool is_path, const std::vector
     if (PyErr_CheckSignals() != 0) interrupted = true;
     return interrupted;
   };
-  RunOutcome run;
+  std::optional<RunOutcome> run;
   {
     py::gil_scoped_release nogil;
     tbb::global_control allow(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(hooks.threads));
     tbb::task_arena arena(hooks.threads);
-    run = arena.execute([&] { return run_scene(scene, hooks); });
+    run.emplace(arena.execute([&] { return run_scene(scene, hooks); }));
   }
   if (interrupted) throw py::error_already_set();
   py::dict out;
-  out["summary"] = json_to_python(summary_to_json(run.summary));
+  out["summary"] = json_to_python(summary_to_json(run->summary));
   out["scene"] = json_to_python(scene_to_json(scene));
   out["series"] = series_of(results->series);
   out["maps"] = maps_of(results->maps);

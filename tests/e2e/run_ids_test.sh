@@ -9,7 +9,7 @@ tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
 status=0
 for expected in "$src"/tests/e2e/run_ids/*.txt; do
   name="$(basename "$expected" .txt)"
-  spec="$(find "$src/campaigns" -name "$name.json" | head -1)"
+  spec="$(find "$src/campaigns" -name "$name.json" -not -path "*/scenes/*" | head -1)"
   # --max-runs 0: register the campaign's runs, run none.
   "$bin" run "$spec" --db "$tmp/$name.sqlite" --max-runs 0 --threads 1 2>/dev/null
   "$bin" query --db "$tmp/$name.sqlite" --sql "SELECT run_id FROM runs ORDER BY run_id" --format csv | tail -n +2 \
