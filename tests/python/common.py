@@ -19,6 +19,15 @@ SCENE = {
 }
 
 
+def long_scene(**time):
+    """About 600 grains, 5e5 steps of 1e-6 s: seconds of stepping, long enough to interrupt."""
+    settings = {"dt": 1e-6, "duration": 0.5, "transient": 0.1, "sample_interval": 0.002}
+    settings.update(time)
+    s = scene(**settings)
+    s["pipe"] = {"length": 0.2, "aspect_ratio": 5, "texture": {"kind": "helix", "pitch": 0.05}}
+    return s
+
+
 def scene(**time):
     """SCENE with other time settings, e.g. scene(duration=1.0)."""
     s = json.loads(json.dumps(SCENE))

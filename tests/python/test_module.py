@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import pipeflow
-from common import SCENE, cli, error_lines, interrupt, python_env, read_csv, scene, write_json
+from common import SCENE, cli, error_lines, interrupt, long_scene, python_env, read_csv, scene, write_json
 
 TIMING = {"wall_seconds", "setup_seconds", "particle_steps_per_second"}
 
@@ -49,7 +49,7 @@ def test_simulate_equals_cli_out_files(tmp_path):
 
 def test_simulate_releases_the_gil():
     finished = threading.Event()
-    worker = threading.Thread(target=lambda: (pipeflow.simulate(scene(duration=0.6)), finished.set()))
+    worker = threading.Thread(target=lambda: (pipeflow.simulate(long_scene(duration=0.1)), finished.set()))
     ticks = 0
     worker.start()
     while not finished.is_set() and worker.is_alive():
@@ -150,7 +150,7 @@ pipeflow.run(json.load(open(sys.argv[1])), sys.argv[2], threads=1)
 
 
 def test_ctrl_c_during_run_then_resume(tmp_path):
-    spec = {"name": "py-interrupt", "base": scene(duration=1.0), "grid": {"initial.seed": [1, 2]}}
+    spec = {"name": "py-interrupt", "base": long_scene(), "grid": {"initial.seed": [1, 2]}}
     spec_path = write_json(tmp_path / "spec.json", spec)
     db = tmp_path / "run.sqlite"
     (tmp_path / "runner.py").write_text(RUNNER)

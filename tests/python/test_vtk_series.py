@@ -14,7 +14,7 @@ from vtkmodules.util.numpy_support import vtk_to_numpy
 from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
 
 import pipeflow
-from common import BIN, SCENE, cli, interrupt, read_csv, scene, write_json
+from common import BIN, cli, interrupt, long_scene, read_csv, scene, write_json
 
 FIELDS = {"radius": 1, "species": 1, "id": 1, "velocity": 3, "angular_velocity": 3, "contact_count": 1}
 
@@ -104,24 +104,24 @@ def pipeflow_name(t):
 
 
 def test_campaign_snapshots_survive_ctrl_c_and_resume(tmp_path):
-    base = scene(dt=2e-6, duration=0.4, sample_interval=0.002)
-    base["output"] = {"vtk_every": 2000}
+    base = long_scene()
+    base["output"] = {"vtk_every": 10000}
     spec = write_json(tmp_path / "spec.json", {"name": "vtk", "base": base, "grid": {"initial.seed": [4]}})
     db = tmp_path / "a.sqlite"
     vtk_dir = tmp_path / "a.vtk"
-    p = subprocess.Popen([BIN, "run", str(spec), "--db", str(db), "--threads", "1",
-                          "--checkpoint-every", "0.3"], stderr=subprocess.PIPE, text=True)
-    code, err = interrupt(p, lambda: len(list(vtk_dir.glob("*/grains_t*.vtp"))) >= 12)
+    p = subprocess.Popen([BIN, "run", str(spec), "--db", str(db), "--threads", "1", "--checkpoint-every", "0.2"],
+                         stderr=subprocess.PIPE, text=True)
+    code, err = interrupt(p, lambda: len(list(vtk_dir.glob("*/grains_t*.vtp"))) >= 10)
     assert code == 130, err
     (run_dir,) = vtk_dir.iterdir()
     before = collection(run_dir / "grains.pvd")
-    assert 12 <= len(before) < 101
+    assert 10 <= len(before) < 51
     assert db.is_file() and run_dir.parent.parent == db.parent  # beside the results file, never inside
     cli("resume", "--db", db, "--threads", "1")
     entries = collection(run_dir / "grains.pvd")
     times = [t for t, _ in entries]
-    np.testing.assert_allclose(times, [k * 2000 * 2e-6 for k in range(101)], rtol=1e-12, atol=1e-15)
-    assert len(set(times)) == len(times) == 101
+    np.testing.assert_allclose(times, [k * 10000 * 1e-6 for k in range(51)], rtol=1e-12, atol=1e-15)
+    assert len(set(times)) == len(times) == 51
     # An uninterrupted run: the same snapshots, bit for bit, and the same results.
     cli("run", spec, "--db", tmp_path / "b.sqlite", "--threads", "1")
     ref = collection(tmp_path / "b.vtk" / run_dir.name / "grains.pvd")
