@@ -49,7 +49,7 @@ def test_simulate_equals_cli_out_files(tmp_path):
 
 def test_simulate_releases_the_gil():
     finished = threading.Event()
-    worker = threading.Thread(target=lambda: (pipeflow.simulate(long_scene(duration=0.1)), finished.set()))
+    worker = threading.Thread(target=lambda: (pipeflow.simulate(long_scene(duration=0.2, transient=0.05)), finished.set()))
     ticks = 0
     worker.start()
     while not finished.is_set() and worker.is_alive():
@@ -61,11 +61,11 @@ def test_simulate_releases_the_gil():
 
 
 def test_bad_scene_raises_the_cli_lines(tmp_path):
-    bad = {"volume_fraction": 2, "pipe": {"aspect_ratio": 0.5}, "colour": "red"}
+    bad = {"volume_fraction": 2, "pipe": {"aspect_ratio": 0.5, "length": -1}, "material": {"friction": -1}}
     p = cli("simulate", write_json(tmp_path / "bad.json", bad), check=False)
     assert p.returncode == 2
     lines = error_lines(p.stderr)
-    assert len(lines) >= 2
+    assert len(lines) == 4
     with pytest.raises(pipeflow.InputError) as e:
         pipeflow.simulate(bad)
     assert str(e.value).splitlines() == lines
