@@ -65,7 +65,7 @@ def check_with_paraview(pvd, tmp_path, times, points):
 
 def test_simulate_series(tmp_path):
     out = tmp_path / "out"
-    s = scene(dt=2e-6, duration=0.02, sample_interval=0.001)  # 500 steps per sample
+    s = scene(dt=2e-6, duration=0.02, transient=0.005, sample_interval=0.001)  # 500 steps per sample
     cli("simulate", write_json(tmp_path / "scene.json", s), "--out", out, "--vtk-every", 1000, "--quiet")
     summary = json.loads((out / "summary.json").read_text())
     steps, n = summary["steps"], summary["particles"]
