@@ -79,7 +79,8 @@ need = ["particles", "texture_spheres", "steps", "sim_time", "wall_seconds", "pa
         "total_mass", "mass_flux_mean", "mass_flux_stderr", "mass_flux_final", "max_overlap_ratio"]
 sys.exit(0 if all(k in j for k in need) and j["steps"] == 4000 else 1)
 PY
-for f in timeseries.csv density_s0.csv texture.csv initial.csv scene.json summary.json vtk/grains_000000002000.vtk; do
+for f in timeseries.csv density_s0.csv texture.csv initial.csv scene.json summary.json vtk/grains.pvd \
+         vtk/grains_t0000.001000000.vtp vtk/wall.vtp vtk/texture.vtp; do
   [ -s "$tmp/run/$f" ] && ok || bad "missing output $f"
 done
 
