@@ -66,12 +66,12 @@ def wait_for(predicate, timeout, what):
     raise AssertionError(f"timed out waiting for {what}")
 
 
-def interrupt(process, ready, timeout=120):
-    """Sends Ctrl-C (SIGINT) to `process` once ready() holds; returns (exit code, stderr)."""
+def interrupt(process, ready, timeout=120, sig=signal.SIGINT):
+    """Sends `sig` (Ctrl-C: SIGINT) to `process` once ready() holds; returns (exit code, stderr)."""
     try:
         wait_for(lambda: ready() or process.poll() is not None, timeout, "the run to get under way")
         assert process.poll() is None, "the run ended before it could be interrupted: make it longer"
-        process.send_signal(signal.SIGINT)
+        process.send_signal(sig)
         _, err = process.communicate(timeout=timeout)
     finally:
         if process.poll() is None:

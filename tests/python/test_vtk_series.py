@@ -5,6 +5,7 @@ output.vtk_every, interrupted and resumed: one collection without duplicates or 
 snapshots and results as an uninterrupted run, and the same results as without snapshots."""
 import json
 import shutil
+import signal
 import subprocess
 import xml.etree.ElementTree as ET
 
@@ -103,7 +104,10 @@ def pipeflow_name(t):
     return f"grains_t{t:014.9f}.vtp"
 
 
-def test_campaign_snapshots_survive_ctrl_c_and_resume(tmp_path):
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL], ids=["ctrl-c", "kill"])
+def test_campaign_snapshots_survive_a_stop_and_resume(tmp_path, sig):
+    """Ctrl-C checkpoints at the step it stops; SIGKILL leaves snapshots written after the last
+    checkpoint, which the resumed run writes again."""
     base = long_scene()
     base["output"] = {"vtk_every": 10000}
     spec = write_json(tmp_path / "spec.json", {"name": "vtk", "base": base, "grid": {"initial.seed": [4]}})
@@ -111,8 +115,8 @@ def test_campaign_snapshots_survive_ctrl_c_and_resume(tmp_path):
     vtk_dir = tmp_path / "a.vtk"
     p = subprocess.Popen([BIN, "run", str(spec), "--db", str(db), "--threads", "1", "--checkpoint-every", "0.2"],
                          stderr=subprocess.PIPE, text=True)
-    code, err = interrupt(p, lambda: len(list(vtk_dir.glob("*/grains_t*.vtp"))) >= 10)
-    assert code == 130, err
+    code, err = interrupt(p, lambda: len(list(vtk_dir.glob("*/grains_t*.vtp"))) >= 10, sig=sig)
+    assert code == (130 if sig == signal.SIGINT else -signal.SIGKILL), err
     (run_dir,) = vtk_dir.iterdir()
     before = collection(run_dir / "grains.pvd")
     assert 10 <= len(before) < 51
