@@ -28,7 +28,7 @@ def timed(cmd, env=None):
     wall = time.perf_counter() - t0
     if p.returncode != 0:
         sys.exit(f"{' '.join(cmd)}: exit {p.returncode}\n{p.stderr}")
-    return wall, json.loads(p.stdout.strip().splitlines()[-1])
+    return wall, json.loads(p.stdout)
 
 
 def main():
@@ -44,8 +44,10 @@ def main():
     py = ("import json, sys, pipeflow; r = pipeflow.simulate(sys.argv[1]); "
           "print(json.dumps({'wall_seconds': r['summary']['wall_seconds'], 'steps': r['summary']['steps'], "
           "'particles': r['summary']['particles']}))")
+    imp = "import json, pipeflow; print(json.dumps({'wall_seconds': 0}))"
     configs = {"cli": [bin_, "simulate", o.scene, "--json", "--quiet"],
                "python": ["/usr/bin/python3", "-c", py, o.scene],
+               "python: import pipeflow only": ["/usr/bin/python3", "-c", imp],
                "cli --out": [bin_, "simulate", o.scene, "--json", "--quiet", "--out", f"{tmp}/none"]}
     for n in o.every:
         configs[f"cli --out --vtk-every {n}"] = [bin_, "simulate", o.scene, "--json", "--quiet", "--out", f"{tmp}/v{n}",
@@ -56,7 +58,7 @@ def main():
         for k, cmd in configs.items():
             wall, summary = timed(cmd, env)
             results[k].append((wall, summary["wall_seconds"]))
-            info = summary
+            info = summary if "steps" in summary else info
     print(f"scene {o.scene}: {info['particles']} grains, {info['steps']} steps; medians of {o.runs} runs")
     print(f"{'configuration':32s} {'process [s]':>12s} {'stepping [s]':>13s} {'process / cli':>14s}")
     base = statistics.median(w for w, _ in results["cli"])
