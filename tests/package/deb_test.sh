@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # `cpack -G DEB`, then the package installed with dpkg -i: the installed `pipeflow --version`, a
-# short `simulate` and `import pipeflow` work, and the package's dependencies are Debian package
+# short `simulate` and `import pipeflow` work, `pipeflow slurm` names the installed binary, and the package's dependencies are Debian package
 # names dpkg knows. Changes the machine, so: root only (exit 77 otherwise, or when a pipeflow
 # package is installed already), and dpkg -r restores it whatever happens.
 # Usage: deb_test.sh BUILD_DIR SOURCE_DIR
@@ -24,7 +24,13 @@ echo "Depends: $depends"
 for name in $(echo "$depends" | tr ',' '\n' | sed 's/(.*)//; s/|.*//' | tr -d ' '); do
   apt-cache show "$name" >/dev/null 2>&1 || { echo "FAIL: dependency $name is not a Debian package"; exit 1; }
 done
+spec="$src/campaigns/quickstart.json"
+# `slurm` from the build tree names itself while nothing is installed, the installed binary after.
+"$build/pipeflow" slurm "$spec" --shards 2 | grep -qxF "bin='$(realpath "$build/pipeflow")'" \
+  || { echo "FAIL: slurm does not name the build's binary before the install"; exit 1; }
 dpkg -i "$deb" >/dev/null
+"$build/pipeflow" slurm "$spec" --shards 2 | grep -qxF "bin='/usr/bin/pipeflow'" \
+  || { echo "FAIL: slurm does not name the installed binary"; exit 1; }
 [[ "$(command -v pipeflow)" == /usr/bin/pipeflow ]] || { echo "FAIL: pipeflow not on PATH at /usr/bin"; exit 1; }
 [[ "$(/usr/bin/pipeflow --version)" == "pipeflow "* ]]
 /usr/bin/pipeflow simulate /usr/share/pipeflow/campaigns/scenes/quickstart.json --set time.duration=0.005 \
