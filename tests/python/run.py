@@ -13,6 +13,11 @@ for name in ["pytest", "numpy", "pandas"] + sys.argv[2:]:
         print(f"skipped: {name} is not importable ({e}); scripts/setup.sh installs it", file=sys.stderr)
         sys.exit(77)
 
+import tempfile  # noqa: E402
+
 import pytest  # noqa: E402
 
-sys.exit(pytest.main(["-q", "-p", "no:cacheprovider", sys.argv[1]]))
+# A folder of its own: ctest -j runs several pytest sessions at once, and pytest prunes the
+# numbered folders of its shared default.
+with tempfile.TemporaryDirectory(prefix="pipeflow-pytest-") as base:
+    sys.exit(pytest.main(["-q", "-p", "no:cacheprovider", "--basetemp", base, sys.argv[1]]))

@@ -166,11 +166,11 @@ def test_ctrl_c_during_run_then_resume(tmp_path):
     code, err = interrupt(p, lambda: under_way() and (time.sleep(1.5) or True))
     assert code != 0 and "KeyboardInterrupt" in err and "checkpointed" in err, err
     states = pipeflow.Results(db).runs().state.tolist()
-    assert states.count("done") < 2 and "running" not in states, states
+    assert states.count("done") < 2 and "running" not in states, (states, err)
     assert int(cli("query", "--db", db, "--sql", "SELECT count(*) AS n FROM checkpoints",
-                   "--format", "csv").stdout.split()[1]) >= 1
+                   "--format", "csv").stdout.split()[1]) >= 1, (states, err)
     report = pipeflow.run(spec, db, threads=1)  # continues from the checkpoints
-    assert report["done"] == 2 - states.count("done") and report["interrupted"] == 0
+    assert report["done"] == 2 - states.count("done") and report["interrupted"] == 0, (report, states, err)
     ref = tmp_path / "ref.sqlite"
     cli("run", spec_path, "--db", ref, "--threads", "1")
     a, b = pipeflow.Results(db), pipeflow.Results(ref)
