@@ -27,8 +27,6 @@ namespace pipeflow {
 
 namespace {
 
-std::string default_db(const Campaign& c) { return "results/" + c.name + ".sqlite"; }
-
 /// Measured throughput of the finished runs in a database (particle-steps per wall second).
 double measured_throughput(const db::Reader& store) {
   double work = 0, secs = 0;
@@ -164,7 +162,7 @@ void add_plan_command(CLI::App& app) {
   cmd->add_flag("--json", o->json, "Machine-readable output");
   cmd->callback([o]() {
     const Campaign c = load_campaign(o->spec);
-    const std::string path = o->db.empty() ? default_db(c) : o->db;
+    const std::string path = o->db.empty() ? default_results_file(c.name) : o->db;
     long already = 0;
     double throughput = 0;
     if (std::filesystem::exists(path)) {
@@ -223,7 +221,7 @@ void add_run_command(CLI::App& app) {
   cmd->callback([o]() {
     run_session([o]() {
       const Campaign c = load_campaign(o->spec);  // validated before anything is written
-      const std::string path = o->db.empty() ? default_db(c) : o->db;
+      const std::string path = o->db.empty() ? default_results_file(c.name) : o->db;
       auto lock = lock_results(path);
       db::Store store = create_results(path);
       register_campaign_refined(store, c);  // with the refined rounds its results already decide

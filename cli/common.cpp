@@ -25,21 +25,6 @@ db::Store open_results_to_write(const std::string& path, const std::string& opti
   return db::Store::open(path);
 }
 
-std::string resolve_campaign(const db::Reader& store, const std::string& name, const std::string& db_path,
-                             bool empty_means_all) {
-  const auto names = store.campaigns();
-  if (name.empty()) {
-    if (empty_means_all) return "";
-    if (names.size() != 1)
-      throw InputError({{"--campaign", "", "the database holds " + std::to_string(names.size()) +
-                                               " campaigns; name one with --campaign"}});
-    return names[0];
-  }
-  if (std::find(names.begin(), names.end(), name) == names.end())
-    throw InputError({{"--campaign", name, "no such campaign in " + db_path}});
-  return name;
-}
-
 StoredRun load_done_run(const db::Reader& store, const std::string& id, const std::string& db_path, bool with_maps,
                         const std::string& option) {
   auto info = store.run(id);

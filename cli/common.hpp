@@ -18,12 +18,6 @@ namespace pipeflow {
 db::Reader open_results_to_read(const std::string& path, const std::string& option = "--db", bool snapshot = false);
 /// An existing results file for writing (analyze, resume): the same error when it is missing.
 db::Store open_results_to_write(const std::string& path, const std::string& option = "--db");
-/// The campaign `name` of the file (InputError naming --campaign if it has none such). An empty
-/// name means the file's only campaign (InputError if it holds several or none), or, with
-/// `empty_means_all`, every campaign ("" is returned).
-std::string resolve_campaign(const db::Reader& store, const std::string& name, const std::string& db_path,
-                             bool empty_means_all = false);
-
 /// A done run of the file with its scene, scalars and (with_maps) space-time maps; InputError
 /// naming `option` when the run is unknown or not done.
 struct StoredRun {

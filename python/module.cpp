@@ -124,7 +124,7 @@ py::dict simulate(const std::string& scene_text, bool is_path, const std::vector
 py::dict run(const std::string& spec_text, bool is_path, std::string db, int threads, double checkpoint_every,
              long max_runs) {
   const Campaign c = campaign_from_json(document(spec_text, is_path, "spec"));  // validated before anything is written
-  if (db.empty()) db = "results/" + c.name + ".sqlite";
+  if (db.empty()) db = default_results_file(c.name);
   auto lock = lock_results(db);
   {
     db::Store store = create_results(db);
@@ -194,6 +194,9 @@ PYBIND11_MODULE(_pipeflow, m) {
   py::class_<db::Reader>(m, "Reader")
       .def(py::init(&open_reader), py::arg("path"))
       .def("campaigns", &db::Reader::campaigns)
+      .def("resolve_campaign", [](const db::Reader& r, const std::string& name) {
+        return resolve_campaign(r, name, r.path(), false, "campaign");
+      })
       .def("run_table", [](const db::Reader& r, const std::string& c) { return table_of(campaign_run_table(r, c)); })
       .def("query", [](const db::Reader& r, const std::string& sql) { return table_of(r.query(sql)); })
       .def("series", [](const db::Reader& r, const std::string& id) { return series_of(r.series(id)); })

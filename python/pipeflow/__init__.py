@@ -78,14 +78,7 @@ class Results:
         return self._reader.campaigns()
 
     def _campaign(self, campaign):
-        names = self._reader.campaigns()
-        if campaign is None:
-            if len(names) != 1:
-                raise InputError(f"campaign = : the database holds {len(names)} campaigns; name one")
-            return names[0]
-        if campaign not in names:
-            raise InputError(f"campaign = {campaign}: no such campaign in {self.path}")
-        return campaign
+        return self._reader.resolve_campaign("" if campaign is None else str(campaign))
 
     def runs(self, campaign=None):
         """One row per run: run_id, the grid values, state, the scalar results (the table of `pipeflow query`)."""

@@ -115,6 +115,8 @@ def test_runs_equal_query_json(grid_db):
         for k, v in ref.items():
             assert same(row[k], v), (k, row[k], v)
     assert (df.state == "done").all()
+    with pytest.raises(pipeflow.InputError, match=r"^campaign = nope: no such campaign in "):
+        pipeflow.Results(grid_db).runs("nope")
     p = json.loads(cli("query", "--db", grid_db, "--sql", "SELECT * FROM point_results", "--format", "json").stdout)
     points = pipeflow.Results(grid_db).points()
     assert len(points) == len(p) > 0
