@@ -60,6 +60,19 @@ def test_simulate_releases_the_gil():
     assert finished.is_set() and ticks > 50, ticks
 
 
+def test_ctrl_c_stops_simulate(tmp_path):
+    script = tmp_path / "simulate.py"
+    script.write_text("import json, sys, pipeflow\nprint('started', flush=True)\n"
+                      "pipeflow.simulate(json.loads(sys.argv[1]))\nprint('finished')\n")
+    p = subprocess.Popen([sys.executable, script, json.dumps(long_scene(duration=2.0))], env=python_env(), text=True,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert p.stdout.readline() == "started\n"
+    t0 = time.monotonic()
+    code, err = interrupt(p, lambda: time.monotonic() > t0 + 0.5)
+    # Stopped at the next sample, long before the run's 2e6 steps (several seconds) were over.
+    assert code != 0 and "KeyboardInterrupt" in err and time.monotonic() - t0 < 3, (code, err)
+
+
 def test_bad_scene_raises_the_cli_lines(tmp_path):
     bad = {"volume_fraction": 2, "pipe": {"aspect_ratio": 0.5, "length": -1}, "material": {"friction": -1}}
     p = cli("simulate", write_json(tmp_path / "bad.json", bad), check=False)
