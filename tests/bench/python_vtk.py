@@ -13,6 +13,7 @@ the stepping time the summary reports (wall_seconds). The machine should be othe
 import argparse
 import json
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -70,6 +71,7 @@ def main():
         files = [f for f in os.listdir(f"{tmp}/v{n}/vtk") if f.endswith(".vtp")]
         size = sum(os.path.getsize(f"{tmp}/v{n}/vtk/{f}") for f in files)
         print(f"--vtk-every {n}: {len(files)} files, {size / 1e6:.1f} MB")
+    shutil.rmtree(tmp)
 
 
 if __name__ == "__main__":
