@@ -263,7 +263,8 @@ class Coordinator {
         else
           std::fprintf(stderr, "pipeflow: run %s starts on rank %d\n", id.c_str(), worker);
         wire::Writer w;
-        w.str(id).str(q.info.params_json).bytes(ck ? ck->blob : wire::Bytes{});
+        // The results file's path too: a run whose scene asks for snapshots writes them beside it.
+        w.str(id).str(q.info.params_json).bytes(ck ? ck->blob : wire::Bytes{}).str(db_path_);
         out_.send(worker, kRun, w.take());
         out_on_.emplace(id, std::make_pair(worker, std::move(q)));
         return true;
@@ -596,6 +597,8 @@ bool work(int rank, const SchedulerOptions& opt) {
       wire::Reader rd(m.bytes, "run from rank 0");
       std::string id = rd.str(), params = rd.str();
       wire::Bytes ck = rd.bytes();
+      SchedulerOptions run_opt = opt;
+      run_opt.snapshot_db = rd.str();
       rd.expect_end();
       if (halted()) {  // arrived after STOP: give it back untouched
         wire::Writer w;
@@ -605,8 +608,8 @@ bool work(int rank, const SchedulerOptions& opt) {
       }
       ++engines;
       ++runs;
-      arena.enqueue([&, rank, id = std::move(id), params = std::move(params), ck = std::move(ck)] {
-        run_engine(rank, id, params, ck, opt, halted, mail, share);
+      arena.enqueue([&, rank, id = std::move(id), params = std::move(params), ck = std::move(ck), run_opt] {
+        run_engine(rank, id, params, ck, run_opt, halted, mail, share);
         --engines;
       });
     }

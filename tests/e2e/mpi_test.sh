@@ -126,6 +126,18 @@ wait $job; rc=$?
 same_as_local "$tmp/rec.sqlite" "recovered in-session"
 echo "recovery in-session: killed rank 1 (run $victim_run); $(grep "run $victim_run resumes" "$tmp/rec.log") ($((SECONDS - t0)) s so far)"
 
+# Snapshots (issue 28, output.vtk_every): the workers write them beside rank 0's results file,
+# the same files, byte for byte, as a local run.
+sed 's/"initial": {"radial_speed": 0.2}/"initial": {"radial_speed": 0.2}, "output": {"vtk_every": 20000}/; s/"initial.seed": \[1, 2\]/"initial.seed": [1]/' \
+  "$tmp/spec.json" >"$tmp/vtk.json"
+"$bin" run "$tmp/vtk.json" --db "$tmp/vtk-local.sqlite" --threads 1 >/dev/null 2>&1 || bad "local run with snapshots"
+"${mpi[@]}" "$bin" run "$tmp/vtk.json" --mpi --db "$tmp/vtk-mpi.sqlite" --threads 1 >"$tmp/vtk.log" 2>&1 || bad "mpi run with snapshots: $(cat "$tmp/vtk.log")"
+n=0
+for f in "$tmp"/vtk-local.vtk/*/*; do
+  cmp -s "$f" "$tmp/vtk-mpi.vtk/${f#"$tmp"/vtk-local.vtk/}" && n=$((n + 1)) || bad "snapshot ${f#"$tmp"/} differs under --mpi"
+done
+[ "$n" = $((3 * (7 + 3))) ] && ok || bad "snapshots under --mpi: $n files equal, expected 30"
+
 # 3. Bad input under --mpi: exit 2, the field named, nothing written; one rank is refused too.
 sed 's/"aspect_ratio": 4/"aspect_ratio": 0.5/' "$tmp/spec.json" >"$tmp/bad.json"
 "${mpi[@]}" "$bin" run "$tmp/bad.json" --mpi --db "$tmp/bad.sqlite" --threads 1 >"$tmp/bad.log" 2>&1
