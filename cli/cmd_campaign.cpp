@@ -9,7 +9,6 @@
 #include <sstream>
 #include <thread>
 
-#include "analysis/regime.hpp"
 #include "db/store.hpp"
 #include "cli/commands.hpp"
 #include "cli/common.hpp"
@@ -20,6 +19,7 @@
 #include "sweep/replicate_spec.hpp"
 #include "sweep/replicate_table.hpp"
 #include "sweep/run_export.hpp"
+#include "sweep/run_table.hpp"
 #include "sweep/scene_run.hpp"
 #include "sweep/scheduler.hpp"
 #include "sweep/spec.hpp"
@@ -28,7 +28,6 @@ namespace pipeflow {
 
 namespace {
 
-std::string default_db(const Campaign& c) { return "results/" + c.name + ".sqlite"; }
 
 std::string text_of(const db::Value& v) {
   if (std::holds_alternative<std::nullptr_t>(v)) return "";
@@ -82,21 +81,6 @@ void print_table(const db::Table& t, const std::string& format) {
     for (std::size_t c = 0; c < row.size(); ++c) cell(text_of(row[c]), c);
     std::cout << "\n";
   }
-}
-
-/// Adds a text column `regime_name` right after a numeric `regime` column (docs/analysis.md).
-db::Table with_regime_names(db::Table t) {
-  const auto it = std::find(t.columns.begin(), t.columns.end(), "regime");
-  if (it == t.columns.end()) return t;
-  const auto k = static_cast<std::size_t>(it - t.columns.begin());
-  t.columns.insert(t.columns.begin() + static_cast<std::ptrdiff_t>(k + 1), "regime_name");
-  for (auto& row : t.rows) {
-    db::Value name = nullptr;
-    if (const double* d = std::get_if<double>(&row[k]))
-      if (auto r = analysis::regime_from_code(*d)) name = std::string(analysis::regime_name(*r));
-    row.insert(row.begin() + static_cast<std::ptrdiff_t>(k + 1), name);
-  }
-  return t;
 }
 
 /// The options `run` and `resume` share, and the scheduler options they make.
@@ -164,7 +148,7 @@ void add_plan_command(CLI::App& app) {
   cmd->add_flag("--json", o->json, "Machine-readable output");
   cmd->callback([o]() {
     const Campaign c = load_campaign(o->spec);
-    const std::string path = o->db.empty() ? default_db(c) : o->db;
+    const std::string path = o->db.empty() ? default_results_file(c.name) : o->db;
     long already = 0;
     std::vector<bool> done(c.runs.size(), false);
     if (std::filesystem::exists(path)) {
@@ -245,7 +229,7 @@ void add_run_command(CLI::App& app) {
   cmd->callback([o]() {
     run_session([o]() {
       const Campaign c = load_campaign(o->spec);  // validated before anything is written
-      const std::string path = o->db.empty() ? default_db(c) : o->db;
+      const std::string path = o->db.empty() ? default_results_file(c.name) : o->db;
       auto lock = lock_results(path);
       db::Store store = create_results(path);
       register_campaign_refined(store, c);  // with the refined rounds its results already decide

@@ -25,18 +25,6 @@ db::Store open_results_to_write(const std::string& path, const std::string& opti
   return db::Store::open(path);
 }
 
-db::Store create_results(const std::string& path) {
-  const auto parent = std::filesystem::path(path).parent_path();
-  if (!parent.empty()) std::filesystem::create_directories(parent);
-  return db::Store::open(path, {.create = true});
-}
-
-std::shared_ptr<RunLock> lock_results(const std::string& path) {
-  const auto parent = std::filesystem::path(path).parent_path();
-  if (!parent.empty()) std::filesystem::create_directories(parent);
-  return std::make_shared<RunLock>(path);
-}
-
 void write_output_file(const std::string& option, const std::string& path, const std::string& text) {
   try {
     write_text_file(path, text);
@@ -44,21 +32,6 @@ void write_output_file(const std::string& option, const std::string& path, const
     const std::string what = e.what(), prefix = "cannot write " + path + ": ";
     throw InputError({{option, path, "cannot write this file: " + (what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what)}});
   }
-}
-
-std::string resolve_campaign(const db::Reader& store, const std::string& name, const std::string& db_path,
-                             bool empty_means_all) {
-  const auto names = store.campaigns();
-  if (name.empty()) {
-    if (empty_means_all) return "";
-    if (names.size() != 1)
-      throw InputError({{"--campaign", "", "the database holds " + std::to_string(names.size()) +
-                                               " campaigns; name one with --campaign"}});
-    return names[0];
-  }
-  if (std::find(names.begin(), names.end(), name) == names.end())
-    throw InputError({{"--campaign", name, "no such campaign in " + db_path}});
-  return name;
 }
 
 StoredRun load_done_run(const db::Reader& store, const std::string& id, const std::string& db_path, bool with_maps,

@@ -9,7 +9,10 @@ PIPEFLOW_BUILD="${PIPEFLOW_BUILD:-$PIPEFLOW_ROOT/build}"
 PIPEFLOW_PACKAGES=(g++ cmake make libeigen3-dev libtbb-dev nlohmann-json3-dev libsqlite3-dev
                    libgtest-dev libgmock-dev libcli11-dev libbenchmark-dev libssl-dev python3
                    pkg-config libcairo2-dev fonts-dejavu-core
-                   python3-numpy python3-scipy python3-pandas sqlite3  # the paper scripts, the tutorial, their tests
+                   python3-numpy python3-scipy sqlite3  # the paper scripts, the tutorial, their tests
+                   pybind11-dev python3-pandas python3-pytest python3-matplotlib  # the Python module, its tests, its example
+                   python3-vtk9 paraview        # reading the ParaView snapshots back in their tests (pvpython: the .pvd)
+                   dpkg-dev                     # cpack -G DEB (dpkg-shlibdeps) and its test
                    gdb                          # the targeted kills of faults_kill_targeted (else skipped)
                    openmpi-bin libopenmpi-dev   # MPI: optional for the build (run --mpi), used by e2e_mpi
                    slurm-wlm munge)             # the one-node Slurm that e2e_slurm starts (skipped without root)

@@ -10,6 +10,7 @@
 #include "sweep/process_deaths.hpp"
 #include "sweep/run_results.hpp"
 #include "sweep/scene_run.hpp"
+#include "sweep/snapshot_series.hpp"
 
 namespace pipeflow {
 
@@ -36,10 +37,20 @@ RunEnd drive_run(const std::string& run_id, const Scene& scene, const std::vecto
   std::int64_t counted = runner->engine().step_count();
   const CurrentRun current(run_id);  // a fatal signal on this thread is this run's
   RunEnd end;
+  // Snapshots (output.vtk_every) stop the stepping at their steps, between steps: the engine's
+  // bits are those of a run without them.
+  std::unique_ptr<SnapshotSeries> snapshots;
+  if (scene.output.vtk_every > 0 && !opt.snapshot_db.empty()) {
+    snapshots = std::make_unique<SnapshotSeries>(snapshot_dir(opt.snapshot_db, run_id), scene.output.vtk_every);
+    snapshots->resume_at(runner->engine().time());
+    snapshots->maybe_write(runner->engine());
+  }
   while (true) {
     runner->set_threads(sink.threads());
-    if (!runner->advance()) break;
+    const bool more = runner->advance(snapshots ? snapshots->steps_to_next(runner->engine().step_count()) : INT64_MAX);
     crash_if_asked(run_id);
+    if (snapshots) snapshots->maybe_write(runner->engine());
+    if (!more) break;
     const std::int64_t step = runner->engine().step_count();
     sink.advanced(grains * static_cast<double>(step - counted));
     counted = step;
