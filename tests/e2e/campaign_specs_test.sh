@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every campaign spec the repository ships (campaigns/*.json, campaigns/paper/*.json) passes
 # `pipeflow plan`: its keys, grid and every run's physics are valid, so a campaign that takes hours
-# cannot stop on a typo at its first run. The campaigns themselves are not run here. `plan` is given
+# cannot stop on a typo at its first run. The campaigns themselves are not run here (nor probed:
+# --no-probe). `plan` is given
 # a database path in a temp folder that does not exist: it must neither fail on it nor create it.
 # Usage: campaign_specs_test.sh PIPEFLOW_BINARY
 set -uo pipefail
@@ -14,7 +15,7 @@ n=0
 for spec in "$root"/campaigns/*.json "$root"/campaigns/paper/*.json; do
   n=$((n + 1))
   name="$(basename "$spec")"
-  if "$bin" plan "$spec" --db "$tmp/none.sqlite" >"$tmp/plan.txt" 2>&1 && grep -q "runs" "$tmp/plan.txt"; then ok
+  if "$bin" plan "$spec" --db "$tmp/none.sqlite" --no-probe >"$tmp/plan.txt" 2>&1 && grep -q "runs" "$tmp/plan.txt"; then ok
   else bad "$name: plan exited non-zero or said nothing: $(head -3 "$tmp/plan.txt")"; fi
   [ ! -e "$tmp/none.sqlite" ] && ok || bad "$name: plan created its database"
 done
