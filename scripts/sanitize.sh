@@ -64,9 +64,15 @@ if [ "$sanitizers" = address,undefined ]; then
   # The quick pass (CI) runs the unit label only: the validation binary (Chung & Ooi, the pipe
   # validations: 89 s of its 369 s of tests, and a tenth of its build, 18 Dec) runs the engine
   # paths the unit tests run, at longer lengths; the full run has it.
+  # Not here either, for what they test is not memory: the poison runs and the real Slurm (whole
+  # campaigns through crash handlers and daemons; under ASan the sanitizer's own SIGSEGV handler
+  # stands in front of pipeflow's), the install and the .deb (cpack builds every target of this
+  # instrumented tree) and the Python module (an instrumented library in an uninstrumented
+  # interpreter). The Release suite runs them all.
   labels="unit|validation"
   [ "${SANITIZE_QUICK:-0}" != 0 ] && labels="unit"
-  ctest --test-dir "$build" -L "$labels" -E "^e2e_(campaign|cluster|cluster_rounds|refine|replicates|report|mpi)$" \
+  ctest --test-dir "$build" -L "$labels" \
+    -E "^(e2e_(campaign|cluster|cluster_rounds|refine|replicates|report|mpi|poison|slurm)|package_(install|deb)|python_(module|vtk_series))$" \
     --output-on-failure -j "$jobs" "$@" || rc=$?
   # e2e_mpi (when MPI is built) without leak detection: Open MPI leaks at exit, mostly from its
   # plugins, unloaded by then, so no suppression can name them (measured 17 Dec: ~120 kB in ~3,400
@@ -76,7 +82,7 @@ if [ "$sanitizers" = address,undefined ]; then
     ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0" ctest --test-dir "$build" -R "^e2e_mpi$" --output-on-failure || rc=$?
   fi
   t2=$(date +%s)
-  echo "sanitize address: ctest -L \"$labels\" (without e2e_campaign, e2e_cluster, e2e_cluster_rounds, e2e_refine, e2e_replicates, e2e_report, e2e_mpi) took $((t2 - t1)) s"
+  echo "sanitize address: ctest -L \"$labels\" (without the campaign, cluster, MPI, poison and Slurm end-to-end scripts, the package and Python tests) took $((t2 - t1)) s"
   if [ "${SANITIZE_QUICK:-0}" = 0 ]; then
     for t in campaign cluster cluster_rounds refine replicates report; do
       s=$(date +%s)

@@ -10,6 +10,10 @@
 # Usage: poison_test.sh PIPEFLOW_BINARY [MPIEXEC]
 set -uo pipefail
 export LC_ALL=C
+# Under ASan the sanitizer catches SIGSEGV itself and aborts (SIGABRT, exit 134) before the crash
+# handler sees it; these tests are about that handler, so the sanitizer leaves SIGSEGV to it
+# (ignored by a binary built without ASan).
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}handle_segv=0"
 bin="$1"
 mpiexec="${2:-}"
 tmp="$(mktemp -d)"; trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
