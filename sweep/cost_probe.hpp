@@ -1,7 +1,7 @@
 // What a campaign's runs cost on this machine, measured before they run (`plan`).
 //
-// A constant throughput cannot be right for every scene: grains per contact, texture spheres,
-// species and threads change the cost per grain-step by 4x on the scenes of docs/performance.md.
+// A constant throughput cannot be right for every scene: contacts per grain, texture spheres,
+// species and threads change the cost per grain-step (docs/performance.md, "Against LIGGGHTS").
 // The probe therefore runs a few of the campaign's own scenes for a moment: for each, it builds the
 // run (texture, initial state, engine: the setup a real run pays once) and steps it for about
 // `seconds_per_scene` of wall time, and measures setup seconds and particle-steps per second. Which
