@@ -133,9 +133,92 @@ void add_merge_command(CLI::App& app) {
   });
 }
 
+struct SlurmOptions {
+  std::string spec, partition, time = "24:00:00", dir = "results", out, pipeflow;
+  long shards = 1;
+  int cpus = 0;
+};
+
+/// The job-array script of `pipeflow slurm` for campaign `c` (docs/cluster.md): the array of
+/// shard tasks, the dependent merge job that submits the script again, the restarts of a shard
+/// process that dies. `script` is the script's own path ("" when it goes to stdout).
+std::string slurm_script(const SlurmOptions& opt, const Campaign& c, const std::string& bin, const std::string& dir,
+                         const std::string& merged, const std::string& script, bool rounds) {
+  const std::string partition = opt.partition.empty() ? std::string() : " --partition=" + opt.partition;
+  std::ostringstream s;
+  s << "#!/bin/bash\n"
+    << "# pipeflow campaign '" << c.name << "': " << c.runs.size() << " runs" << (rounds ? " in the base grid" : "")
+    << " in " << opt.shards << " shards. Submit with: sbatch THIS_SCRIPT\n"
+    << "# Each array task runs one shard into its own SQLite file; a dependent job merges them into\n"
+    << "# " << merged << ".\n"
+    << "# While the merged file has runs that are not final (a task that died, or the next round of\n"
+    << "# refinement or replicates that the merged results decide) and the merge brought progress,\n"
+    << "# the merge job submits this script again; each task then continues its shard from its\n"
+    << "# checkpoints, or takes its slice of the next round (shard --from the merged file).\n"
+    << "# By hand: sbatch --array=I THIS_SCRIPT runs task I again.\n"
+    << "#SBATCH --job-name=pf-" << c.name << "\n"
+    << "#SBATCH --array=0-" << opt.shards - 1 << "\n"
+    << "#SBATCH --ntasks=1\n"
+    << "#SBATCH --time=" << opt.time << "\n"
+    << "#SBATCH --signal=B:INT@120\n";
+  if (!opt.partition.empty()) s << "#SBATCH --partition=" << opt.partition << "\n";
+  if (opt.cpus > 0) s << "#SBATCH --cpus-per-task=" << opt.cpus << "\n";
+  s << "#SBATCH --output=" << dir << "/shard-%a.log\n"
+    << "set -uo pipefail\n"
+    << "bin=" << shell_quote(bin) << "\n"
+    << "dir=" << shell_quote(dir) << "\n"
+    << "merged=" << shell_quote(merged) << "\n"
+    << "script=" << shell_quote(script) << "\n"
+    << "if [ \"${1:-}\" = merge ]; then\n"
+    << "  # The merge job (bash THIS_SCRIPT merge): merge, then submit the array again while runs are\n"
+    << "  # left and this merge brought progress (runs registered, done, or failed attempts).\n"
+    << "  progress() { [ -e \"$merged\" ] && \"$bin\" query --db \"$merged\" --format csv --sql \\\n"
+    << "    \"SELECT count(*), sum(state = 'done'), total(CASE WHEN state = 'failed' THEN attempts END) FROM runs\" | tail -1; }\n"
+    << "  before=$(progress)\n"
+    << "  \"$bin\" merge --into \"$merged\" \"$dir\"/shard-*.sqlite || exit 1\n"
+    << "  if \"$bin\" status --db \"$merged\" --all-final >/dev/null; then echo \"pipeflow: campaign complete: $merged\"; exit 0; fi\n"
+    << "  if [ \"$(progress)\" = \"$before\" ]; then\n"
+    << "    echo \"pipeflow: runs are left but this merge brought no progress; not submitting again (see the shard logs)\"; exit 1\n"
+    << "  fi\n"
+    << "  if [ -z \"$script\" ]; then echo \"pipeflow: runs are left: submit the script again (sbatch SCRIPT)\"; exit 0; fi\n"
+    << "  exec sbatch \"$script\"\n"
+    << "fi\n"
+    << "db=\"$dir/shard-${SLURM_ARRAY_TASK_ID}.sqlite\"\n"
+    << "threads=${SLURM_CPUS_PER_TASK:-0}\n"
+    << "from=()\n"
+    << "[ -e \"$merged\" ] && from=(--from \"$merged\")  # a later round: the merged results decide it\n"
+    << "# Task 0 queues the merge, to run once every task of the array has ended.\n"
+    << "if [ \"$SLURM_ARRAY_TASK_ID\" = 0 ]; then\n";
+  if (script.empty())
+    s << "  sbatch --dependency=afterany:\"$SLURM_ARRAY_JOB_ID\" --job-name=pf-" << c.name << "-merge" << partition
+      << " --output=\"$dir/merge.log\" --wrap \"$(printf '%q ' \"$bin\" merge --into \"$merged\") $(printf '%q' \"$dir\")/shard-*.sqlite\"\n";
+  else
+    s << "  sbatch --dependency=afterany:\"$SLURM_ARRAY_JOB_ID\" --job-name=pf-" << c.name << "-merge" << partition
+      << " --output=\"$dir/merge.log\" --open-mode=append --wrap \"bash $(printf '%q' \"$script\") merge\"\n";
+  s << "fi\n"
+    << "# --signal=B:INT@120 gives the engines two minutes to checkpoint before the time limit. On an\n"
+    << "# existing shard file `shard` continues it (interrupted runs from their checkpoints).\n"
+    << "# A shard process that dies of a signal of its own (a crash, an OOM kill) is started again: its\n"
+    << "# next start counts that death against the runs it had in flight, fails a run at its third\n"
+    << "# death in a row (docs/faults.md, poison runs) and goes on with the others. The cap ends a task\n"
+    << "# whose every run kills it after two such runs; the merge job submits the rest again.\n"
+    << "interrupted=0 pid=\n"
+    << "trap 'interrupted=1; kill -INT $pid 2>/dev/null' INT TERM\n"
+    << "for restart in 0 1 2 3 4 5 6; do\n"
+    << "  \"$bin\" shard " << shell_quote(std::filesystem::absolute(opt.spec).string()) << " --shards " << opt.shards
+    << " --index \"$SLURM_ARRAY_TASK_ID\" --db \"$db\" --threads \"$threads\" ${from[@]+\"${from[@]}\"} &\n"
+    << "  pid=$!\n"
+    << "  wait $pid; rc=$?\n"
+    << "  if [ $interrupted = 1 ]; then wait $pid; exit $?; fi  # interrupted: let the engines checkpoint\n"
+    << "  [ $rc -gt 128 ] || exit $rc\n"
+    << "  echo \"pipeflow: the shard process died (exit $rc, signal $((rc - 128))); starting it again\"\n"
+    << "done\n"
+    << "exit $rc\n";
+  return s.str();
+}
+
 void add_slurm_command(CLI::App& app) {
-  struct O { std::string spec, partition, time = "24:00:00", dir = "results", out, pipeflow; long shards = 1; int cpus = 0; };
-  auto o = std::make_shared<O>();
+  auto o = std::make_shared<SlurmOptions>();
   auto* cmd = app.add_subcommand("slurm", "Write a Slurm job-array script that runs the shards and merges them");
   cmd->add_option("spec", o->spec, "Campaign spec (JSON)")->required();
   cmd->add_option("--shards", o->shards, "Number of array tasks K")->required()->check(CLI::PositiveNumber);
@@ -159,80 +242,11 @@ void add_slurm_command(CLI::App& app) {
       std::fprintf(stderr, "pipeflow: warning: without --out the merge job cannot submit this script again for the "
                    "next round of refinement or replicates; submit it by hand after each merge (sbatch SCRIPT)\n");
     std::filesystem::create_directories(dir);  // Slurm opens the --output files before the script runs
-    const std::string partition = o->partition.empty() ? std::string() : " --partition=" + o->partition;
-    std::ostringstream s;
-    s << "#!/bin/bash\n"
-      << "# pipeflow campaign '" << c.name << "': " << c.runs.size() << " runs" << (rounds ? " in the base grid" : "")
-      << " in " << o->shards << " shards. Submit with: sbatch THIS_SCRIPT\n"
-      << "# Each array task runs one shard into its own SQLite file; a dependent job merges them into\n"
-      << "# " << merged << ".\n"
-      << "# While the merged file has runs that are not final (a task that died, or the next round of\n"
-      << "# refinement or replicates that the merged results decide) and the merge brought progress,\n"
-      << "# the merge job submits this script again; each task then continues its shard from its\n"
-      << "# checkpoints, or takes its slice of the next round (shard --from the merged file).\n"
-      << "# By hand: sbatch --array=I THIS_SCRIPT runs task I again.\n"
-      << "#SBATCH --job-name=pf-" << c.name << "\n"
-      << "#SBATCH --array=0-" << o->shards - 1 << "\n"
-      << "#SBATCH --ntasks=1\n"
-      << "#SBATCH --time=" << o->time << "\n"
-      << "#SBATCH --signal=B:INT@120\n";
-    if (!o->partition.empty()) s << "#SBATCH --partition=" << o->partition << "\n";
-    if (o->cpus > 0) s << "#SBATCH --cpus-per-task=" << o->cpus << "\n";
-    s << "#SBATCH --output=" << dir << "/shard-%a.log\n"
-      << "set -uo pipefail\n"
-      << "bin=" << shell_quote(bin) << "\n"
-      << "dir=" << shell_quote(dir) << "\n"
-      << "merged=" << shell_quote(merged) << "\n"
-      << "script=" << shell_quote(script) << "\n"
-      << "if [ \"${1:-}\" = merge ]; then\n"
-      << "  # The merge job (bash THIS_SCRIPT merge): merge, then submit the array again while runs are\n"
-      << "  # left and this merge brought progress (runs registered, done, or failed attempts).\n"
-      << "  progress() { [ -e \"$merged\" ] && \"$bin\" query --db \"$merged\" --format csv --sql \\\n"
-      << "    \"SELECT count(*), sum(state = 'done'), total(CASE WHEN state = 'failed' THEN attempts END) FROM runs\" | tail -1; }\n"
-      << "  before=$(progress)\n"
-      << "  \"$bin\" merge --into \"$merged\" \"$dir\"/shard-*.sqlite || exit 1\n"
-      << "  if \"$bin\" status --db \"$merged\" --all-final >/dev/null; then echo \"pipeflow: campaign complete: $merged\"; exit 0; fi\n"
-      << "  if [ \"$(progress)\" = \"$before\" ]; then\n"
-      << "    echo \"pipeflow: runs are left but this merge brought no progress; not submitting again (see the shard logs)\"; exit 1\n"
-      << "  fi\n"
-      << "  if [ -z \"$script\" ]; then echo \"pipeflow: runs are left: submit the script again (sbatch SCRIPT)\"; exit 0; fi\n"
-      << "  exec sbatch \"$script\"\n"
-      << "fi\n"
-      << "db=\"$dir/shard-${SLURM_ARRAY_TASK_ID}.sqlite\"\n"
-      << "threads=${SLURM_CPUS_PER_TASK:-0}\n"
-      << "from=()\n"
-      << "[ -e \"$merged\" ] && from=(--from \"$merged\")  # a later round: the merged results decide it\n"
-      << "# Task 0 queues the merge, to run once every task of the array has ended.\n"
-      << "if [ \"$SLURM_ARRAY_TASK_ID\" = 0 ]; then\n";
-    if (script.empty())
-      s << "  sbatch --dependency=afterany:\"$SLURM_ARRAY_JOB_ID\" --job-name=pf-" << c.name << "-merge" << partition
-        << " --output=\"$dir/merge.log\" --wrap \"$(printf '%q ' \"$bin\" merge --into \"$merged\") $(printf '%q' \"$dir\")/shard-*.sqlite\"\n";
-    else
-      s << "  sbatch --dependency=afterany:\"$SLURM_ARRAY_JOB_ID\" --job-name=pf-" << c.name << "-merge" << partition
-        << " --output=\"$dir/merge.log\" --open-mode=append --wrap \"bash $(printf '%q' \"$script\") merge\"\n";
-    s << "fi\n"
-      << "# --signal=B:INT@120 gives the engines two minutes to checkpoint before the time limit. On an\n"
-      << "# existing shard file `shard` continues it (interrupted runs from their checkpoints).\n"
-      << "# A shard process that dies of a signal of its own (a crash, an OOM kill) is started again: its\n"
-      << "# next start counts that death against the runs it had in flight, fails a run at its third\n"
-      << "# death in a row (docs/faults.md, poison runs) and goes on with the others. The cap ends a task\n"
-      << "# whose every run kills it after two such runs; the merge job submits the rest again.\n"
-      << "interrupted=0 pid=\n"
-      << "trap 'interrupted=1; kill -INT $pid 2>/dev/null' INT TERM\n"
-      << "for restart in 0 1 2 3 4 5 6; do\n"
-      << "  \"$bin\" shard " << shell_quote(std::filesystem::absolute(o->spec).string()) << " --shards " << o->shards
-      << " --index \"$SLURM_ARRAY_TASK_ID\" --db \"$db\" --threads \"$threads\" ${from[@]+\"${from[@]}\"} &\n"
-      << "  pid=$!\n"
-      << "  wait $pid; rc=$?\n"
-      << "  if [ $interrupted = 1 ]; then wait $pid; exit $?; fi  # interrupted: let the engines checkpoint\n"
-      << "  [ $rc -gt 128 ] || exit $rc\n"
-      << "  echo \"pipeflow: the shard process died (exit $rc, signal $((rc - 128))); starting it again\"\n"
-      << "done\n"
-      << "exit $rc\n";
+    const std::string text = slurm_script(*o, c, bin, dir, merged, script, rounds);
     if (o->out.empty()) {
-      std::cout << s.str();
+      std::cout << text;
     } else {
-      write_output_file("--out", o->out, s.str());
+      write_output_file("--out", o->out, text);
       std::filesystem::permissions(o->out, std::filesystem::perms::owner_exec, std::filesystem::perm_options::add);
       std::fprintf(stderr, "wrote %s: sbatch %s\n", o->out.c_str(), o->out.c_str());
     }

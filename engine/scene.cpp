@@ -144,6 +144,56 @@ Texture parse_texture(ObjectReader& r) {
 
 }  // namespace
 
+namespace {
+
+/// `species`: the array of species objects (left as the default one species when absent).
+void read_species(ObjectReader& top, std::vector<InputIssue>& issues, Scene& s) {
+  const Json* sp = top.raw("species");
+  if (!sp) return;
+  if (!sp->is_array()) {
+    top.issue("species", "must be an array of species objects");
+    return;
+  }
+  s.species.clear();
+  for (std::size_t i = 0; i < sp->size(); ++i) {
+    ObjectReader r(&(*sp)[i], top.child_path("species") + "[" + std::to_string(i) + "]", issues);
+    Species x;
+    x.diameter = r.number("diameter", x.diameter);
+    x.density = r.number("density", x.density);
+    x.volume_share = r.number("volume_share", sp->size() == 1 ? 1.0 : -1.0);
+    if (!r.has("volume_share") && sp->size() > 1) r.issue("volume_share", "required when there is more than one species");
+    r.finish();
+    s.species.push_back(x);
+  }
+}
+
+/// `time`: the step (a number, "auto" or "adaptive"), the impact speed of the automatic step,
+/// duration, transient and sampling.
+void read_time(ObjectReader& top, std::vector<InputIssue>& issues, TimeSettings& t) {
+  ObjectReader r(top.raw("time"), top.child_path("time"), issues);
+  if (const Json* dt = r.raw("dt"); dt && dt->is_string()) {
+    if (dt->get<std::string>() == "auto") t.dt_auto = true;
+    else if (dt->get<std::string>() == "adaptive") t.dt_auto = t.dt_adaptive = true;
+    else r.issue_value("dt", *dt, "must be a time step in s, \"auto\" or \"adaptive\"");
+  } else {
+    t.dt = r.number("dt", t.dt);
+  }
+  if (const Json* v = r.raw("impact_speed")) {
+    if (!t.dt_auto)
+      r.issue("impact_speed",
+              "applies only with \"dt\": \"auto\" or \"adaptive\" (the speed the automatic step resolves)");
+    else if (!v->is_number() || !(v->get<double>() > 0 && v->get<double>() <= 1e3))
+      r.issue_value("impact_speed", *v, "must be an impact speed in (0, 1000] m/s");
+    else
+      t.impact_speed = v->get<double>();
+  }
+  t.duration = r.number("duration", t.duration);
+  t.transient = r.number("transient", std::min(t.transient, 0.25 * t.duration));
+  t.sample_interval = r.number("sample_interval", t.sample_interval);
+  r.finish();
+}
+}  // namespace
+
 Scene scene_from_json(const Json& j, const std::string& prefix) {
   std::vector<InputIssue> issues;
   Scene s;
@@ -164,25 +214,7 @@ Scene scene_from_json(const Json& j, const std::string& prefix) {
     m.restitution_speed = r.number("restitution_speed", m.restitution_speed);
     r.finish();
   }
-  if (const Json* sp = top.raw("species")) {
-    if (!sp->is_array()) {
-      top.issue("species", "must be an array of species objects");
-    } else {
-      s.species.clear();
-      for (std::size_t i = 0; i < sp->size(); ++i) {
-        ObjectReader r(&(*sp)[i], top.child_path("species") + "[" + std::to_string(i) + "]",
-                       issues);
-        Species x;
-        x.diameter = r.number("diameter", x.diameter);
-        x.density = r.number("density", x.density);
-        x.volume_share = r.number("volume_share", sp->size() == 1 ? 1.0 : -1.0);
-        if (!r.has("volume_share") && sp->size() > 1)
-          r.issue("volume_share", "required when there is more than one species");
-        r.finish();
-        s.species.push_back(x);
-      }
-    }
-  }
+  read_species(top, issues, s);
   s.volume_fraction = top.number("volume_fraction", s.volume_fraction);
   {
     ObjectReader r(top.raw("pipe"), top.child_path("pipe"), issues);
@@ -200,30 +232,7 @@ Scene scene_from_json(const Json& j, const std::string& prefix) {
     s.initial.seed = static_cast<std::uint64_t>(seed);
     r.finish();
   }
-  {
-    ObjectReader r(top.raw("time"), top.child_path("time"), issues);
-    auto& t = s.time;
-    if (const Json* dt = r.raw("dt"); dt && dt->is_string()) {
-      if (dt->get<std::string>() == "auto") t.dt_auto = true;
-      else if (dt->get<std::string>() == "adaptive") t.dt_auto = t.dt_adaptive = true;
-      else r.issue_value("dt", *dt, "must be a time step in s, \"auto\" or \"adaptive\"");
-    } else {
-      t.dt = r.number("dt", t.dt);
-    }
-    if (const Json* v = r.raw("impact_speed")) {
-      if (!t.dt_auto)
-        r.issue("impact_speed",
-                "applies only with \"dt\": \"auto\" or \"adaptive\" (the speed the automatic step resolves)");
-      else if (!v->is_number() || !(v->get<double>() > 0 && v->get<double>() <= 1e3))
-        r.issue_value("impact_speed", *v, "must be an impact speed in (0, 1000] m/s");
-      else
-        t.impact_speed = v->get<double>();
-    }
-    t.duration = r.number("duration", t.duration);
-    t.transient = r.number("transient", std::min(t.transient, 0.25 * t.duration));
-    t.sample_interval = r.number("sample_interval", t.sample_interval);
-    r.finish();
-  }
+  read_time(top, issues, s.time);
   {
     ObjectReader r(top.raw("stop"), top.child_path("stop"), issues);
     s.stop.flux_stderr = r.number("flux_stderr", s.stop.flux_stderr);

@@ -36,7 +36,7 @@ ProbedRun probe_one(const Scene& scene, std::size_t index, double seconds) {
     spent = std::chrono::duration<double>(Clock::now() - s0).count();
   }
   const std::int64_t steps = runner.engine().step_count() - first;
-  if (spent > 0 && steps > 0) p.steps_per_second = static_cast<double>(runner.particles()) * steps / spent;
+  if (spent > 0 && steps > 0) p.steps_per_second = static_cast<double>(runner.particles()) * static_cast<double>(steps) / spent;
   return p;
 }
 
@@ -77,7 +77,7 @@ double campaign_seconds(const Campaign& c, const CostProbe& p, unsigned cores) {
     double grains = 0;
     for (auto g : c.runs[k].scene.grain_counts()) grains += static_cast<double>(g);
     total += p.runs[k].seconds;
-    longest = std::max(longest, grains >= parallel_min_grains() ? p.runs[k].seconds / n : p.runs[k].seconds);
+    longest = std::max(longest, grains >= static_cast<double>(parallel_min_grains()) ? p.runs[k].seconds / n : p.runs[k].seconds);
   }
   return std::max(total / n, longest);
 }

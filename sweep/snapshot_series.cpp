@@ -11,7 +11,8 @@ namespace pipeflow {
 
 namespace {
 constexpr const char* kCollection = "grains.pvd";
-/// Facets around the wall cylinder: enough that its polygon lies within 0.2 % of the radius.
+/// Facets around the wall cylinder: the polygon's inner radius R cos(pi / 48) differs from R by
+/// 1 - cos(pi / 48) = 0.2 %, below a grain's size relative to the pipe in every scene.
 constexpr int kWallFacets = 48;
 
 vtk::Array vectors(const char* name, std::size_t n, const std::vector<std::size_t>& order,
