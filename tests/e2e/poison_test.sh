@@ -80,10 +80,10 @@ grep -q "fatal signal 11 (SIGSEGV) while run $poison was running" "$tmp/segv-0.l
 local_case kill "$poison:KILL" 1 "signal not recorded: SIGKILL, or a death outside this process's handlers" 137
 
 # A run killed from outside while it is moving keeps the attempt rule: killed three times, each
-# time after a checkpoint of that session (frozen first, so that the kill lands where the check
-# was made), no run is failed, and the campaign ends with the local bytes.
+# time after a checkpoint of that session (frozen first and looked at again, so that the kill
+# lands where the check was made), no run is failed, and the campaign ends with the local bytes.
 # Longer runs, so that every kill finds one moving.
-sed 's/"duration": 0.06/"duration": 0.15/' "$tmp/spec.json" >"$tmp/long.json"
+sed 's/"duration": 0.06/"duration": 0.6/' "$tmp/spec.json" >"$tmp/long.json"
 "$bin" run "$tmp/long.json" --db "$tmp/long-local.sqlite" --threads 2 >/dev/null 2>&1 || bad "local run of the long campaign"
 db="$tmp/moving.sqlite"
 "$bin" run "$tmp/long.json" --db "$db" --threads 1 --max-runs 0 >/dev/null 2>&1
@@ -93,12 +93,19 @@ for k in 1 2 3; do
   pid=$!
   # a checkpoint of this session (newer than every one before it) of a run still running
   fresh="SELECT count(*) FROM runs AS r JOIN checkpoints AS c USING (run_id) WHERE r.state = 'running' AND c.id > $(q "$db" "SELECT coalesce(max(id), 0) FROM checkpoints")"
+  # Seen, the session is frozen and looked at again; a run that ended between the two looks (a
+  # loaded machine) lets it go on to the next look rather than count a kill between runs.
+  landed=0
   for _ in $(seq 1 400); do
-    [ "$(q "$db" "$fresh")" -gt 0 ] && break
+    kill -0 $pid 2>/dev/null || break
+    if [ "$(q "$db" "$fresh")" -gt 0 ]; then
+      kill -STOP $pid 2>/dev/null
+      [ "$(q "$db" "$fresh")" -gt 0 ] && { landed=1; break; }
+      kill -CONT $pid 2>/dev/null
+    fi
     sleep 0.02
   done
-  kill -STOP $pid 2>/dev/null
-  [ "$(q "$db" "$fresh")" -gt 0 ] && moved=$((moved + 1))
+  moved=$((moved + landed))
   kill -KILL $pid 2>/dev/null; wait $pid 2>/dev/null
 done
 "$bin" resume --db "$db" --threads 2 >"$tmp/moving-end.log" 2>&1 && ok || bad "moving: final resume: $(tail -3 "$tmp/moving-end.log")"

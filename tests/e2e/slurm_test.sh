@@ -77,12 +77,20 @@ signal_once_checkpointed() {
     kill -CONT "$pid" 2>/dev/null
   done
 }
-signal_once_checkpointed "$out/shard-0.sqlite" 0 \
-  "SELECT count(*) FROM runs AS r JOIN checkpoints USING (run_id) WHERE r.state = 'pending'" --signal=INT --batch
-[ "$landed" = 1 ] && grep -q "interrupted" "$out/shard-0.log" && ok ||
+# Both shards watched at once (one after the other, shard 1 could finish its runs, on a loaded
+# machine, while shard 0 was being signalled).
+( signal_once_checkpointed "$out/shard-0.sqlite" 0 \
+    "SELECT count(*) FROM runs AS r JOIN checkpoints USING (run_id) WHERE r.state = 'pending'" --signal=INT --batch
+  echo "$landed" >"$tmp/landed-0" ) &
+watch0=$!
+( signal_once_checkpointed "$out/shard-1.sqlite" 1 "$running_checkpointed" --signal=KILL
+  echo "$landed" >"$tmp/landed-1" ) &
+watch1=$!
+wait $watch0 $watch1
+[ "$(cat "$tmp/landed-0" 2>/dev/null)" = 1 ] && grep -q "interrupted" "$out/shard-0.log" && ok ||
   bad "INT before the time limit: no run left pending with its checkpoint: $(tail -3 "$out/shard-0.log")"
-signal_once_checkpointed "$out/shard-1.sqlite" 1 "$running_checkpointed" --signal=KILL
-[ "$landed" = 1 ] && ok || bad "KILL: no run left running with its checkpoint in shard 1: $(tail -3 "$out/shard-1.log")"
+[ "$(cat "$tmp/landed-1" 2>/dev/null)" = 1 ] && ok ||
+  bad "KILL: no run left running with its checkpoint in shard 1: $(tail -3 "$out/shard-1.log")"
 
 # The merge jobs go on until every run is final.
 for _ in $(seq 1 900); do

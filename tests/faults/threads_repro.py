@@ -53,19 +53,31 @@ def interrupt_mid_run(t, b, db, threads, every, how, periodic):
     before, _ = checkpoint_keys(db)
     proc = subprocess.Popen([b, "resume", "--db", db, "--threads", threads, "--checkpoint-every", every],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    def under_way():
+        try:
+            keys, states = checkpoint_keys(db)
+        except sqlite3.Error:  # the runner is creating or recovering the file
+            return False
+        running = {r for r, s in states.items() if s == "running"}
+        return bool(running) and (not periodic or any(r in running for r, _ in keys - before))
+
+    # Seen under way, the session is frozen (SIGSTOP) and looked at again, so that the signal lands
+    # where the second look was made: a run that ends between a look and the signal (a loaded
+    # machine) makes the session go on to the next look, not a kill that landed between runs.
     inside = False
     deadline = time.time() + 120
     while not inside and proc.poll() is None and time.time() < deadline:
         time.sleep(0.02)
-        try:
-            keys, states = checkpoint_keys(db)
-        except sqlite3.Error:  # the runner is creating or recovering the file
+        if not under_way():
             continue
-        running = {r for r, s in states.items() if s == "running"}
-        inside = bool(running) and (not periodic or any(r in running for r, _ in keys - before))
+        proc.send_signal(signal.SIGSTOP)
+        inside = under_way()
+        if not inside:
+            proc.send_signal(signal.SIGCONT)
     alive = proc.poll() is None
     if alive:
         proc.send_signal(signal.SIGINT if how == "int" else signal.SIGKILL)
+        proc.send_signal(signal.SIGCONT)
     _, err = proc.communicate(timeout=120)
     want = 130 if how == "int" else -signal.SIGKILL
     t.check(alive, f"{label}: the session ended by itself ({fl.describe_exit(proc.returncode)}) before its "
