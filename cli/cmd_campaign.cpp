@@ -179,7 +179,7 @@ void add_plan_command(CLI::App& app) {
     Json probed = Json::array();
     for (const auto& p : probe.probed)
       probed.push_back({{"run_id", c.runs[p.run].run_id}, {"setup_seconds", p.setup_seconds},
-                        {"particle_steps_per_second", p.steps_per_second}});
+                        {"particle_steps_per_second", p.steps_per_second}, {"later_cost_factor", p.later_cost_factor}});
     if (probe.probed.empty()) j["throughput_per_core"] = e.throughput_per_core;
     else j["probed"] = probed;
     if (refine)
@@ -212,10 +212,14 @@ void add_plan_command(CLI::App& app) {
       return;
     }
     double lo = INFINITY, hi = 0;
-    for (const auto& p : probe.probed) lo = std::min(lo, p.steps_per_second), hi = std::max(hi, p.steps_per_second);
+    double f_lo = INFINITY, f_hi = 0;
+    for (const auto& p : probe.probed) {
+      lo = std::min(lo, p.steps_per_second), hi = std::max(hi, p.steps_per_second);
+      f_lo = std::min(f_lo, p.later_cost_factor), f_hi = std::max(f_hi, p.later_cost_factor);
+    }
     std::printf("estimate: %s on %u cores, from %zu of its scenes run here for a moment: %.3g-%.3g particle-steps/s "
-                "per core (docs/campaigns.md, \"The estimate\")\n",
-                eta_text(e.wall_seconds).c_str(), e.cores, probe.probed.size(), lo, hi);
+                "per core at first; over a whole run, %.2g-%.2g times the cost per simulated second of those first moments (docs/campaigns.md, \"The estimate\")\n",
+                eta_text(e.wall_seconds).c_str(), e.cores, probe.probed.size(), lo, hi, f_lo, f_hi);
   });
 }
 
