@@ -1,7 +1,6 @@
 #include "sweep/cost_probe.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <ctime>
 #include <cmath>
 #include <numeric>
@@ -14,13 +13,11 @@ namespace pipeflow {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-/// Processor seconds of this process [s]: the later-cost factor is a ratio of two timings of the
-/// same scene, which another process taking the core would skew in wall time, not in these. (The
-/// probe's engines step on the calling thread, so the process's time is theirs.)
+/// Processor seconds of this process [s]. The probe times in these, not in wall time: its estimate
+/// is then that of cores the campaign has to itself, whatever else happens to run during `plan`,
+/// and the later-cost factor, a ratio of two timings of one scene, is not skewed by another
+/// process taking the core. (The probe's engines step on the calling thread, so the process's
+/// time is theirs.)
 double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
 double grains_of(const Scene& s) {
@@ -41,20 +38,20 @@ struct Window {
 };
 
 ProbedRun probe_one(const Scene& scene, std::size_t index, double seconds, Window& window) {
-  const auto t0 = Clock::now();
+  const double t0 = cpu_seconds();
   SceneRunner runner(scene);
-  ProbedRun p{index, seconds_since(t0), 0, 1};
+  ProbedRun p{index, cpu_seconds() - t0, 0, 1};
   // Step in small pieces until the budget is spent or the run ends, timing the whole of each
   // advance (the steps and the samples they record, as a real run pays).
   const std::int64_t piece = piece_of(scene);
   runner.advance(piece);
   window.from = runner.engine().time();
-  const auto s0 = Clock::now();
+  const double s0 = cpu_seconds();
   const std::int64_t first = runner.engine().step_count();
   double spent = 0;
   while (!runner.finished() && spent < seconds) {
     runner.advance(piece);  // stops early at a sample: the steps are counted, not assumed
-    spent = seconds_since(s0);
+    spent = cpu_seconds() - s0;
   }
   window.to = runner.engine().time();
   const std::int64_t steps = runner.engine().step_count() - first;

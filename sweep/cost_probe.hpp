@@ -4,7 +4,8 @@
 // species and threads change the cost per grain-step (docs/performance.md, "Against LIGGGHTS").
 // The probe therefore runs a few of the campaign's own scenes for a moment: for each, it builds the
 // run (texture, initial state, engine: the setup a real run pays once) and steps it for about
-// `seconds_per_scene` of wall time, and measures setup seconds and particle-steps per second. Which
+// `seconds_per_scene` of processor time, and measures setup seconds and particle-steps per second
+// (in processor time: the estimate is that of cores the campaign has to itself). Which
 // scenes: the runs sorted by their work (grains x steps), up to `scenes` of them evenly spaced in
 // that order, the largest always among them, so that the runs that dominate the wall time are
 // measured. Every other run takes the rate of the probed run nearest in work.
@@ -13,7 +14,7 @@
 // neighbour lists more often as it develops, and an adaptive step shortens with it. So each probed
 // scene is also run in a short copy of its pipe (the same scene with its length cut to about
 // kShortPipeGrains grains, a whole number of texture periods), through its whole duration or
-// `seconds_per_scene` x kShortPipeBudget of wall time: the short pipe's cost per simulated second
+// `seconds_per_scene` x kShortPipeBudget of processor time: the short pipe's cost per simulated second
 // over the run, against its cost over the same first moments the full probe timed, is the
 // run's later-cost factor (1 where no short copy is valid). The probe writes nothing.
 #pragma once
@@ -26,13 +27,13 @@ namespace pipeflow {
 /// Grains of the short copy of a probed pipe: enough for its timing to stand above the timer's
 /// noise over the full probe's first moments, few enough for its whole duration to take seconds.
 inline constexpr double kShortPipeGrains = 1000;
-/// Wall-time budget of the short copy, in units of the full probe's `seconds_per_scene`.
+/// Processor-time budget of the short copy, in units of the full probe's `seconds_per_scene`.
 inline constexpr double kShortPipeBudget = 8;
 
 struct ProbedRun {
   std::size_t run = 0;           ///< index into Campaign::runs
-  double setup_seconds = 0;      ///< texture, initial state and engine [s]
-  double steps_per_second = 0;   ///< particle-steps per second of its first steps
+  double setup_seconds = 0;      ///< texture, initial state and engine [s of processor time]
+  double steps_per_second = 0;   ///< particle-steps per processor second of its first steps
   /// The whole run's cost per simulated second over that of its first steps, from the short
   /// pipe [-]; 1 when no short copy was run.
   double later_cost_factor = 1;
