@@ -120,7 +120,9 @@ if have seg-paper-pipe; then
     [[ "$name" == helix50-small ]] && "$PF" plot spacetime --db "$DB" --run "$mix" --out "$OUT/seg-paper-spacetime-$name.png"
   done
 fi
-if have seg-fig6-map; then
+# The map's figures once some of its runs are done (it runs for hours, in pieces).
+if [[ "$(sqlite3 "file:$DB?mode=ro" "SELECT count(*) FROM campaign_runs JOIN runs USING (run_id)
+         WHERE campaign = 'seg-fig6-map' AND state = 'done'" 2>/dev/null)" -gt 0 ]]; then
   # VFD over its floor on one normalised scale for the three walls (1 = mixed), and the core share.
   "$PF" plot phase --db "$DB" --campaign seg-fig6-map --x volume_fraction --y pipe.aspect_ratio \
     --facet pipe.texture --metric vfd_over_floor --range 0.5:2 --out "$OUT/fig6-vfd-over-floor.png"
