@@ -15,6 +15,7 @@
 #include "sweep/campaign_runs.hpp"
 #include "sweep/cost_probe.hpp"
 #include "sweep/mpi_campaign.hpp"
+#include "sweep/campaign_rounds.hpp"
 #include "sweep/refine_runs.hpp"
 #include "sweep/replicate_spec.hpp"
 #include "sweep/replicate_table.hpp"
@@ -119,7 +120,7 @@ void add_session_options(CLI::App* cmd, SessionOptions& o) {
 /// One `run` or `resume` session: `prepare` validates, locks and registers (on rank 0 only in MPI
 /// mode), then the campaign runs locally or as this rank of an MPI job; the closing summary and
 /// the exit code come from rank 0 (or the local process).
-void run_session(const std::function<MpiTarget()>& prepare, const SessionOptions& o) {
+void run_session(const std::function<SessionTarget()>& prepare, const SessionOptions& o) {
   const SchedulerOptions opt = o.scheduler();
   install_stop_handlers();
   if (o.mpi) {
@@ -128,10 +129,10 @@ void run_session(const std::function<MpiTarget()>& prepare, const SessionOptions
     if (int code = finish_report(r.report, r.db_path)) throw CLI::RuntimeError(code);
     return;
   }
-  const MpiTarget t = prepare();
-  // A campaign with a refine or replicates block goes on round by round (sweep/refine_runs.hpp);
+  const SessionTarget t = prepare();
+  // A campaign with a refine or replicates block goes on round by round (sweep/campaign_rounds.hpp);
   // one without runs as before. (In MPI mode rank 0 does the same: sweep/mpi_campaign.cpp.)
-  const SchedulerReport r = run_campaign_refining(t.db_path, t.campaign, opt);
+  const SchedulerReport r = run_campaign_rounds(t.db_path, t.campaign, opt);
   if (int code = finish_report(r, t.db_path)) throw CLI::RuntimeError(code);
 }
 
@@ -232,8 +233,8 @@ void add_run_command(CLI::App& app) {
       const std::string path = o->db.empty() ? default_results_file(c.name) : o->db;
       auto lock = lock_results(path);
       db::Store store = create_results(path);
-      register_campaign_refined(store, c);  // with the refined rounds its results already decide
-      return MpiTarget{path, c.name, lock};
+      register_decided_runs(store, c);  // with the refined rounds its results already decide
+      return SessionTarget{path, c.name, lock};
     }, o->session);
   });
 }
@@ -256,7 +257,7 @@ void add_resume_command(CLI::App& app) {
       if (o->retry_failed)
         std::fprintf(stderr, "pipeflow: %d failed runs get new attempts (--retry-failed)\n",
                      store.retry_failed(o->campaign));
-      return MpiTarget{o->db, o->campaign, lock};
+      return SessionTarget{o->db, o->campaign, lock};
     }, o->session);
   });
 }

@@ -10,7 +10,7 @@
 #include "db/store.hpp"
 #include "cli/commands.hpp"
 #include "cli/common.hpp"
-#include "sweep/refine_runs.hpp"
+#include "sweep/campaign_rounds.hpp"
 #include "sweep/scheduler.hpp"
 #include "sweep/spec.hpp"
 

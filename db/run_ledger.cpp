@@ -1,6 +1,6 @@
-// The run ledger: a run's way from pending through running to done or failed (claim, release,
-// requeue, progress, finish, fail), the derived scalars of done runs, and the checkpoints of
-// unfinished ones. See the lifecycle in docs/schema.md.
+// The run ledger's SQL: a run's way from pending through running to done or failed (claim,
+// release, interrupt, requeue, progress, finish, fail), the derived scalars of done runs, and the
+// checkpoints of unfinished ones. See the lifecycle in docs/schema.md.
 #include <cstdio>
 
 #include "db/codec.hpp"
@@ -23,6 +23,34 @@ std::optional<std::string> state_of(const Database& db, const std::string& run_i
   throw StoreError(db.path() + ": " + std::string(operation) + " failed: no run '" + run_id + "'");
 }
 
+/// running -> pending, the attempt given back (an interruption is not a failed attempt).
+void give_back(Database& db, const std::string& run_id) {
+  Statement st(db,
+               "UPDATE runs SET state = 'pending', attempts = max(attempts - 1, 0) "
+               "WHERE run_id = ?1 AND state = 'running'");
+  st.bind_text(1, run_id).run();
+}
+
+/// A checkpoint with its checksum, the newest two of the run kept; inside the caller's transaction.
+void put_checkpoint(Database& db, const std::string& run_id, std::int64_t step, const std::vector<std::uint8_t>& blob) {
+  const std::uint32_t checksum = crc32(blob.data(), blob.size());
+  // A re-save of the same step replaces it and counts as the newest.
+  Statement same(db, "DELETE FROM checkpoints WHERE run_id = ?1 AND step = ?2");
+  same.bind_text(1, run_id).bind_int64(2, step).run();
+  Statement insert(db,
+                   "INSERT INTO checkpoints (run_id, step, created_at, checksum, data) "
+                   "VALUES (?1, ?2, " PF_NOW ", ?3, ?4)");
+  insert.bind_text(1, run_id)
+      .bind_int64(2, step)
+      .bind_int64(3, static_cast<std::int64_t>(checksum))
+      .bind_blob(4, blob.data(), blob.size())
+      .run();
+  Statement prune(db,
+                  "DELETE FROM checkpoints WHERE run_id = ?1 AND id NOT IN "
+                  "(SELECT id FROM checkpoints WHERE run_id = ?1 ORDER BY id DESC LIMIT 2)");
+  prune.bind_text(1, run_id).run();
+}
+
 std::string hex32(std::uint32_t v) {
   char buffer[16];
   std::snprintf(buffer, sizeof buffer, "0x%08x", v);
@@ -43,11 +71,13 @@ bool Store::claim(const std::string& run_id) {
   return false;
 }
 
-void Store::release(const std::string& run_id) {
-  Statement st(db(),
-               "UPDATE runs SET state = 'pending', attempts = max(attempts - 1, 0) "
-               "WHERE run_id = ?1 AND state = 'running'");
-  st.bind_text(1, run_id).run();
+void Store::release(const std::string& run_id) { give_back(db(), run_id); }
+
+void Store::interrupt(const std::string& run_id, std::int64_t step, const std::vector<std::uint8_t>& blob) {
+  Transaction tx(db());
+  put_checkpoint(db(), run_id, step, blob);
+  give_back(db(), run_id);
+  tx.commit();
 }
 
 int Store::requeue_running(const std::string& campaign) {
@@ -204,24 +234,8 @@ void Store::fail(const std::string& run_id, const std::string& error) {
 
 void Store::save_checkpoint(const std::string& run_id, std::int64_t step,
                             const std::vector<std::uint8_t>& blob) {
-  Database& db = this->db();
-  const std::uint32_t checksum = crc32(blob.data(), blob.size());
-  Transaction tx(db);
-  // A re-save of the same step replaces it and counts as the newest.
-  Statement same(db, "DELETE FROM checkpoints WHERE run_id = ?1 AND step = ?2");
-  same.bind_text(1, run_id).bind_int64(2, step).run();
-  Statement insert(db,
-                   "INSERT INTO checkpoints (run_id, step, created_at, checksum, data) "
-                   "VALUES (?1, ?2, " PF_NOW ", ?3, ?4)");
-  insert.bind_text(1, run_id)
-      .bind_int64(2, step)
-      .bind_int64(3, static_cast<std::int64_t>(checksum))
-      .bind_blob(4, blob.data(), blob.size())
-      .run();
-  Statement prune(db,
-                  "DELETE FROM checkpoints WHERE run_id = ?1 AND id NOT IN "
-                  "(SELECT id FROM checkpoints WHERE run_id = ?1 ORDER BY id DESC LIMIT 2)");
-  prune.bind_text(1, run_id).run();
+  Transaction tx(db());
+  put_checkpoint(db(), run_id, step, blob);
   tx.commit();
 }
 

@@ -58,6 +58,10 @@ class Store : public Reader {
   bool claim(const std::string& run_id);
   /// running -> pending after a clean interruption (Ctrl-C), the attempt given back.
   void release(const std::string& run_id);
+  /// release with the state the run reached: its checkpoint stored (as save_checkpoint) and the
+  /// run back to pending, in one transaction, so that a run never goes back to pending without
+  /// the checkpoint it stopped at.
+  void interrupt(const std::string& run_id, std::int64_t step, const std::vector<std::uint8_t>& blob);
   /// Every `running` run back to pending, the attempt given back: used by run and resume for
   /// runs left running by a process that was killed (see docs/schema.md).
   int requeue_running(const std::string& campaign = "");

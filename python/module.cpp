@@ -1,7 +1,7 @@
 // _pipeflow: the C++ side of the Python module (python/pipeflow/__init__.py wraps it). A thin
 // layer: every call goes to the library function the CLI command of the same job calls
-// (run_scene, Reader::campaign_table, Reader::series/maps, register_campaign_refined,
-// run_campaign_refining); only the conversion to Python objects is here.
+// (run_scene, Reader::campaign_table, Reader::series/maps, register_decided_runs,
+// run_campaign_rounds); only the conversion to Python objects is here.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -16,7 +16,7 @@
 #include "engine/json_reader.hpp"
 #include "engine/scene.hpp"
 #include "engine/scene_error.hpp"
-#include "sweep/refine_runs.hpp"
+#include "sweep/campaign_rounds.hpp"
 #include "sweep/results_file.hpp"
 #include "sweep/run_driver.hpp"
 #include "sweep/run_results.hpp"
@@ -128,7 +128,7 @@ py::dict run(const std::string& spec_text, bool is_path, std::string db, int thr
   auto lock = lock_results(db);
   {
     db::Store store = create_results(db);
-    register_campaign_refined(store, c);
+    register_decided_runs(store, c);
   }
   SchedulerOptions opt;
   opt.threads = threads;
@@ -146,7 +146,7 @@ py::dict run(const std::string& spec_text, bool is_path, std::string db, int thr
   {
     py::gil_scoped_release nogil;
     try {
-      r = run_campaign_refining(db, c.name, opt);
+      r = run_campaign_rounds(db, c.name, opt);
     } catch (...) {
       failure = std::current_exception();
     }

@@ -1,8 +1,8 @@
 # pipeflow_sweep: the workflow — campaign specs and grids, canonical run ids, the scene runner, the
-# run driver, the TBB scheduler with its single writer, and the MPI mode with its wire format.
+# run driver, the run ledger, the TBB scheduler with its single writer, and the MPI mode with its wire format.
 # Links the engine, the store and the analysis library; neither CLI11 nor cairo (those are cli/'s).
 add_library(pipeflow_sweep scene_run.cpp spec.cpp campaign_runs.cpp cost_probe.cpp text_file.cpp run_results.cpp run_export.cpp derived_results.cpp run_driver.cpp
-  process_deaths.cpp scheduler.cpp wire.cpp refine.cpp refine_spec.cpp refine_runs.cpp replicates.cpp replicate_spec.cpp
+  run_ledger.cpp process_deaths.cpp scheduler.cpp wire.cpp refine.cpp refine_spec.cpp refine_runs.cpp campaign_rounds.cpp replicates.cpp replicate_spec.cpp
   replicate_runs.cpp replicate_table.cpp vtk_xml.cpp snapshot_series.cpp run_table.cpp
   results_file.cpp)
 target_include_directories(pipeflow_sweep PUBLIC ${PROJECT_SOURCE_DIR})

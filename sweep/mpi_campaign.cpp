@@ -44,8 +44,9 @@
 
 #include "db/store.hpp"
 #include "engine/scene_error.hpp"
-#include "sweep/refine_runs.hpp"
+#include "sweep/campaign_rounds.hpp"
 #include "sweep/run_driver.hpp"
+#include "sweep/run_ledger.hpp"
 #include "sweep/scene_run.hpp"
 #include "sweep/wire.hpp"
 
@@ -162,8 +163,8 @@ bool poll(int source, Message& m) {
 
 // ------------------------------------------------------------------------------ rank 0
 /// Rank 0: serves the workers until every one has said BYE (or is taken for dead), hands out the
-/// queue (claiming each run in the store) and writes what comes back. With store == nullptr (rank 0
-/// could not prepare) it only sends the workers home.
+/// queue (claiming each run in the ledger) and writes what comes back through it. With ledger ==
+/// nullptr (rank 0 could not prepare) it only sends the workers home.
 ///
 /// A request is answered with RUN when a run is queued, with NONE once nothing is queued and no
 /// run is out (or when stopping); until then it waits, because a run out on a worker that dies
@@ -173,22 +174,19 @@ bool poll(int source, Message& m) {
 /// alive when a rank dies (Open MPI: mpirun --enable-recovery); otherwise the launcher ends the
 /// job and `resume` continues it (docs/cluster.md).
 ///
-/// Once the queue is empty and no run is out, `next_round` (when given) is asked for more: the
-/// next round of a campaign's refinement or replicates, decided from the results written so far
-/// (sweep/refine_runs.hpp), as the local loop does between its sessions of the pool.
+/// Once the queue is empty and no run is out, the next round of the campaign's refinement or
+/// replicates is registered and queued, decided from the results written so far
+/// (sweep/campaign_rounds.hpp), as the local loop does between its pools.
 class Coordinator {
  public:
-  /// The next runs once everything queued is final (empty: none); `failed` counts runs left out.
-  using NextRound = std::function<std::deque<QueuedRun>(const SchedulerReport& so_far, long* failed)>;
+  Coordinator(int workers, RunLedger* ledger, std::deque<QueuedRun> queue, const std::string& campaign,
+              const SchedulerOptions& opt)
+      : workers_(workers), ledger_(ledger), before_(ledger ? ledger->report() : SchedulerReport{}),
+        queue_(std::move(queue)), campaign_(campaign), opt_(opt), total_(static_cast<long>(queue_.size())),
+        active_(workers), ranks_(static_cast<std::size_t>(workers) + 1) {}
 
-  Coordinator(int workers, db::Store* store, std::deque<QueuedRun> queue, const std::string& db_path,
-              const SchedulerOptions& opt, NextRound next_round = {})
-      : workers_(workers), store_(store), queue_(std::move(queue)), db_path_(db_path), opt_(opt),
-        next_round_(std::move(next_round)), total_(static_cast<long>(queue_.size())), active_(workers),
-        ranks_(static_cast<std::size_t>(workers) + 1) {}
-
-  /// Until every worker is gone; then BYE to those that said BYE. True in *a_rank_died if one died.
-  SchedulerReport serve(bool* a_rank_died = nullptr) {
+  /// Until every worker is gone; then BYE to those that said BYE. True if a rank died.
+  bool serve() {
     const auto t_start = Clock::now();
     auto last_log = Clock::now();
     while (active_ > 0) {
@@ -197,8 +195,10 @@ class Coordinator {
       answer_waiting();
       if (since(last_log) >= opt_.log_every && total_ > 0) {
         last_log = Clock::now();
-        std::fprintf(stderr, "pipeflow: done %ld/%ld, out on workers %zu, failed %ld, %s elapsed\n", report_.done,
-                     total_, out_on_.size(), report_.failed, eta_text(since(t_start)).c_str());
+        const SchedulerReport now = ledger_->report();  // the runs handed out: the tally since serving began
+        std::fprintf(stderr, "pipeflow: done %ld/%ld, out on workers %zu, failed %ld, %s elapsed\n",
+                     now.done - before_.done, total_, out_on_.size(), now.failed - before_.failed,
+                     eta_text(since(t_start)).c_str());
       }
       Message m;
       if (poll(MPI_ANY_SOURCE, m)) {
@@ -210,14 +210,13 @@ class Coordinator {
         if (!rank(w).gone && since(rank(w).heard) > opt_.worker_timeout) take_for_dead(w);
       nap();
     }
-    if (store_ && !queue_.empty() && !halted()) {  // every worker died: the rest waits for `resume`
+    if (ledger_ && !queue_.empty() && !halted()) {  // every worker died: the rest waits for `resume`
       std::fprintf(stderr, "\npipeflow: error: no worker rank left; %zu runs stay pending\n", queue_.size());
-      report_.interrupted += static_cast<long>(queue_.size());
+      ledger_->count(&SchedulerReport::interrupted, static_cast<long>(queue_.size()));
     }
     for (int w : said_bye_) out_.send(w, kBye, wire::Writer().i64(died_ ? 1 : 0).take());  // 1: skip MPI_Finalize
     out_.drain();
-    if (a_rank_died) *a_rank_died = died_;
-    return report_;
+    return died_;
   }
 
  private:
@@ -226,16 +225,8 @@ class Coordinator {
     Clock::time_point heard = Clock::now();
   };
   Rank& rank(int w) { return ranks_[static_cast<std::size_t>(w)]; }
-  bool halted() const { return stop_requested() || broken_; }
-
-  void store_failed(const std::string& id, const char* what, const std::exception& e) {
-    if (broken_) return;
-    broken_ = true;
-    std::fprintf(stderr,
-                 "\npipeflow: error: run %s: %s: results database error: %s\n"
-                 "pipeflow: stopping all runs; free space or fix the file, then: pipeflow resume --db %s\n",
-                 id.c_str(), what, e.what(), db_path_.c_str());
-  }
+  /// Stopping: Ctrl-C, a results file that failed (the ledger is broken), a garbled message.
+  bool halted() const { return stop_requested() || garbled_ || (ledger_ && ledger_->broken()); }
 
   void send_stop_to_all() {
     for (int w = 1; w <= workers_; ++w)  // a worker whose BYE is on its way drops it (it waits for ours)
@@ -245,18 +236,14 @@ class Coordinator {
 
   /// Sends `worker` the next run of the queue; false if the queue has none.
   bool hand_out(int worker) {
-    while (store_ && !halted() && !queue_.empty()) {
+    while (ledger_ && !halted() && !queue_.empty()) {
       QueuedRun q = std::move(queue_.front());
       queue_.pop_front();
       const std::string id = q.info.run_id;
       try {
-        if (!store_->claim(id)) {
-          ++report_.skipped;
-          continue;
-        }
-        std::string warning;
-        const auto ck = store_->latest_checkpoint(id, &warning);
-        if (!warning.empty()) std::fprintf(stderr, "pipeflow: warning: run %s: %s\n", id.c_str(), warning.c_str());
+        const std::optional<ClaimedRun> claimed = ledger_->claim(id);
+        if (!claimed) continue;  // another process had it
+        const auto& ck = claimed->checkpoint;
         if (ck)  // one line per run handed out: which rank has it (for the cluster log)
           std::fprintf(stderr, "pipeflow: run %s resumes from its checkpoint at step %lld on rank %d\n", id.c_str(),
                        static_cast<long long>(ck->step), worker);
@@ -264,13 +251,12 @@ class Coordinator {
           std::fprintf(stderr, "pipeflow: run %s starts on rank %d\n", id.c_str(), worker);
         wire::Writer w;
         // The results file's path too: a run whose scene asks for snapshots writes them beside it.
-        w.str(id).str(q.info.params_json).bytes(ck ? ck->blob : wire::Bytes{}).str(db_path_);
+        w.str(id).str(q.info.params_json).bytes(ck ? ck->blob : wire::Bytes{}).str(ledger_->db_path());
         out_.send(worker, kRun, w.take());
         out_on_.emplace(id, std::make_pair(worker, std::move(q)));
         return true;
       } catch (const db::StoreError& e) {
-        store_failed(id, "claiming it", e);
-        ++report_.unsaved;
+        ledger_->store_failed(id, "claiming it", e);
       }
     }
     return false;
@@ -292,19 +278,19 @@ class Coordinator {
   /// Queues the next round of refinement or replicates; false when there is none (or a write
   /// failed: the next session decides it again from the same results).
   bool next_round() {
-    if (!next_round_ || !store_ || report_.unsaved > 0) return false;
+    if (!ledger_) return false;
     try {
-      long failed = 0;
-      std::deque<QueuedRun> more = next_round_(report_, &failed);
-      report_.failed += failed;
+      const std::optional<SchedulerOptions> o = begin_next_round(*ledger_, campaign_, opt_);
+      if (!o) return false;
+      std::vector<QueuedRun> more = prepare_queue(*ledger_, campaign_, *o);
       if (more.empty()) return false;
       std::fprintf(stderr, "pipeflow: %zu more runs: the next round (refinement or replicates)\n", more.size());
       total_ += static_cast<long>(more.size());
-      queue_ = std::move(more);
+      queue_.assign(std::make_move_iterator(more.begin()), std::make_move_iterator(more.end()));
       return true;
     } catch (const db::StoreError& e) {
-      store_failed("(next round)", "registering it", e);
-      ++report_.unsaved;
+      ledger_->store_failed("(next round)", "registering it", e);
+      ledger_->count(&SchedulerReport::unsaved);
       return false;
     }
   }
@@ -323,9 +309,9 @@ class Coordinator {
       }
       ids += " " + it->first;
       try {
-        if (!broken_) store_->release(it->first);  // back to pending, the attempt given back
+        ledger_->release(it->first);  // back to pending, the attempt given back
       } catch (const db::StoreError& e) {
-        store_failed(it->first, "releasing it", e);
+        ledger_->store_failed(it->first, "releasing it", e);
       }
       queue_.push_front(std::move(it->second.second));
       it = out_on_.erase(it);
@@ -367,54 +353,39 @@ class Coordinator {
       }
     } catch (const db::StoreError& e) {
       // The results database failed, not the run: stop everything (as the local scheduler).
-      store_failed(id, "writing its state", e);
-      if (m.tag == kResult) ++report_.unsaved;
+      ledger_->store_failed(id, "writing its state", e);
     } catch (const std::runtime_error& e) {
       // A malformed message: a bug or a mismatched binary on another node. Stop cleanly.
       std::fprintf(stderr, "\npipeflow: error: %s; stopping all runs\n", e.what());
-      broken_ = true;
+      garbled_ = true;
     }
   }
 
+  // Each handler reads its message whole, then takes the run off the list of runs out and writes
+  // through the ledger.
   void on_checkpoint(wire::Reader& rd, std::string& id) {
     id = rd.str();
     const std::int64_t step = rd.i64();
     const wire::Bytes blob = rd.bytes();
     rd.expect_end();
-    if (!broken_) store_->save_checkpoint(id, step, blob);
+    ledger_->checkpoint(id, step, blob);
   }
   void on_progress(wire::Reader& rd, std::string& id) {
     id = rd.str();
-    const double p = rd.f64();
-    try {
-      if (!broken_) store_->set_progress(id, p);
-    } catch (const db::StoreError& e) {
-      std::fprintf(stderr, "\npipeflow: warning: run %s: progress failed: %s\n", id.c_str(), e.what());
-    }
+    ledger_->progress(id, rd.f64());
   }
   void on_result(wire::Reader& rd, std::string& id) {
     id = rd.str();
     const db::RunResults res = rd.results();
     rd.expect_end();
     out_on_.erase(id);
-    if (broken_) {
-      ++report_.unsaved;  // as the local scheduler: not written, left `running` for resume
-      return;
-    }
-    store_->finish(id, res);
-    ++report_.done;
+    ledger_->save(id, res);
   }
   void on_failed(wire::Reader& rd, std::string& id, int source) {
     id = rd.str();
     const std::string what = rd.str();
     out_on_.erase(id);
-    report_run_failure(id, what, "rank " + std::to_string(source));
-    if (broken_) {
-      ++report_.unsaved;
-      return;
-    }
-    store_->fail(id, what);
-    ++report_.failed;
+    ledger_->record_failure(id, what, "rank " + std::to_string(source));
   }
   void on_interrupted(wire::Reader& rd, std::string& id) {
     id = rd.str();
@@ -422,16 +393,12 @@ class Coordinator {
     const wire::Bytes blob = rd.bytes();
     rd.expect_end();
     out_on_.erase(id);
-    ++report_.interrupted;
-    if (!broken_) {
-      store_->save_checkpoint(id, step, blob);
-      store_->release(id);  // back to pending; an interruption is not a failed attempt
-    }
+    ledger_->interrupt(id, step, blob);
   }
   void on_release(wire::Reader& rd, std::string& id) {
     id = rd.str();
     out_on_.erase(id);
-    if (!broken_) store_->release(id);
+    ledger_->release(id);
   }
   void on_bye(int source) {
     rank(source).gone = true;
@@ -440,11 +407,11 @@ class Coordinator {
   }
 
   const int workers_;
-  db::Store* store_;
+  RunLedger* ledger_;
+  const SchedulerReport before_;  ///< the ledger's tally when serving began (the queue's own failures)
   std::deque<QueuedRun> queue_;
-  const std::string db_path_;
+  const std::string campaign_;
   const SchedulerOptions& opt_;
-  NextRound next_round_;
   long total_;
   int active_;
   std::vector<Rank> ranks_;
@@ -452,8 +419,7 @@ class Coordinator {
   std::deque<int> waiting_;                                  // ranks whose request is not answered yet
   std::vector<int> said_bye_;  // acknowledged at the end, when it is known whether a rank died
   Outbox out_;
-  SchedulerReport report_;
-  bool died_ = false, stop_sent_ = false, broken_ = false;
+  bool died_ = false, stop_sent_ = false, garbled_ = false;
 };
 
 /// Sends every worker home (rank 0 could not prepare the campaign).
@@ -527,101 +493,157 @@ void run_engine(int rank, const std::string& id, const std::string& params, cons
   }
 }
 
-/// Runs engines for rank 0 until it says BYE; returns true if rank 0 reports that a rank died.
-bool work(int rank, const SchedulerOptions& opt) {
-  const int threads = engine_threads(opt);
-  std::fprintf(stderr, "pipeflow[rank %d]: worker pid %d, %d engine%s\n", rank, static_cast<int>(getpid()), threads,
-               threads == 1 ? "" : "s");
-  // `threads` engine threads; the main thread only talks MPI (no slot reserved for it).
-  tbb::global_control gc(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads) + 1);
-  tbb::task_arena arena(threads, 0);
-  Mailbox mail;
-  Outbox out;
-  std::atomic<int> engines{0};
-  std::atomic<bool> stop{false};
-  const std::function<bool()> halted = [&stop] { return stop.load() || stop_requested(); };
-  bool asked = false, no_more = false, said_bye = false, a_rank_died = false;
+/// A worker rank: runs engines for rank 0 until it says BYE. Its main thread only talks MPI, in
+/// one loop of named steps: forward what the engines posted, ask for a run while an engine slot
+/// is idle, say BYE once nothing is left, and act on what rank 0 sent. The conversation with rank
+/// 0 is a small state machine (Talk); the engines see only `stop_` and `none_left_`.
+class Worker {
+ public:
+  Worker(int rank, const SchedulerOptions& opt)
+      : rank_(rank), opt_(opt), threads_(engine_threads(opt)),
+        // `threads` engine threads; the main thread only talks MPI (no slot reserved for it).
+        gc_(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads_) + 1),
+        arena_(threads_, 0) {}
+
+  /// Until rank 0's BYE; true if rank 0 reports that a rank died.
+  bool run() {
+    std::fprintf(stderr, "pipeflow[rank %d]: worker pid %d, %d engine%s\n", rank_, static_cast<int>(getpid()), threads_,
+                 threads_ == 1 ? "" : "s");
+    bool a_rank_died = false;
+    while (true) {
+      forward_mail();
+      if (stop_requested()) stop_ = true;
+      if (stop_) stop_asking();
+      ask_if_idle();
+      if (asked() && since(asked_at_) >= kStarvedAfter) none_left_ = true;
+      say_bye_when_done();
+      Message m;
+      if (!poll(0, m)) {
+        nap();
+        continue;
+      }
+      if (m.tag == kBye) {
+        a_rank_died = wire::Reader(m.bytes, "BYE from rank 0").i64() != 0;
+        break;
+      }
+      act_on(m);
+    }
+    out_.drain();
+    std::fprintf(stderr, "pipeflow[rank %d]: %ld run%s handled\n", rank_, runs_, runs_ == 1 ? "" : "s");
+    return a_rank_died;
+  }
+
+ private:
+  /// Where the conversation with rank 0 is.
+  enum class Talk {
+    kMayAsk,     ///< no request open; one is sent when an engine slot is idle
+    kAsked,      ///< a request open
+    kAskedLast,  ///< a request open, and stopping: its answer is the last
+    kNoMore,     ///< no more requests (NONE, or stopping); the engines finish
+    kSaidBye,    ///< BYE sent; waiting for rank 0's
+  };
+  bool asked() const { return talk_ == Talk::kAsked || talk_ == Talk::kAskedLast; }
+
   // Threads inside the runs: one each while rank 0 has runs for this rank, then the rank's engine
   // threads shared among its running runs (threads_per_run). Rank 0 answers NONE only once no run
   // is out anywhere (a refinement round may still come), so "no more runs" is also a request left
   // unanswered for kStarvedAfter: nothing is queued now. A run arriving later takes the share back.
-  constexpr double kStarvedAfter = 1.0;  // [s]; rank 0 answers a request within milliseconds
-  std::atomic<bool> none_left{false};
-  auto asked_at = Clock::now();
-  const std::function<int()> share = [&] { return threads_per_run(threads, engines.load(), !none_left.load()); };
-  long runs = 0;
-  auto last_sent = Clock::now();
-  while (true) {
-    for (auto& [tag, bytes] : mail.take()) {
-      out.send(0, tag, std::move(bytes));
-      last_sent = Clock::now();
+  static constexpr double kStarvedAfter = 1.0;  // [s]; rank 0 answers a request within milliseconds
+  int share() const { return threads_per_run(threads_, engines_.load(), !none_left_.load()); }
+  bool halted() const { return stop_.load() || stop_requested(); }
+
+  /// What the engines posted goes to rank 0; after 1 s with nothing sent, a heartbeat (rank 0
+  /// takes a silent rank for dead).
+  void forward_mail() {
+    for (auto& [tag, bytes] : mail_.take()) {
+      out_.send(0, tag, std::move(bytes));
+      last_sent_ = Clock::now();
     }
-    if (!said_bye && since(last_sent) >= 1.0) {  // heartbeat: rank 0 takes a silent rank for dead
-      out.send(0, kAlive);
-      last_sent = Clock::now();
+    if (talk_ != Talk::kSaidBye && since(last_sent_) >= 1.0) {
+      out_.send(0, kAlive);
+      last_sent_ = Clock::now();
     }
-    out.progress();
-    if (stop_requested()) stop = true;
-    if (stop) no_more = true;
-    if (!asked && !no_more && engines.load() < threads) {
-      out.send(0, kRequest);
-      asked = true;
-      asked_at = Clock::now();
-    }
-    if (asked && since(asked_at) >= kStarvedAfter) none_left = true;
-    // Done: no engine running (checked first: an engine posts its last message, then ends) and
-    // nothing left to send.
-    if (!said_bye && no_more && !asked && engines.load() == 0 && mail.empty()) {
-      out.send(0, kBye);
-      said_bye = true;
-    }
-    Message m;
-    if (!poll(0, m)) {
-      nap();
-      continue;
-    }
-    if (m.tag == kBye) {
-      wire::Reader rd(m.bytes, "BYE from rank 0");
-      a_rank_died = rd.i64() != 0;
-      break;
-    }
+    out_.progress();
+  }
+
+  void stop_asking() {
+    if (talk_ == Talk::kMayAsk) talk_ = Talk::kNoMore;
+    if (talk_ == Talk::kAsked) talk_ = Talk::kAskedLast;
+  }
+
+  void ask_if_idle() {
+    if (talk_ != Talk::kMayAsk || engines_.load() >= threads_) return;
+    out_.send(0, kRequest);
+    talk_ = Talk::kAsked;
+    asked_at_ = Clock::now();
+  }
+
+  /// Done: no engine running (checked first: an engine posts its last message, then ends) and
+  /// nothing left to send.
+  void say_bye_when_done() {
+    if (talk_ != Talk::kNoMore || engines_.load() != 0 || !mail_.empty()) return;
+    out_.send(0, kBye);
+    talk_ = Talk::kSaidBye;
+  }
+
+  void act_on(const Message& m) {
     if (m.tag == kNone) {
-      asked = false;
-      no_more = true;
-      none_left = true;
+      if (talk_ != Talk::kSaidBye) talk_ = Talk::kNoMore;
+      none_left_ = true;
     } else if (m.tag == kStop) {
-      stop = true;
+      stop_ = true;
     } else if (m.tag == kRun) {
-      asked = false;
-      none_left = false;
-      wire::Reader rd(m.bytes, "run from rank 0");
-      std::string id = rd.str(), params = rd.str();
-      wire::Bytes ck = rd.bytes();
-      SchedulerOptions run_opt = opt;
-      run_opt.snapshot_db = rd.str();
-      rd.expect_end();
-      if (halted()) {  // arrived after STOP: give it back untouched
-        wire::Writer w;
-        w.str(id);
-        out.send(0, kRelease, w.take());
-        continue;
-      }
-      ++engines;
-      ++runs;
-      arena.enqueue([&, rank, id = std::move(id), params = std::move(params), ck = std::move(ck), run_opt] {
-        run_engine(rank, id, params, ck, run_opt, halted, mail, share);
-        --engines;
-      });
+      if (talk_ == Talk::kAsked) talk_ = Talk::kMayAsk;
+      if (talk_ == Talk::kAskedLast) talk_ = Talk::kNoMore;
+      none_left_ = false;
+      start_run(m);
     }
   }
-  out.drain();
-  std::fprintf(stderr, "pipeflow[rank %d]: %ld run%s handled\n", rank, runs, runs == 1 ? "" : "s");
-  return a_rank_died;
-}
+
+  /// A run from rank 0 onto an engine thread; one that arrives after STOP goes back untouched.
+  void start_run(const Message& m) {
+    wire::Reader rd(m.bytes, "run from rank 0");
+    std::string id = rd.str(), params = rd.str();
+    wire::Bytes ck = rd.bytes();
+    SchedulerOptions run_opt = opt_;
+    run_opt.snapshot_db = rd.str();
+    rd.expect_end();
+    if (halted()) {
+      wire::Writer w;
+      w.str(id);
+      out_.send(0, kRelease, w.take());
+      return;
+    }
+    ++engines_;
+    ++runs_;
+    arena_.enqueue([this, id = std::move(id), params = std::move(params), ck = std::move(ck), run_opt] {
+      run_engine(rank_, id, params, ck, run_opt, [this] { return halted(); }, mail_, [this] { return share(); });
+      --engines_;
+    });
+  }
+
+  const int rank_;
+  const SchedulerOptions& opt_;
+  const int threads_;
+  tbb::global_control gc_;
+  tbb::task_arena arena_;
+  Mailbox mail_;
+  Outbox out_;
+  std::atomic<int> engines_{0};
+  std::atomic<bool> stop_{false};
+  std::atomic<bool> none_left_{false};
+  Talk talk_ = Talk::kMayAsk;
+  Clock::time_point asked_at_ = Clock::now();
+  Clock::time_point last_sent_ = Clock::now();
+  long runs_ = 0;
+};
+
+/// Runs engines for rank 0 until it says BYE; returns true if rank 0 reports that a rank died.
+bool work(int rank, const SchedulerOptions& opt) { return Worker(rank, opt).run(); }
 
 }  // namespace
 
-MpiOutcome run_campaign_mpi(const std::function<MpiTarget()>& prepare, const SchedulerOptions& opt) {
+MpiOutcome run_campaign_mpi(const std::function<SessionTarget()>& prepare, const SchedulerOptions& opt) {
   MpiSession mpi;
   MpiOutcome outcome;
   if (mpi.rank() != 0) {
@@ -630,48 +652,29 @@ MpiOutcome run_campaign_mpi(const std::function<MpiTarget()>& prepare, const Sch
   }
   outcome.coordinator = true;
   const int workers = mpi.size() - 1;
-  MpiTarget target;
+  SessionTarget target;
+  std::optional<db::Store> store;
+  std::optional<RunLedger> ledger;
+  std::deque<QueuedRun> queue;
   try {
     if (workers < 1)
       throw InputError({{"--mpi", std::to_string(mpi.size()) + " rank",
                          "needs at least 2 MPI ranks (rank 0 keeps the database, ranks 1..N-1 run engines): "
                          "mpirun -n N pipeflow ... --mpi with N >= 2"}});
     target = prepare();
+    store.emplace(db::Store::open(target.db_path));
+    ledger.emplace(*store, target.db_path);
+    std::vector<QueuedRun> todo = prepare_queue(*ledger, target.campaign, opt);
+    queue.assign(std::make_move_iterator(todo.begin()), std::make_move_iterator(todo.end()));
   } catch (...) {
     send_workers_home(workers, opt);  // then report the error
     throw;
   }
   outcome.db_path = target.db_path;
-  std::deque<QueuedRun> queue;
-  std::optional<db::Store> store;
-  long unparsable = 0;
-  try {
-    store.emplace(db::Store::open(target.db_path));
-    std::vector<QueuedRun> todo = prepare_queue(*store, target.campaign, opt, &unparsable);
-    queue.assign(std::make_move_iterator(todo.begin()), std::make_move_iterator(todo.end()));
-  } catch (...) {
-    send_workers_home(workers, opt);
-    throw;
-  }
   std::fprintf(stderr, "pipeflow: %zu runs to do on %d MPI worker rank%s (rank 0 keeps the database %s)\n", queue.size(),
                workers, workers == 1 ? "" : "s", target.db_path.c_str());
-  // The next round of refinement or replicates, once everything before it is final: as
-  // run_campaign_refining does locally, within the session's --max-runs.
-  auto next_round = [&](const SchedulerReport& so_far, long* failed) {
-    std::deque<QueuedRun> more;
-    SchedulerOptions o = opt;
-    if (opt.max_runs >= 0) {
-      o.max_runs = opt.max_runs - (so_far.done + so_far.failed);
-      if (o.max_runs <= 0) return more;
-    }
-    if (!register_next_rounds(target.db_path, target.campaign, o.max_attempts)) return more;
-    std::vector<QueuedRun> todo = prepare_queue(*store, target.campaign, o, failed);
-    more.assign(std::make_move_iterator(todo.begin()), std::make_move_iterator(todo.end()));
-    return more;
-  };
-  bool died = false;
-  outcome.report = Coordinator(workers, &*store, std::move(queue), target.db_path, opt, next_round).serve(&died);
-  outcome.report.failed += unparsable;
+  const bool died = Coordinator(workers, &*ledger, std::move(queue), target.campaign, opt).serve();
+  outcome.report = ledger->report();
   if (died) {
     std::fprintf(stderr, "pipeflow: a worker rank died; the other ranks leave without MPI_Finalize (which would wait for it)\n");
     mpi.skip_finalize();

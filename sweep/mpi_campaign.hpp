@@ -1,7 +1,7 @@
-// The MPI mode of `pipeflow run|resume --mpi` (issue 7; docs/cluster.md "MPI"): rank 0 owns the
+// The MPI mode of `pipeflow run|resume --mpi` (docs/cluster.md "MPI"): rank 0 owns the
 // results database and hands runs out; ranks 1..N-1 run engines (each a TBB pool of --threads)
-// and send checkpoints and results back; rank 0 writes them with the same Store calls as the
-// local scheduler. Built with MPI only when CMake finds it (PIPEFLOW_HAVE_MPI); otherwise
+// and send checkpoints and results back; rank 0 writes them through the same RunLedger as the
+// local scheduler (sweep/run_ledger.hpp). Built with MPI only when CMake finds it (PIPEFLOW_HAVE_MPI); otherwise
 // run_campaign_mpi refuses with an InputError (exit 2) before anything is written.
 #pragma once
 #include <functional>
@@ -11,13 +11,6 @@
 #include "sweep/scheduler.hpp"
 
 namespace pipeflow {
-
-/// What rank 0 works on: a database whose run lock it holds, and a campaign ("" for all).
-struct MpiTarget {
-  std::string db_path;
-  std::string campaign;
-  std::shared_ptr<RunLock> lock;
-};
 
 struct MpiOutcome {
   bool coordinator = false;  ///< true on rank 0 (which has the report); workers: false
@@ -32,6 +25,6 @@ bool mpi_built();
 /// calls `prepare` (validate the input, take the run lock, register the campaign) and then
 /// coordinates until every worker has finished; if `prepare` throws, the workers are sent home
 /// and the exception is rethrown on rank 0. Worker ranks use opt.threads and opt.checkpoint_every.
-MpiOutcome run_campaign_mpi(const std::function<MpiTarget()>& prepare, const SchedulerOptions& opt);
+MpiOutcome run_campaign_mpi(const std::function<SessionTarget()>& prepare, const SchedulerOptions& opt);
 
 }  // namespace pipeflow

@@ -6,7 +6,7 @@ namespace pipeflow {
 
 bool mpi_built() { return false; }
 
-MpiOutcome run_campaign_mpi(const std::function<MpiTarget()>&, const SchedulerOptions&) {
+MpiOutcome run_campaign_mpi(const std::function<SessionTarget()>&, const SchedulerOptions&) {
   throw InputError({{"--mpi", "", "this pipeflow was built without MPI; install libopenmpi-dev and rebuild "
                                   "(cmake finds it automatically; see docs/cluster.md)"}});
 }

@@ -10,7 +10,6 @@
 #include <mutex>
 #include <sstream>
 
-#include "sweep/run_driver.hpp"
 
 namespace pipeflow {
 namespace {
@@ -163,7 +162,8 @@ std::string death_message(const DeathCount& d) {
   return "the process died " + std::to_string(d.deaths) + " times while this run was running (last: " + last + ")";
 }
 
-long count_deaths_and_requeue(db::Store& store, const std::string& campaign, const SchedulerOptions& opt) {
+long count_deaths_and_requeue(RunLedger& ledger, const std::string& campaign, const SchedulerOptions& opt) {
+  db::Store& store = ledger.store();
   if (!g_held) {
     store.requeue_running(campaign);
     return 0;
@@ -182,9 +182,7 @@ long count_deaths_and_requeue(db::Store& store, const std::string& campaign, con
     d.step = step;
     d.signal = g_record.crash_signal;
     if (d.deaths < opt.death_limit) continue;
-    const std::string why = death_message(d);
-    store.give_up(r.run_id, why, opt.max_attempts);
-    report_run_failure(r.run_id, why);
+    ledger.give_up(r.run_id, death_message(d), opt.max_attempts);
     ++failed;
   }
   store.requeue_running(campaign);

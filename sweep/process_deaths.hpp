@@ -14,6 +14,7 @@
 #include <string>
 
 #include "db/store.hpp"
+#include "sweep/run_ledger.hpp"
 #include "sweep/scheduler.hpp"
 
 namespace pipeflow {
@@ -47,9 +48,9 @@ void release_lock_record();
 /// (docs/faults.md: a recorded crash counts against the run that crashed only; a death nothing
 /// recorded counts against every run in flight that saved no checkpoint since its previous death,
 /// and restarts the count of the others at 1), those at opt.death_limit are failed for good
-/// (Store::give_up), the rest go back to pending with their attempt given back. Without a held
+/// (RunLedger::give_up), the rest go back to pending with their attempt given back. Without a held
 /// lock record (a bare Store in a test) it only requeues. Returns the runs failed.
-long count_deaths_and_requeue(db::Store& store, const std::string& campaign, const SchedulerOptions& opt);
+long count_deaths_and_requeue(RunLedger& ledger, const std::string& campaign, const SchedulerOptions& opt);
 
 /// The failure text of a run that reached the limit: "the process died K times while this run
 /// was running (last: signal ...)".

@@ -6,8 +6,7 @@
 #include <set>
 
 #include "analysis/regime.hpp"
-#include "sweep/campaign_runs.hpp"
-#include "sweep/replicate_runs.hpp"
+#include "sweep/scheduler.hpp"
 
 namespace pipeflow {
 namespace {
@@ -169,117 +168,6 @@ RefineOutcome store_outcome(const db::Reader& store, const RefineSpec& s, int ma
     if (it != scalars.end() && std::isfinite(it->second)) smp = {true, "", it->second};
     return smp;
   };
-}
-
-DecidedRuns decided_runs(const Campaign& c, const db::Reader* results, int max_attempts) {
-  DecidedRuns d;
-  for (const auto& a : c.axes) d.axes.push_back(a.path);
-  const auto spec = refine_of(c);
-  const auto reps = replicates_of(c.spec);
-  if (!spec && !reps) {
-    d.runs = grid_runs(c);
-    return d;
-  }
-  // The points: the base grid, and with a refine block every refined run decided so far.
-  std::vector<CampaignRun> points;
-  if (spec) {
-    d.axes.push_back(kRefineRoundAxis);
-    const RefineOutcome unknown = [](const std::string&) { return std::optional<refine::Sample>{}; };
-    RefinementPlan plan = plan_refinement(c, *spec, results ? store_outcome(*results, *spec, max_attempts) : unknown);
-    for (auto& r : plan.runs) points.push_back(std::move(r.run));
-    d.complete = plan.complete;
-  } else {
-    points = c.runs;
-  }
-  // Replicates begin once the refinement has decided its last round.
-  std::vector<CampaignRun> seeds;
-  if (reps) {
-    d.axes.push_back(kSeedAxis);
-    const Json base = c.spec.contains("base") ? c.spec["base"] : Json::object();
-    if (d.complete) {
-      const ReplicateOutcome unknown = [](const std::string&) { return std::optional<std::optional<double>>{}; };
-      ReplicatePlan plan = plan_replicates(points, base, *reps,
-                                           results ? store_replicate_outcome(*results, *reps, max_attempts) : unknown);
-      seeds = std::move(plan.runs);
-      d.complete = plan.complete;
-    } else {
-      for (auto& p : points) p.grid_values.emplace_back(kSeedAxis, p.scene.initial.seed);
-    }
-  }
-  std::set<std::string> ids;
-  auto add_run = [&](const CampaignRun& r) {
-    if (!ids.insert(r.run_id).second) return;
-    db::Store::NewRun n{r.run_id, r.params.dump(), {}, static_cast<std::int64_t>(d.runs.size())};
-    for (const auto& [path, value] : r.grid_values) n.grid_values[path] = value.dump();
-    d.runs.push_back(std::move(n));
-  };
-  for (const auto& r : points) add_run(r);
-  for (const auto& r : seeds) add_run(r);
-  return d;
-}
-
-DecidedRuns shard_slice(DecidedRuns d, const db::Reader* results, long shards, long index, int max_attempts) {
-  std::erase_if(d.runs, [&](const db::Store::NewRun& r) {
-    if (r.position % shards != index) return true;
-    const auto info = results ? results->run(r.run_id) : std::nullopt;
-    return info && run_is_final(*info, max_attempts);
-  });
-  return d;
-}
-
-std::size_t register_campaign_refined(db::Store& store, const Campaign& c, int max_attempts) {
-  const DecidedRuns d = decided_runs(c, &store, max_attempts);
-  store.register_campaign(c.name, c.spec.dump(), d.axes, d.runs);
-  return d.runs.size();
-}
-
-namespace {
-
-void add(SchedulerReport& total, const SchedulerReport& r) {
-  total.done += r.done;
-  total.failed += r.failed;
-  total.interrupted += r.interrupted;
-  total.skipped += r.skipped;
-  total.unsaved += r.unsaved;
-}
-
-}  // namespace
-
-bool register_next_rounds(const std::string& db_path, const std::string& campaign, int max_attempts) {
-  db::Store store = db::Store::open(db_path);
-  return register_next_rounds(store, campaign, max_attempts);
-}
-
-bool register_next_rounds(db::Store& store, const std::string& campaign, int max_attempts) {
-  const std::vector<std::string> names = campaign.empty() ? store.campaigns() : std::vector<std::string>{campaign};
-  bool added = false;
-  for (const auto& name : names) {
-    const auto text = store.campaign_spec(name);
-    if (!text) continue;
-    const Json spec = Json::parse(*text);
-    if (!spec.is_object() || !(spec.contains("refine") || spec.contains("replicates"))) continue;
-    const Campaign c = campaign_from_json(spec);
-    const std::size_t before = store.runs(name).size();
-    added |= register_campaign_refined(store, c, max_attempts) > before;
-  }
-  return added;
-}
-
-SchedulerReport run_campaign_refining(const std::string& db_path, const std::string& campaign,
-                                      const SchedulerOptions& options) {
-  SchedulerOptions opt = options;
-  SchedulerReport total = run_campaign(db_path, campaign, opt);
-  // A round is computed only from final outcomes: after a stop, a write error or an interrupted
-  // run the next session continues from here and reaches the same points.
-  while (!stop_requested() && total.unsaved == 0 && total.interrupted == 0) {
-    if (opt.max_runs >= 0) {
-      opt.max_runs = options.max_runs - (total.done + total.failed);
-      if (opt.max_runs <= 0) break;
-    }
-    if (!register_next_rounds(db_path, campaign, opt.max_attempts)) break;
-    add(total, run_campaign(db_path, campaign, opt));
-  }
-  return total;
 }
 
 }  // namespace pipeflow

@@ -8,13 +8,21 @@
 
 namespace pipeflow {
 
+namespace {
+/// The species whose per-species results (collision_rate_grain_s<k>, radial_u_s<k>, ...) a spec's
+/// `by` or `result` may name: k = 0..15. A block is read with the grid's axes only, not its
+/// scenes, so the names are those of a bound on the species count rather than of the campaign's
+/// own mixtures; a name past it is refused as unknown.
+constexpr std::size_t kSpeciesNamedInSpecs = 16;
+}  // namespace
+
 bool is_numeric_result(const std::string& name) {
   if (name == "regime") return false;
   // (A default summary holds NaN for what was not measured, which JSON shows as null.)
   const Json summary = summary_to_json(RunSummary{});
   for (auto it = summary.begin(); it != summary.end(); ++it)
     if (it.key() == name) return !it.value().is_string();
-  const auto names = analysis::run_scalar_names(16);
+  const auto names = analysis::run_scalar_names(kSpeciesNamedInSpecs);
   return std::find(names.begin(), names.end(), name) != names.end();
 }
 

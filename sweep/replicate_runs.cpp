@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "sweep/refine_runs.hpp"  // kRefineRoundAxis
+#include "sweep/scheduler.hpp"     // run_is_final
 
 namespace pipeflow {
 namespace {

@@ -80,23 +80,18 @@ int threads_per_run(int threads, long running, bool runs_waiting) {
   return static_cast<int>((threads + running - 1) / running);
 }
 
-std::vector<QueuedRun> prepare_queue(db::Store& store, const std::string& campaign, const SchedulerOptions& opt,
-                                     long* failed) {
+std::vector<QueuedRun> prepare_queue(RunLedger& ledger, const std::string& campaign, const SchedulerOptions& opt) {
   // The caller holds the lock: anything "running" is stale, left by a process that died.
-  const long poisoned = count_deaths_and_requeue(store, campaign, opt);
-  if (failed) *failed += poisoned;
-  store.requeue_failed(opt.max_attempts, campaign);
+  count_deaths_and_requeue(ledger, campaign, opt);
+  ledger.store().requeue_failed(opt.max_attempts, campaign);
   std::vector<QueuedRun> queue;
-  for (db::RunInfo& info : store.runs(campaign, db::kPending)) {
+  for (db::RunInfo& info : ledger.store().runs(campaign, db::kPending)) {
     if (opt.max_runs >= 0 && static_cast<long>(queue.size()) >= opt.max_runs) break;
     try {
       Scene scene = scene_from_json(parse_json_text(info.params_json, "run " + info.run_id));
       queue.push_back({std::move(info), std::move(scene)});
     } catch (const std::exception& e) {
-      // Its parameters will not parse on a retry either: failed now, with the reason stored.
-      report_run_failure(info.run_id, e.what());
-      if (store.claim(info.run_id)) store.fail(info.run_id, e.what());
-      if (failed) ++*failed;
+      ledger.reject(info.run_id, e.what());
     }
   }
   return queue;
@@ -104,11 +99,6 @@ std::vector<QueuedRun> prepare_queue(db::Store& store, const std::string& campai
 
 int engine_threads(const SchedulerOptions& opt) {
   return opt.threads > 0 ? opt.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-}
-
-void report_run_failure(const std::string& run_id, const std::string& what, const std::string& where) {
-  std::fprintf(stderr, "\npipeflow: run %s failed%s: %s\n", run_id.c_str(), where.empty() ? "" : (" (" + where + ")").c_str(),
-               what.c_str());
 }
 
 }  // namespace pipeflow

@@ -1,8 +1,8 @@
 // One way to drive a campaign's run (docs/architecture.md): from its latest checkpoint to its end,
 // checkpointing on a wall-clock cadence, reporting progress and stopping on request. The local
 // scheduler and the MPI worker both call drive_run, each with its own sink (the single writer of
-// the results file, or the MPI mailbox to rank 0). The queue preparation, the failure message, the
-// engine count and the progress interval are here once too.
+// the results file, or the MPI mailbox to rank 0). The queue preparation, the engine count and the
+// progress interval are here once too.
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -11,6 +11,7 @@
 
 #include "db/store.hpp"
 #include "engine/scene.hpp"
+#include "sweep/run_ledger.hpp"
 #include "sweep/scheduler.hpp"
 
 namespace pipeflow {
@@ -65,15 +66,11 @@ struct QueuedRun {
 /// failed runs with attempts left go back to pending first (the caller holds the run lock), then
 /// every pending run of `campaign` ("" for all), at most opt.max_runs of them. A pending run whose
 /// stored parameters no longer parse as a scene (written by another version, edited by hand) is
-/// marked failed with the parse error stored, once, and left out; `failed` counts those and the
-/// runs failed for their deaths.
-std::vector<QueuedRun> prepare_queue(db::Store& store, const std::string& campaign, const SchedulerOptions& opt,
-                                     long* failed = nullptr);
+/// marked failed with the parse error stored, once, and left out (RunLedger::reject); the ledger
+/// counts those and the runs failed for their deaths.
+std::vector<QueuedRun> prepare_queue(RunLedger& ledger, const std::string& campaign, const SchedulerOptions& opt);
 
 /// Engines at once: opt.threads, or every core when 0.
 int engine_threads(const SchedulerOptions& opt);
-
-/// The one line on stderr for a run that failed on its own ("" for `where`: no rank named).
-void report_run_failure(const std::string& run_id, const std::string& what, const std::string& where = "");
 
 }  // namespace pipeflow

@@ -19,10 +19,12 @@
 #include <functional>
 #include <future>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "sweep/process_deaths.hpp"
 #include "sweep/run_driver.hpp"
+#include "sweep/run_ledger.hpp"
 #include "sweep/scene_run.hpp"
 
 namespace pipeflow {
@@ -92,10 +94,10 @@ RunLock::~RunLock() {
 // ------------------------------------------------------------------------------ the writer
 namespace {
 
-/// The single writer: one thread owns the Store; workers hand it jobs.
+/// The single writer: one thread owns the ledger (and its Store); workers hand it jobs.
 class Writer {
  public:
-  explicit Writer(db::Store& store) : store_(store), thread_([this] { loop(); }) {}
+  explicit Writer(RunLedger& ledger) : ledger_(ledger), thread_([this] { loop(); }) {}
   ~Writer() {
     {
       std::lock_guard<std::mutex> g(m_);
@@ -106,13 +108,13 @@ class Writer {
   }
   /// Queues a job; the returned future carries its result (or exception).
   template <class F>
-  auto submit(F f) -> std::future<decltype(f(std::declval<db::Store&>()))> {
-    using R = decltype(f(std::declval<db::Store&>()));
-    auto task = std::make_shared<std::packaged_task<R(db::Store&)>>(std::move(f));
+  auto submit(F f) -> std::future<decltype(f(std::declval<RunLedger&>()))> {
+    using R = decltype(f(std::declval<RunLedger&>()));
+    auto task = std::make_shared<std::packaged_task<R(RunLedger&)>>(std::move(f));
     auto fut = task->get_future();
     {
       std::lock_guard<std::mutex> g(m_);
-      jobs_.emplace_back([task](db::Store& s) { (*task)(s); });
+      jobs_.emplace_back([task](RunLedger& l) { (*task)(l); });
     }
     cv_.notify_one();
     return fut;
@@ -121,7 +123,7 @@ class Writer {
  private:
   void loop() {
     while (true) {
-      std::function<void(db::Store&)> job;
+      std::function<void(RunLedger&)> job;
       {
         std::unique_lock<std::mutex> g(m_);
         cv_.wait(g, [this] { return closing_ || !jobs_.empty(); });
@@ -129,13 +131,13 @@ class Writer {
         job = std::move(jobs_.front());
         jobs_.pop_front();
       }
-      job(store_);
+      job(ledger_);
     }
   }
-  db::Store& store_;
+  RunLedger& ledger_;
   std::mutex m_;
   std::condition_variable cv_;
-  std::deque<std::function<void(db::Store&)>> jobs_;
+  std::deque<std::function<void(RunLedger&)>> jobs_;
   bool closing_ = false;
   std::thread thread_;
 };
@@ -144,11 +146,11 @@ class Writer {
 
 namespace {
 
-/// One process's local campaign: the queue, the writer that owns the store, the progress line.
+/// One process's local campaign: the queue, the writer that owns the ledger, the progress line.
 class LocalCampaign {
  public:
-  LocalCampaign(db::Store& store, std::vector<QueuedRun> queue, const std::string& db_path, const SchedulerOptions& opt)
-      : store_(store), queue_(std::move(queue)), db_path_(db_path), opt_(opt), writer_(store) {
+  LocalCampaign(RunLedger& ledger, std::vector<QueuedRun> queue, const SchedulerOptions& opt)
+      : ledger_(ledger), before_(ledger.report()), queue_(std::move(queue)), opt_(opt), writer_(ledger) {
     for (const QueuedRun& q : queue_) {
       double grains = 0;
       for (auto c : q.scene.grain_counts()) grains += static_cast<double>(c);
@@ -157,7 +159,7 @@ class LocalCampaign {
   }
 
   /// Runs the queue on `threads` engines; the progress line goes on meanwhile.
-  SchedulerReport run(int threads) {
+  void run(int threads) {
     std::thread reporter([this] { report_progress(); });
     struct JoinReporter {  // joins the reporter however this function is left
       LocalCampaign& c;
@@ -175,52 +177,29 @@ class LocalCampaign {
       for (std::size_t k = 0; k < queue_.size(); ++k) tg.run([this, k] { run_one(queue_[k]); });
       tg.wait();
     });
-    return report_;
   }
 
  private:
-  // A results database that cannot be written (disk full, read-only, I/O error, another writer
-  // holding it past the busy timeout) stops the whole campaign, like Ctrl-C: the other runs' work
-  // could not be saved either (tests/faults/faults.py disk-full: the scheduler used to compute every
-  // remaining run to the end and mark runs failed, using up their attempts). The runs in hand are
-  // not at fault: none is marked failed; a run whose state cannot be written stays `running` in the
-  // file, and the next `resume` continues it from its last checkpoint. Reported once.
-  void store_failed(const std::string& id, const char* what, const std::exception& e) {
-    if (store_broken_.exchange(true)) return;
-    std::fprintf(stderr,
-                 "\npipeflow: error: run %s: %s: results database error: %s\n"
-                 "pipeflow: stopping all runs; free space or fix the file, then: pipeflow resume --db %s\n",
-                 id.c_str(), what, e.what(), db_path_.c_str());
-  }
-  bool halted() const { return stop_requested() || store_broken_.load(); }
+  // A results database that cannot be written stops the whole campaign, like Ctrl-C
+  // (RunLedger::store_failed).
+  bool halted() const { return stop_requested() || ledger_.broken(); }
 
-  void count(long SchedulerReport::*field) {
-    std::lock_guard<std::mutex> g(report_m_);
-    ++(report_.*field);
-  }
-
-  /// The writer's sink for one run: checkpoints and progress go to the store asynchronously; a
-  /// failed checkpoint stops the campaign (store_broken_), a failed progress update only warns.
+  /// The writer's sink for one run: checkpoints and progress go to the ledger asynchronously; a
+  /// failed checkpoint stops the campaign, a failed progress update only warns.
   class StoreSink : public RunSink {
    public:
     StoreSink(LocalCampaign& c, const std::string& id) : c_(c), id_(id) {}
     void checkpoint(std::int64_t step, std::vector<std::uint8_t> blob) override {
-      c_.writer_.submit([c = &c_, id = id_, step, b = std::move(blob)](db::Store& s) {
+      c_.writer_.submit([id = id_, step, b = std::move(blob)](RunLedger& l) {
         try {
-          s.save_checkpoint(id, step, b);
+          l.checkpoint(id, step, b);
         } catch (const std::exception& e) {
-          c->store_failed(id, "checkpoint", e);
+          l.store_failed(id, "checkpoint", e);
         }
       });
     }
     void progress(double fraction) override {
-      c_.writer_.submit([id = id_, fraction](db::Store& s) {
-        try {
-          s.set_progress(id, fraction);
-        } catch (const std::exception& e) {
-          std::fprintf(stderr, "\npipeflow: warning: run %s: progress failed: %s\n", id.c_str(), e.what());
-        }
-      });
+      c_.writer_.submit([id = id_, fraction](RunLedger& l) { l.progress(id, fraction); });
     }
     void advanced(double particle_steps) override { c_.particle_steps_ += static_cast<long long>(particle_steps); }
     int threads() override {
@@ -236,50 +215,43 @@ class LocalCampaign {
   void run_one(const QueuedRun& q) {
     const std::string& id = q.info.run_id;
     ++started_;
-    if (halted()) return count(&SchedulerReport::skipped);
-    bool claimed = false;
+    if (halted()) return ledger_.count(&SchedulerReport::skipped);
+    std::optional<ClaimedRun> claimed;
     try {
-      claimed = writer_.submit([&id](db::Store& s) { return s.claim(id); }).get();
-      if (!claimed) return count(&SchedulerReport::skipped);
-      ++running_;
-      std::string warning;
-      const auto ck = writer_.submit([&id, &warning](db::Store& s) { return s.latest_checkpoint(id, &warning); }).get();
-      if (!warning.empty()) std::fprintf(stderr, "\npipeflow: warning: run %s: %s\n", id.c_str(), warning.c_str());
-      StoreSink sink(*this, id);
-      RunEnd end = drive_run(id, q.scene, ck ? ck->blob : std::vector<std::uint8_t>{}, opt_,
-                             [this] { return halted(); }, sink);
-      if (!end.finished) {
-        writer_.submit([&id, &end](db::Store& s) {
-          s.save_checkpoint(id, end.step, end.checkpoint);
-          s.release(id);  // back to pending; an interruption is not a failed attempt
-        }).get();
-        --running_;
-        return count(&SchedulerReport::interrupted);
-      }
-      writer_.submit([&id, &end](db::Store& s) { s.finish(id, end.results); }).get();
-      --running_;
-      ++done_;
-      count(&SchedulerReport::done);
+      claimed = writer_.submit([&id](RunLedger& l) { return l.claim(id); }).get();
     } catch (const db::StoreError& e) {
-      // The results database failed (claim, checkpoint, finish, ...), not the run: stop the
-      // campaign; the run is left to `resume` (see store_failed).
-      if (claimed) --running_;
-      store_failed(id, "writing its state", e);
-      count(&SchedulerReport::unsaved);
+      return ledger_.store_failed(id, "writing its state", e);  // left to `resume`
+    }
+    if (!claimed) return;  // another process had it
+    ++running_;
+    run_claimed(q, *claimed);
+  }
+
+  /// Drives a claimed run to its end and writes how it ended: saved, interrupted or failed.
+  void run_claimed(const QueuedRun& q, const ClaimedRun& claimed) {
+    const std::string& id = q.info.run_id;
+    try {
+      StoreSink sink(*this, id);
+      RunEnd end = drive_run(id, q.scene, claimed.checkpoint ? claimed.checkpoint->blob : std::vector<std::uint8_t>{},
+                             opt_, [this] { return halted(); }, sink);
+      writer_.submit([&id, &end](RunLedger& l) {
+        if (end.finished) l.save(id, end.results);
+        else l.interrupt(id, end.step, end.checkpoint);
+      }).get();
+      --running_;
+    } catch (const db::StoreError& e) {
+      // The results database failed (checkpoint, save, ...), not the run: stop the campaign; the
+      // run is left to `resume` (RunLedger::store_failed).
+      --running_;
+      ledger_.store_failed(id, "writing its state", e);
     } catch (const std::exception& e) {
-      report_run_failure(id, e.what());
-      if (claimed) {
-        --running_;
-        try {
-          writer_.submit([&id, what = std::string(e.what())](db::Store& s) { s.fail(id, what); }).get();
-        } catch (const std::exception& e2) {
-          std::fprintf(stderr, "pipeflow: could not record the failure of run %s: %s\n", id.c_str(), e2.what());
-          store_failed(id, "recording its failure", e2);
-          return count(&SchedulerReport::unsaved);
-        }
+      --running_;
+      try {
+        writer_.submit([&id, what = std::string(e.what())](RunLedger& l) { l.record_failure(id, what); }).get();
+      } catch (const std::exception& e2) {
+        std::fprintf(stderr, "pipeflow: could not record the failure of run %s: %s\n", id.c_str(), e2.what());
+        ledger_.store_failed(id, "recording its failure", e2);
       }
-      ++failed_;
-      count(&SchedulerReport::failed);
     }
   }
 
@@ -296,9 +268,10 @@ class LocalCampaign {
       last = Clock::now();
       const double rate = static_cast<double>(particle_steps_.load()) / std::max(since(t_start), 1e-9);
       const double left = total_work_ - static_cast<double>(particle_steps_.load());
+      const SchedulerReport now = ledger_.report();  // this pool's runs: the tally since it began
       char line[256];
       std::snprintf(line, sizeof line, "done %ld/%zu, running %ld, failed %ld, %.3g particle-steps/s, ETA %s",
-                    done_.load(), queue_.size(), running_.load(), failed_.load(), rate,
+                    now.done - before_.done, queue_.size(), running_.load(), now.failed - before_.failed, rate,
                     rate > 0 ? eta_text(left / rate).c_str() : "?");
       if (opt_.live) std::fprintf(stderr, "\r\033[K%s", line);
       else std::fprintf(stderr, "pipeflow: %s\n", line);
@@ -306,40 +279,38 @@ class LocalCampaign {
     if (opt_.live) std::fprintf(stderr, "\n");
   }
 
-  db::Store& store_;
+  RunLedger& ledger_;
+  const SchedulerReport before_;  ///< the ledger's tally when this pool began
   const std::vector<QueuedRun> queue_;
-  const std::string db_path_;
   const SchedulerOptions opt_;
-  std::atomic<bool> store_broken_{false};  // before the writer, whose jobs use it
   Writer writer_;
-  std::atomic<long> done_{0}, failed_{0}, running_{0};
+  std::atomic<long> running_{0};
   std::atomic<long> started_{0};  ///< runs taken from the queue (threads_per_run: are any waiting?)
   int threads_ = 1;
   std::atomic<long long> particle_steps_{0};  // done in this process
   double total_work_ = 0;                     // particle-steps of all runs to do in this process
   std::atomic<bool> reporter_stop_{false};
-  std::mutex report_m_;
-  SchedulerReport report_;
 };
 
 }  // namespace
 
 // ------------------------------------------------------------------------------ the pool
-SchedulerReport run_campaign(const std::string& db_path, const std::string& campaign,
-                             const SchedulerOptions& opt) {
-  db::Store store = db::Store::open(db_path);
-  SchedulerReport report;
-  std::vector<QueuedRun> queue = prepare_queue(store, campaign, opt, &report.failed);
+void run_campaign(RunLedger& ledger, const std::string& campaign, const SchedulerOptions& opt) {
+  std::vector<QueuedRun> queue = prepare_queue(ledger, campaign, opt);
   const int threads = engine_threads(opt);
   SchedulerOptions with_snapshots = opt;
-  with_snapshots.snapshot_db = db_path;
+  with_snapshots.snapshot_db = ledger.db_path();
   std::fprintf(stderr, "pipeflow: %zu runs to do on %d threads (database %s)\n", queue.size(), threads,
-               db_path.c_str());
-  if (queue.empty()) return report;
-  LocalCampaign local(store, std::move(queue), db_path, with_snapshots);
-  SchedulerReport r = local.run(threads);
-  r.failed += report.failed;
-  return r;
+               ledger.db_path().c_str());
+  if (queue.empty()) return;
+  LocalCampaign(ledger, std::move(queue), with_snapshots).run(threads);
+}
+
+SchedulerReport run_campaign(const std::string& db_path, const std::string& campaign, const SchedulerOptions& opt) {
+  db::Store store = db::Store::open(db_path);
+  RunLedger ledger(store, db_path);
+  run_campaign(ledger, campaign, opt);
+  return ledger.report();
 }
 
 }  // namespace pipeflow

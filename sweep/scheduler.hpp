@@ -1,6 +1,7 @@
 // Runs a campaign's unfinished runs on a TBB pool of engines with a single writer thread that
 // owns the results database. Checkpoints on a wall-clock cadence, stops cleanly on Ctrl-C.
 #pragma once
+#include <memory>
 #include <string>
 
 #include "db/store.hpp"
@@ -35,11 +36,16 @@ inline bool run_is_final(const db::RunInfo& r, int max_attempts) {
   return r.state == db::kDone || (r.state == db::kFailed && r.attempts >= max_attempts);
 }
 
+class RunLedger;  // sweep/run_ledger.hpp
+
 /// Runs every pending run of `campaign` (all campaigns when empty) in the database at `db_path`
 /// (failed runs with attempts left and stale `running` runs are requeued first). The caller must
 /// hold the database's run lock (see RunLock).
 SchedulerReport run_campaign(const std::string& db_path, const std::string& campaign,
                              const SchedulerOptions& options);
+/// The same on the ledger of an open results file, which keeps the tally (one session's rounds
+/// share one ledger: sweep/campaign_rounds.hpp).
+void run_campaign(RunLedger& ledger, const std::string& campaign, const SchedulerOptions& options);
 
 /// An exclusive advisory lock (flock on DB.lock): one `run`/`resume` process per database at a
 /// time; released automatically when the process ends, however it ends.
@@ -52,6 +58,14 @@ class RunLock {
 
  private:
   int fd_ = -1;
+};
+
+/// What a `run` or `resume` session works on, locally or as rank 0 of an MPI job: a results file
+/// whose run lock it holds, and a campaign ("" for all).
+struct SessionTarget {
+  std::string db_path;
+  std::string campaign;
+  std::shared_ptr<RunLock> lock;
 };
 
 /// Installs the SIGINT/SIGTERM handlers: the first asks running engines to checkpoint and stop,

@@ -18,6 +18,13 @@ std::string canonical_text(const Scene& scene) {
   return j.dump();
 }
 
+namespace {
+/// Bytes of the SHA-256 digest a run id keeps: 10 bytes, 20 hex digits, 80 bits. Two different
+/// scenes share an id with probability about n^2 / 2^81 among n runs: 4e-13 for a million runs,
+/// while the id stays short enough to type and to read in a log line.
+constexpr unsigned kRunIdBytes = 10;
+}  // namespace
+
 std::string run_id(const Scene& scene) {
   const std::string text = canonical_text(scene);
   unsigned char digest[EVP_MAX_MD_SIZE];
@@ -25,7 +32,7 @@ std::string run_id(const Scene& scene) {
   EVP_Digest(text.data(), text.size(), digest, &len, EVP_sha256(), nullptr);
   static const char* hex = "0123456789abcdef";
   std::string id;
-  for (unsigned int i = 0; i < 10; ++i) {
+  for (unsigned int i = 0; i < kRunIdBytes; ++i) {
     id += hex[digest[i] >> 4];
     id += hex[digest[i] & 15];
   }

@@ -38,7 +38,7 @@ add_test(NAME e2e_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/cli_test.sh $
 set_tests_properties(e2e_cli PROPERTIES LABELS unit COST 55)
 pipeflow_test(sweep_unit_tests unit pipeflow_sweep sweep/spec_test.cpp sweep/scene_run_test.cpp sweep/wire_test.cpp
   sweep/adaptive_step_test.cpp
-  sweep/run_results_test.cpp sweep/run_driver_test.cpp sweep/process_deaths_test.cpp)
+  sweep/run_results_test.cpp sweep/run_driver_test.cpp sweep/process_deaths_test.cpp sweep/run_ledger_test.cpp)
 
 # Analysis (issue 4): each routine on synthetic input with a known answer; figures are pictures.
 pipeflow_test(analysis_unit_tests unit pipeflow_analysis analysis/flux_regime_test.cpp

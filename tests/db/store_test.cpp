@@ -324,6 +324,35 @@ TEST_F(StoreTest, ReleaseGivesTheAttemptBack) {
   EXPECT_EQ(store.run("r2")->state, kPending);
 }
 
+TEST_F(StoreTest, InterruptKeepsTheCheckpointAndGivesTheAttemptBackTogether) {
+  ASSERT_TRUE(store.claim("r1"));
+  store.save_checkpoint("r1", 10, {1});
+  store.save_checkpoint("r1", 20, {2});
+  store.interrupt("r1", 30, {3, 3});
+  const RunInfo r = *store.run("r1");
+  EXPECT_EQ(r.state, kPending);
+  EXPECT_EQ(r.attempts, 0);
+  EXPECT_EQ(store.latest_checkpoint("r1")->step, 30);  // stored as save_checkpoint stores it
+  EXPECT_EQ(store.latest_checkpoint("r1")->blob, (std::vector<std::uint8_t>{3, 3}));
+  EXPECT_EQ(rows("SELECT count(*) FROM checkpoints WHERE run_id = 'r1'"), 2);
+  // One transaction: when the state cannot be written, the checkpoint written before it is
+  // rolled back too (a trigger refuses the update of the run, after the checkpoint's insert).
+  ASSERT_TRUE(store.claim("r1"));
+  {
+    Database other(file.path());
+    other.exec("CREATE TRIGGER refuse_update BEFORE UPDATE ON runs BEGIN SELECT RAISE(ABORT, 'refused'); END");
+  }
+  const std::string message = error_of([&] { store.interrupt("r1", 40, {4}); });
+  EXPECT_TRUE(contains(message, "refused")) << message;
+  {
+    Database other(file.path());
+    other.exec("DROP TRIGGER refuse_update");
+  }
+  EXPECT_EQ(store.run("r1")->state, kRunning);
+  EXPECT_EQ(store.latest_checkpoint("r1")->step, 30);
+  EXPECT_EQ(rows("SELECT count(*) FROM checkpoints WHERE run_id = 'r1' AND step = 40"), 0);
+}
+
 TEST_F(StoreTest, ReregisteringAnEditedSpecDropsRemovedPoints) {
   store.register_campaign("c2", R"({"name":"c2"})", kAxes, {new_run("r3", 0.9)});
   store.register_campaign("c1", R"({"name":"c1","edited":true})", kAxes, {new_run("r1", 0.1), new_run("r2", 0.5)});

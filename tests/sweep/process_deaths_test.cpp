@@ -31,7 +31,8 @@ class DeathsTest : public ::testing::Test {
   long session(const std::vector<std::string>& claim, std::int64_t step = -1, const std::string& crash = "") {
     RunLock lock(db_);
     db::Store s = db::Store::open(db_);
-    const long failed = count_deaths_and_requeue(s, "", SchedulerOptions{});
+    RunLedger ledger(s, db_);
+    const long failed = count_deaths_and_requeue(ledger, "", SchedulerOptions{});
     for (const auto& id : claim) s.claim(id);
     if (step >= 0) s.save_checkpoint("a", step, {1, 2, 3});
     if (!crash.empty()) std::ofstream(db_ + ".lock", std::ios::app) << crash << "\n";
