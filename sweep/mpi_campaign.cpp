@@ -7,15 +7,15 @@
 //   worker -> 0  REQUEST                      whenever it has an idle engine slot and may ask
 //                ALIVE                        heartbeat, after 1 s with nothing else sent (rank 0
 //                                             takes a rank silent for --worker-timeout for dead)
-//   0 -> worker  RUN(id, params, checkpoint)  the run is claimed (running) in the database
+//   0 -> worker  RUN(id, params, checkpoint)  the run is claimed (RunLedger::claim: running)
 //                NONE                         nothing left (or stopping): ask no more
 //                STOP                         Ctrl-C / database error on rank 0: checkpoint and stop
-//   worker -> 0  CHECKPOINT(id, step, blob)   save_checkpoint
-//                PROGRESS(id, fraction)       set_progress
-//                RESULT(id, results)          finish (one transaction: results + done)
-//                FAILED(id, error)            fail (retried by a later run/resume)
-//                INTERRUPTED(id, step, blob)  save_checkpoint + release (back to pending)
-//                RELEASE(id)                  a RUN that arrived after STOP: release
+//   worker -> 0  CHECKPOINT(id, step, blob)   RunLedger::checkpoint
+//                PROGRESS(id, fraction)       RunLedger::progress
+//                RESULT(id, results)          RunLedger::save (one transaction: results + done)
+//                FAILED(id, error)            RunLedger::record_failure (retried by a later run/resume)
+//                INTERRUPTED(id, step, blob)  RunLedger::interrupt (checkpoint + back to pending, one transaction)
+//                RELEASE(id)                  a RUN that arrived after STOP: RunLedger::release
 //                BYE                          no engine left and no request open
 //   0 -> worker  BYE(died)                    at the end, to every rank that said BYE: nothing more
 //                                             will come; died = 1: a rank died, skip MPI_Finalize
