@@ -10,6 +10,13 @@ SQLite copies the WAL back into the database). After every kill the results file
 checkpoint CRCs, and the targeted transaction either complete or absent). At the end the campaign
 is resumed to completion and compared bit for bit with an uninterrupted run.
 
+Kills in a row that find the same run without a new checkpoint (a slow start on a loaded machine,
+or the early kills) are, to the poison-run rule (docs/faults.md), deaths of a run that makes no
+progress: at the third it is failed with "the process died 3 times ...". That is the rule working,
+not a kill failing a run, so such runs are allowed (with that error and no other), counted, and
+given new attempts by `resume --retry-failed` after the final resume; the comparison with the
+uninterrupted run then includes them.
+
 usage: kill_resume.py PIPEFLOW_BIN [KILLS] [--targeted N] [--require-gdb] [--seed S] [--keep DIR]
 Prints `N passed, M failed`; exit status 0 if nothing failed, 1 if something did, and 77 (ctest's
 SKIP_RETURN_CODE) with --require-gdb when gdb is missing or cannot attach to a process here."""
@@ -41,6 +48,18 @@ TARGETS = [
     ("finish", "wal_sync"),
     ("", "db_write"),
 ]
+
+
+POISON = "the process died "  # the poison-run rule's failure text (sweep/process_deaths.cpp)
+
+
+def failed_runs(db):
+    """[(run_id, error)] of the failed runs in db."""
+    con = fl.connect_ro(db)
+    try:
+        return con.execute("SELECT run_id, coalesce(error, '') FROM runs WHERE state = 'failed'").fetchall()
+    finally:
+        con.close()
 
 
 def main():
@@ -248,8 +267,10 @@ def main():
 
         # Right after the kill, before anything opens the file: the WAL as recovery will see it.
         rec["wal"] = fl.wal_state(db)
-        problems, snap = fl.check_invariants(db, ref, previous=snap)
+        problems, snap = fl.check_invariants(db, ref, previous=snap, allow_failed=True)
         t.check(not problems, f"kill {session} ({rec['class']}): {problems}")
+        other = [e for _, e in failed_runs(db) if not e.startswith(POISON)]
+        t.check(not other, f"kill {session}: runs failed other than by the poison-run rule: {other[:3]}")
         st = fl.run(binary, "status", "--db", db, "--json")
         t.check(st.returncode == 0, f"kill {session}: status after the kill failed: {st.stderr.strip()}")
         rec["running"] = sum(1 for s in snap.values() if s[0] == "running")
@@ -284,7 +305,17 @@ def main():
     fin = subprocess.run([binary, "resume", "--db", db, "--threads", "2", "--checkpoint-every",
                           str(a.checkpoint_every)], stdout=logf, stderr=logf, timeout=1200)
     t_final = time.time() - start
-    t.check(fin.returncode == 0, f"final resume: {fl.describe_exit(fin.returncode)}")
+    poisoned = failed_runs(db)
+    # exit 1 says a run is failed (this session's or an earlier one's); only with poison-rule failures
+    t.check(fin.returncode in ((0, 1) if poisoned else (0,)), f"final resume: {fl.describe_exit(fin.returncode)}")
+    t.check(all(e.startswith(POISON) for _, e in poisoned),
+            f"runs failed other than by the poison-run rule: {[e for _, e in poisoned if not e.startswith(POISON)][:3]}")
+    if poisoned:  # the rule's failures get new attempts, without kills they finish
+        logf.write(f"\n=== resume --retry-failed ({len(poisoned)} runs failed by the poison-run rule)\n")
+        logf.flush()
+        fin = subprocess.run([binary, "resume", "--db", db, "--threads", "2", "--retry-failed"],
+                             stdout=logf, stderr=logf, timeout=1200)
+        t.check(fin.returncode == 0, f"resume --retry-failed: {fl.describe_exit(fin.returncode)}")
     problems, snap = fl.check_invariants(db, ref, previous=snap)
     t.check(not problems, f"after the final resume: {problems}")
     states = [s[0] for s in snap.values()]
@@ -304,7 +335,7 @@ def main():
     with open(os.path.join(tmp, "kill.log")) as f:
         text = f.read()
     bad_line = re.compile(r"warning:|error:|run [0-9a-f]+ failed|could not")
-    warnings = [line for line in text.splitlines() if bad_line.search(line)]
+    warnings = [line for line in text.splitlines() if bad_line.search(line) and POISON not in line]
     t.check(not warnings, f"warnings/failures in the runner's output: {warnings[:5]}")
 
     # 4. Report.
@@ -337,7 +368,8 @@ def main():
            f"{sum(1 for r in records if r['class'].startswith('stopped by Ctrl-C'))})")
     fl.log(f"kills that left a torn (uncommitted) WAL tail: {sum(1 for r in killed if (r.get('wal') or {}).get('torn'))}")
     fl.log(f"attempts: max {attempts[0]}, total {attempts[1]} for {total} runs; reference {t_ref:.1f} s, "
-           f"final resume {t_final:.1f} s, whole test {time.time() - t0:.1f} s (seed {seed})")
+           f"final resume {t_final:.1f} s, whole test {time.time() - t0:.1f} s (seed {seed}); "
+           f"failed by the poison-run rule and retried: {len(poisoned)}")
     t.check(not finished_early or len(mid) >= a.kills,
             f"the campaign finished after {len(killed)} kills; fewer than {a.kills} landed mid-run")
     t.check(len(mid) >= a.kills, f"only {len(mid)} kills landed mid-run (wanted >= {a.kills})")
