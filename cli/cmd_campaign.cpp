@@ -265,16 +265,8 @@ void add_resume_command(CLI::App& app) {
 /// an empty list for a campaign without refinement.
 Json refine_rounds(const db::Reader& store, const std::string& campaign) {
   Json rounds = Json::array();
-  const auto axes = store.campaign_axes(campaign);
-  if (std::find(axes.begin(), axes.end(), kRefineRoundAxis) == axes.end()) return rounds;
-  std::string quoted;  // campaign names are letters, digits, '-', '_', '.'; quoted all the same
-  for (char ch : campaign) quoted += ch == '\'' ? std::string("''") : std::string(1, ch);
-  const db::Table t = store.query(
-      "SELECT CAST(json_extract(cr.grid_json, '$.refine_round') AS INTEGER) AS round, count(*), "
-      "sum(r.state = 'done') FROM campaign_runs AS cr JOIN runs AS r ON r.run_id = cr.run_id "
-      "WHERE cr.campaign = '" + quoted + "' GROUP BY round ORDER BY round");
-  for (const auto& row : t.rows)
-    rounds.push_back({{"round", json_of(row[0])}, {"runs", json_of(row[1])}, {"done", json_of(row[2])}});
+  for (const auto& r : store.runs_per_level(campaign, kRefineRoundAxis))
+    rounds.push_back({{"round", r.level}, {"runs", r.runs}, {"done", r.done}});
   return rounds;
 }
 

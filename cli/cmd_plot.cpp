@@ -71,7 +71,7 @@ void add_common(CLI::App* cmd, PhaseOptions& o, bool metric) {
 void plot_phase(const PhaseOptions& o, const std::string& metric, const std::string& what) {
   check_out(o.out);
   db::Reader store = open_results_to_read(o.db);
-  std::printf("%s\n", write_phase(store, o, metric, what).c_str());
+  std::printf("%s\n", write_phase(store, o, metric, what, o.out).c_str());
 }
 
 std::string scene_text(const Scene& s) {
@@ -109,7 +109,8 @@ void add_fundamental_plot_command(CLI::App* plot) {
   add_out_option(cmd, o->out);
   cmd->callback([o]() {
     db::Reader store = open_results_to_read(o->db);
-    std::cout << write_fundamental(store, *o);
+    check_out(o->out);
+    std::cout << write_fundamental(store, *o, o->out);
     std::fprintf(stderr, "wrote %s\n", o->out.c_str());
   });
 }

@@ -4,16 +4,15 @@
 // the points whose replicates missed their target, and the failed runs with their error text
 // (docs/analysis.md "Report"). No scripts, styles or images from the network.
 #include <openssl/evp.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
+#include "analysis/convergence.hpp"
 #include "analysis/regime.hpp"
 #include "cli/commands.hpp"
 #include "cli/common.hpp"
@@ -27,9 +26,6 @@
 namespace pipeflow {
 namespace {
 
-/// A run is listed as not converged when its flux changed by more than this fraction of its mean
-/// over the averaging window (|flux_trend_relative|), or its regime is free_fall.
-constexpr double kTrendLimit = 0.1;
 /// Rows of the "largest relative error" table.
 constexpr std::size_t kWorstRuns = 10;
 
@@ -55,32 +51,12 @@ std::string base64(const std::string& bytes) {
   return out;
 }
 
-std::string read_bytes(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
 std::string number(double v) {
   if (!std::isfinite(v)) return "";
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.4g", v);
   return buf;
 }
-
-/// A folder for the figures while the report is written, removed with it.
-struct ScratchDir {
-  std::filesystem::path path;
-  ScratchDir() {
-    path = std::filesystem::temp_directory_path() / ("pipeflow-report-" + std::to_string(getpid()));
-    std::filesystem::create_directories(path);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path, ec);
-  }
-};
 
 /// The report's sections, appended in order.
 class Report {
@@ -92,8 +68,9 @@ class Report {
   void details(const std::string& summary, const std::string& text) {
     body_ << "<details><summary>" << html(summary) << "</summary><pre>" << html(text) << "</pre></details>\n";
   }
-  void figure(const std::string& png_path, const std::string& caption) {
-    body_ << "<figure><img alt=\"" << html(caption) << "\" src=\"data:image/png;base64," << base64(read_bytes(png_path))
+  /// A PNG (its bytes) as a data URI, with its caption.
+  void figure(const std::string& png, const std::string& caption) {
+    body_ << "<figure><img alt=\"" << html(caption) << "\" src=\"data:image/png;base64," << base64(png)
           << "\"><figcaption>" << html(caption) << "</figcaption></figure>\n";
   }
   void table(const std::vector<std::string>& head, const std::vector<std::vector<std::string>>& rows) {
@@ -159,8 +136,7 @@ std::string joined(const std::vector<std::string>& v, const std::string& sep = "
   return s;
 }
 
-void add_figures(Report& rep, const db::Reader& store, const std::string& db_path, const CampaignData& c,
-                 const ScratchDir& dir) {
+void add_figures(Report& rep, const db::Reader& store, const std::string& db_path, const CampaignData& c) {
   const FigureAxes ax = figure_axes(c);
   rep.heading("Phase diagrams");
   const std::string fixed = ax.where.empty() ? "" : " (fixed: " + joined(ax.where) + ")";
@@ -172,7 +148,6 @@ void add_figures(Report& rep, const db::Reader& store, const std::string& db_pat
     rep.paragraph(ax.y.empty() ? "No phase diagram: fewer than two grid axes vary (" + joined(ax.varying) + ")."
                                : "No phase diagram: no run has a result yet.");
   }
-  int k = 0;
   for (const auto& m : ax.y.empty() ? std::vector<std::string>{} : metrics) {
     PhaseOptions o;
     o.db = db_path;
@@ -181,11 +156,10 @@ void add_figures(Report& rep, const db::Reader& store, const std::string& db_pat
     o.y = ax.y;
     o.facet = ax.facet;
     o.where = ax.where;
-    o.out = (dir.path / ("phase" + std::to_string(k++) + ".png")).string();
     try {
-      const std::string line = write_phase(store, o, m, phase_what(m, o.x, o.y));
-      rep.figure(o.out, m + " over " + o.x + " x " + o.y + (o.facet.empty() ? "" : ", one panel per " + o.facet) + fixed);
-      (void)line;
+      std::string png;
+      write_phase(store, o, m, phase_what(m, o.x, o.y), plot::Target::png_bytes(png));
+      rep.figure(png, m + " over " + o.x + " x " + o.y + (o.facet.empty() ? "" : ", one panel per " + o.facet) + fixed);
     } catch (const InputError& e) {
       rep.paragraph("No phase diagram of " + m + ": " + (e.issues().empty() ? e.what() : e.issues()[0].text()));
     }
@@ -212,10 +186,10 @@ void add_figures(Report& rep, const db::Reader& store, const std::string& db_pat
   if (!rest.empty()) o.group = rest[0];
   if (rest.size() > 1) o.facet = rest[1];
   for (std::size_t i = 2; i < rest.size(); ++i) o.where.push_back(rest[i] + "=" + all.levels.at(rest[i]).front());
-  o.out = (dir.path / "fundamental.png").string();
   try {
-    write_fundamental(store, o);
-    rep.figure(o.out, "mass flux over volume fraction" + (o.group.empty() ? "" : ", one line per " + o.group) +
+    std::string png;
+    write_fundamental(store, o, plot::Target::png_bytes(png));
+    rep.figure(png, "mass flux over volume fraction" + (o.group.empty() ? "" : ", one line per " + o.group) +
                           (o.facet.empty() ? "" : ", one panel per " + o.facet) +
                           (o.where.empty() ? "" : " (fixed: " + joined(o.where) + ")"));
   } catch (const InputError& e) {
@@ -252,9 +226,9 @@ void add_run_tables(Report& rep, const db::Reader& store, const std::string& cam
     if (std::get<std::string>(row[static_cast<std::size_t>(col("state"))]) != db::kDone) continue;
     const std::string id = std::get<std::string>(row[0]);
     const double q = num(row, "mass_flux_mean"), e = num(row, "mass_flux_stderr"), trend = num(row, "flux_trend_relative");
-    const double rel = std::isfinite(q) && q != 0 && std::isfinite(e) ? e / std::fabs(q) : NAN;
+    const double rel = analysis::relative_error(q, e);
     const auto reg = analysis::regime_from_code(num(row, "regime"));
-    Row r{rel, {id}, (reg && *reg == analysis::Regime::FreeFall) || (std::isfinite(trend) && std::fabs(trend) > kTrendLimit)};
+    Row r{rel, {id}, analysis::flux_unsettled(reg, trend)};
     for (const auto& a : axes) r.cells.push_back(value_label(row[static_cast<std::size_t>(col(a))]));
     for (double v : {q, e, rel, trend}) r.cells.push_back(number(v));
     r.cells.push_back(reg ? analysis::regime_name(*reg) : "");
@@ -281,7 +255,7 @@ void add_run_tables(Report& rep, const db::Reader& store, const std::string& cam
   std::snprintf(buf, sizeof buf,
                 "Done runs whose flux still changes: regime free_fall (the bulk still accelerates), or |flux_trend_relative| > %g "
                 "(the flux changed by more than %g %% of its mean over the averaging window): %zu.",
-                kTrendLimit, 100 * kTrendLimit, cells.size());
+                analysis::kFluxTrendLimit, 100 * analysis::kFluxTrendLimit, cells.size());
   rep.paragraph(buf);
   if (!cells.empty()) rep.table(head, cells);
 
@@ -335,7 +309,6 @@ void write_report(const std::string& db_path, const std::string& campaign, const
     throw InputError({{"--out", out, "folder " + parent.string() + " does not exist"}});
   db::Reader store = open_results_to_read(db_path);
   const CampaignData c = load_campaign_data(store, campaign, db_path);
-  ScratchDir dir;
   Report rep;
   std::time_t now = std::time(nullptr);
   char when[64];
@@ -363,7 +336,7 @@ void write_report(const std::string& db_path, const std::string& campaign, const
   rep.heading("Spec");
   rep.details("the campaign's spec as registered (JSON; click to open)", c.spec.dump(2));
 
-  add_figures(rep, store, db_path, c, dir);
+  add_figures(rep, store, db_path, c);
   add_replicates(rep, c);
   add_run_tables(rep, store, c.name);
 

@@ -221,8 +221,8 @@ std::string phase_csv(const plot::PhaseFigure& f, const std::string& x, const st
 
 }  // namespace
 
-std::string write_phase(const db::Reader& store, const PhaseOptions& o, const std::string& metric, const std::string& what) {
-  check_out(o.out);
+std::string write_phase(const db::Reader& store, const PhaseOptions& o, const std::string& metric, const std::string& what,
+                        const plot::Target& to) {
   if (o.y.empty()) throw InputError({{"--y", "", "a phase diagram needs a second grid axis (--y)"}});
   if (o.cells != "auto" && o.cells != "grid" && o.cells != "voronoi")
     throw InputError({{"--cells", o.cells, "expected auto, grid or voronoi"}});
@@ -242,7 +242,7 @@ std::string write_phase(const db::Reader& store, const PhaseOptions& o, const st
   apply_range(f, o.range);
   f.title = "campaign " + c.name + ": " + what;
   f.subtitle = fixed_text(c, s, {o.x, o.y, o.facet});
-  plot::render_phase(o.out, f);
+  plot::render_phase(to, f);
   if (!o.csv.empty()) write_output_file("--csv", o.csv, phase_csv(f, o.x, o.y, metric));
   char buf[512];
   std::snprintf(buf, sizeof buf, "wrote %s (%s over %s x %s, %zu runs%s)", o.out.c_str(), metric.c_str(), o.x.c_str(),
@@ -250,8 +250,7 @@ std::string write_phase(const db::Reader& store, const PhaseOptions& o, const st
   return buf;
 }
 
-std::string write_fundamental(const db::Reader& store, const FundamentalOptions& o) {
-  check_out(o.out);
+std::string write_fundamental(const db::Reader& store, const FundamentalOptions& o, const plot::Target& to) {
   const CampaignData c = load_campaign_data(store, o.campaign, o.db);
   require_metric(c, o.metric);
   std::string group = o.group;
@@ -264,7 +263,7 @@ std::string write_fundamental(const db::Reader& store, const FundamentalOptions&
   const Selection s = select_runs(c, used, o.where);
   const FundamentalTable t = fundamental_table(c, s, o.x, group, o.facet, o.metric);
   std::vector<std::string> varying = {o.x, group, o.facet};
-  plot::render_fundamental(o.out, "campaign " + c.name + ": fundamental diagram " + o.metric + "(" + o.x + ")",
+  plot::render_fundamental(to, "campaign " + c.name + ": fundamental diagram " + o.metric + "(" + o.x + ")",
                            fixed_text(c, s, varying) + (fixed_text(c, s, varying).empty() ? "" : "; ") +
                                "filled circles: measured wave speed of runs in the density_waves regime",
                            t.facets);

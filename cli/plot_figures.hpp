@@ -28,15 +28,17 @@ struct PhaseOptions {
   std::string boundary;
 };
 
-/// Draws the phase diagram of `metric` (what: the title's words) to o.out; returns the line
-/// `plot phase` prints ("wrote FILE (...)").
-std::string write_phase(const db::Reader& store, const PhaseOptions& o, const std::string& metric, const std::string& what);
+/// Draws the phase diagram of `metric` (what: the title's words) to `to` (o.out for `plot phase`,
+/// PNG bytes for the report); returns the line `plot phase` prints ("wrote o.out (...)").
+std::string write_phase(const db::Reader& store, const PhaseOptions& o, const std::string& metric, const std::string& what,
+                        const plot::Target& to);
 
 struct FundamentalOptions {
   std::string db, campaign, x = "volume_fraction", group, facet, metric = "mass_flux_mean", out, csv;
   std::vector<std::string> where;
 };
-/// Draws the fundamental diagram to o.out; returns its table as CSV.
-std::string write_fundamental(const db::Reader& store, const FundamentalOptions& o);
+/// Draws the fundamental diagram to `to` (o.out for `plot fundamental`, PNG bytes for the report);
+/// returns its table as CSV.
+std::string write_fundamental(const db::Reader& store, const FundamentalOptions& o, const plot::Target& to);
 
 }  // namespace pipeflow

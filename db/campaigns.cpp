@@ -102,4 +102,16 @@ std::optional<std::string> Reader::campaign_spec(const std::string& campaign) co
   return st.column_text(0);
 }
 
+std::vector<LevelCounts> Reader::runs_per_level(const std::string& campaign, const std::string& axis) const {
+  // The axis path is one key of grid_json, dots and all: quoted as a JSON path member.
+  Statement st(db(),
+               "SELECT CAST(json_extract(cr.grid_json, ?2) AS INTEGER) AS level, count(*), sum(r.state = 'done') "
+               "FROM campaign_runs AS cr JOIN runs AS r ON r.run_id = cr.run_id "
+               "WHERE cr.campaign = ?1 AND json_type(cr.grid_json, ?2) IS NOT NULL GROUP BY level ORDER BY level");
+  st.bind_text(1, campaign).bind_text(2, "$.\"" + axis + "\"");
+  std::vector<LevelCounts> levels;
+  while (st.step()) levels.push_back({st.column_int64(0), st.column_int64(1), st.column_int64(2)});
+  return levels;
+}
+
 }  // namespace pipeflow::db

@@ -41,6 +41,9 @@ class Reader {
   std::vector<std::string> campaigns() const;
   std::vector<std::string> campaign_axes(const std::string& campaign) const;
   std::optional<std::string> campaign_spec(const std::string& campaign) const;
+  /// The runs and done runs of a campaign per value of an integer grid axis (e.g. the round of
+  /// refinement), in increasing order of the value; empty when no run has the axis.
+  std::vector<LevelCounts> runs_per_level(const std::string& campaign, const std::string& axis) const;
 
   // --- runs and their results (db/reader.cpp)
   /// Runs of a campaign (all campaigns if empty), optionally only those in `state`.

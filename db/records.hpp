@@ -64,6 +64,13 @@ struct StateCounts {
   std::int64_t pending = 0, running = 0, done = 0, failed = 0;
 };
 
+/// The runs of a campaign at one integer value (level) of a grid axis, and how many are done.
+struct LevelCounts {
+  std::int64_t level = 0;
+  std::int64_t runs = 0, done = 0;
+  bool operator==(const LevelCounts&) const = default;
+};
+
 /// Result of an arbitrary read-only query: column names and rows of values.
 using Value = std::variant<std::nullptr_t, std::int64_t, double, std::string>;
 struct Table {

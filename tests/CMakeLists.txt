@@ -44,7 +44,8 @@ pipeflow_test(sweep_unit_tests unit pipeflow_sweep sweep/spec_test.cpp sweep/sce
 pipeflow_test(analysis_unit_tests unit pipeflow_analysis analysis/flux_regime_test.cpp
   analysis/wave_speed_test.cpp analysis/segregation_test.cpp analysis/fundamental_test.cpp
   analysis/run_analysis_test.cpp analysis/radial_segregation_test.cpp analysis/growth_test.cpp
-  analysis/index_history_test.cpp analysis/layering_test.cpp analysis/core_share_test.cpp)
+  analysis/index_history_test.cpp analysis/layering_test.cpp analysis/core_share_test.cpp
+  analysis/convergence_test.cpp)
 pipeflow_test(plot_unit_tests unit pipeflow_plot analysis/plot_test.cpp)
 # The statistics of the reproduction's tables (scripts/seg_stats.py), and its number script on short
 # versions of the segregation campaigns; Debian's interpreter, where python3-numpy and python3-scipy

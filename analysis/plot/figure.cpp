@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <stdexcept>
 
 namespace pipeflow::plot {
@@ -54,23 +55,39 @@ Format format_of(const std::string& path) {
   if (ends(".png")) return Format::Png;
   if (ends(".svg")) return Format::Svg;
   if (ends(".pdf")) return Format::Pdf;
-  throw std::invalid_argument("--out " + path + ": unknown picture format (use a .png, .svg or .pdf name)");
+  throw std::invalid_argument(path + ": unknown picture format (use a .png, .svg or .pdf name)");
 }
 
-Canvas::Canvas(const std::string& path, double width, double height)
-    : path_(path), format_(format_of(path)), w_(width), h_(height) {
+namespace {
+/// The PNG encoding of an image surface, in memory: the one encoder of PNG files and PNG bytes
+/// alike (cairo's, as cairo_surface_write_to_png uses it). Throws naming `what` on failure.
+std::string encode_png(cairo_surface_t* image, const std::string& what) {
+  std::string bytes;
+  auto append = [](void* closure, const unsigned char* data, unsigned int length) {
+    static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+    return CAIRO_STATUS_SUCCESS;
+  };
+  const cairo_status_t st = cairo_surface_write_to_png_stream(image, append, &bytes);
+  if (st != CAIRO_STATUS_SUCCESS) throw std::runtime_error("cannot write " + what + ": " + cairo_status_to_string(st));
+  return bytes;
+}
+}  // namespace
+
+Canvas::Canvas(const Target& to, double width, double height)
+    : to_(to), format_(to.is_file() ? format_of(to.path()) : Format::Png), w_(width), h_(height) {
+  const char* path = to.path().c_str();
   switch (format_) {
     case Format::Png:
       surface_ = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, static_cast<int>(std::ceil(width * kPngScale)),
                                             static_cast<int>(std::ceil(height * kPngScale)));
       break;
-    case Format::Svg: surface_ = cairo_svg_surface_create(path.c_str(), width, height); break;
-    case Format::Pdf: surface_ = cairo_pdf_surface_create(path.c_str(), width, height); break;
+    case Format::Svg: surface_ = cairo_svg_surface_create(path, width, height); break;
+    case Format::Pdf: surface_ = cairo_pdf_surface_create(path, width, height); break;
   }
   if (cairo_surface_status(surface_) != CAIRO_STATUS_SUCCESS) {
     const std::string why = cairo_status_to_string(cairo_surface_status(surface_));
     cairo_surface_destroy(surface_);
-    throw std::runtime_error("cannot write " + path + ": " + why);
+    throw std::runtime_error("cannot write " + to.path() + ": " + why);
   }
   cr_ = cairo_create(surface_);
   if (format_ == Format::Png) cairo_scale(cr_, kPngScale, kPngScale);
@@ -84,20 +101,31 @@ Canvas::~Canvas() {
   if (surface_) cairo_surface_destroy(surface_);
 }
 
+namespace {
+/// `bytes` as the file `path`, whole; the error text is cairo's, as when cairo wrote the file.
+void write_file(const std::string& path, const std::string& bytes) {
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  f.close();
+  if (!f) throw std::runtime_error("cannot write " + path + ": " + cairo_status_to_string(CAIRO_STATUS_WRITE_ERROR));
+}
+}  // namespace
+
 void Canvas::finish() {
   if (finished_) return;
   finished_ = true;
-  cairo_status_t st = cairo_status(cr_);
-  if (st == CAIRO_STATUS_SUCCESS) {
-    cairo_surface_flush(surface_);
-    if (format_ == Format::Png) st = cairo_surface_write_to_png(surface_, path_.c_str());
-    else {
-      cairo_surface_finish(surface_);
-      st = cairo_surface_status(surface_);
-    }
+  const cairo_status_t st = cairo_status(cr_);
+  if (st != CAIRO_STATUS_SUCCESS) throw std::runtime_error("cannot write " + to_.path() + ": " + cairo_status_to_string(st));
+  cairo_surface_flush(surface_);
+  if (format_ == Format::Png) {
+    std::string png = encode_png(surface_, to_.is_file() ? to_.path() : "a PNG in memory");
+    if (to_.is_file()) write_file(to_.path(), png);
+    else *to_.bytes() = std::move(png);
+    return;
   }
-  if (st != CAIRO_STATUS_SUCCESS)
-    throw std::runtime_error("cannot write " + path_ + ": " + cairo_status_to_string(st));
+  cairo_surface_finish(surface_);
+  if (cairo_surface_status(surface_) != CAIRO_STATUS_SUCCESS)
+    throw std::runtime_error("cannot write " + to_.path() + ": " + cairo_status_to_string(cairo_surface_status(surface_)));
 }
 
 void set_colour(cairo_t* cr, Rgb c, double alpha) { cairo_set_source_rgba(cr, c.r, c.g, c.b, alpha); }
@@ -519,13 +547,13 @@ void draw_panel(cairo_t* cr, Rect r, const Panel& p) {
   draw_legend(cr, ax, p);
 }
 
-void render_panels(const std::string& path, const std::string& title, const std::string& subtitle,
+void render_panels(const Target& to, const std::string& title, const std::string& subtitle,
                    const std::vector<Panel>& panels, int columns, double pw, double ph) {
   columns = std::max(1, std::min(columns, static_cast<int>(panels.size())));
   const int rows = (static_cast<int>(panels.size()) + columns - 1) / columns;
   if (pw * columns < 640) pw = 640.0 / columns;
   const double head = header_height(pw * columns + 20, title, subtitle);
-  Canvas c(path, pw * columns + 20, ph * rows + head + 10);
+  Canvas c(to, pw * columns + 20, ph * rows + head + 10);
   cairo_t* cr = c.cr();
   draw_header(cr, c.width(), title, subtitle);
   for (std::size_t i = 0; i < panels.size(); ++i) {

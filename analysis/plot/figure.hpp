@@ -1,10 +1,12 @@
 // A small figure helper over cairo: one canvas whose surface (PNG, SVG or PDF) follows the output
-// file's extension, text, ticks, colour maps, colour bars, heat-map cells, rasters and line panels.
-// Everything is in points (1/72 inch); PNG files are rendered at 2 pixels per point.
+// file's extension (or PNG bytes in memory), text, ticks, colour maps, colour bars, heat-map cells,
+// rasters and line panels. Everything is in points (1/72 inch); PNGs are rendered at 2 pixels per
+// point.
 #pragma once
 #include <cairo.h>
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace pipeflow::plot {
@@ -23,20 +25,36 @@ Rgb category_colour(int i);
 enum class Format { Png, Svg, Pdf };
 Format format_of(const std::string& path);
 
+/// Where a figure goes: a file, whose extension names the format, or PNG bytes in memory (a
+/// figure embedded in a document without a file of its own).
+class Target {
+ public:
+  Target(std::string path) : path_(std::move(path)) {}  // implicit: a file name is a target
+  static Target png_bytes(std::string& bytes) { return Target(&bytes); }
+  bool is_file() const { return bytes_ == nullptr; }
+  const std::string& path() const { return path_; }  ///< "" for PNG bytes
+  std::string* bytes() const { return bytes_; }       ///< nullptr for a file
+
+ private:
+  explicit Target(std::string* bytes) : bytes_(bytes) {}
+  std::string path_;
+  std::string* bytes_ = nullptr;
+};
+
 class Canvas {
  public:
-  Canvas(const std::string& path, double width, double height);
+  Canvas(const Target& to, double width, double height);
   ~Canvas();
   Canvas(const Canvas&) = delete;
   Canvas& operator=(const Canvas&) = delete;
   cairo_t* cr() { return cr_; }
   double width() const { return w_; }
   double height() const { return h_; }
-  /// Writes the file; throws std::runtime_error naming it on failure.
+  /// Writes the file or the bytes; throws std::runtime_error naming the file on failure.
   void finish();
 
  private:
-  std::string path_;
+  Target to_;
   Format format_;
   double w_, h_;
   cairo_surface_t* surface_ = nullptr;
@@ -108,7 +126,7 @@ struct Panel {
 void draw_panel(cairo_t* cr, Rect r, const Panel& p);
 
 /// A figure of panels in a grid (columns wide), a title line and an optional subtitle.
-void render_panels(const std::string& path, const std::string& title, const std::string& subtitle,
+void render_panels(const Target& to, const std::string& title, const std::string& subtitle,
                    const std::vector<Panel>& panels, int columns, double panel_w = 420, double panel_h = 300);
 
 }  // namespace pipeflow::plot

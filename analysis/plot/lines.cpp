@@ -6,7 +6,7 @@
 
 namespace pipeflow::plot {
 
-void render_fundamental(const std::string& path, const std::string& title, const std::string& subtitle,
+void render_fundamental(const Target& to, const std::string& title, const std::string& subtitle,
                         const std::vector<FundamentalFacet>& facets) {
   std::vector<Panel> top, bottom;
   for (const auto& f : facets) {
@@ -40,17 +40,17 @@ void render_fundamental(const std::string& path, const std::string& title, const
   }
   std::vector<Panel> all = top;
   all.insert(all.end(), bottom.begin(), bottom.end());
-  render_panels(path, title, subtitle, all, static_cast<int>(facets.size()), 440, 300);
+  render_panels(to, title, subtitle, all, static_cast<int>(facets.size()), 440, 300);
 }
 
-void render_segregation_time(const std::string& path, const std::string& title, const std::string& subtitle,
+void render_segregation_time(const Target& to, const std::string& title, const std::string& subtitle,
                              const analysis::SegregationSeries& s) {
   Panel v{"volume fraction difference", "time t [s]", "VFD [-]", {}, false, true, 0, 1};
   v.series.push_back(Series{"VFD", s.time, s.vfd, {}, category_colour(0), true, false, 0});
   v.series.push_back(Series{"random-mixing floor", s.time, s.vfd_random, {}, category_colour(1), true, true, 0});
   Panel l{"Lacey mixing index", "time t [s]", "M [-] (1 mixed, 0 segregated)", {}, true};
   l.series.push_back(Series{"M", s.time, s.lacey, {}, category_colour(2), true, false, 0});
-  render_panels(path, title, subtitle, {v, l}, 1, 640, 260);
+  render_panels(to, title, subtitle, {v, l}, 1, 640, 260);
 }
 
 }  // namespace pipeflow::plot

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "analysis/fundamental.hpp"
+#include "analysis/plot/figure.hpp"  // Target
 #include "analysis/segregation.hpp"
 
 namespace pipeflow::plot {
@@ -25,11 +26,11 @@ struct FundamentalFacet {
 /// Top row: q(phi) with error bars per line; bottom row: c_kin = dq/dlambda (dashed, open
 /// triangles) against the measured wave speed (filled circles: density_waves regime; open:
 /// the pattern speed of runs in other regimes), one column per facet.
-void render_fundamental(const std::string& path, const std::string& title, const std::string& subtitle,
+void render_fundamental(const Target& to, const std::string& title, const std::string& subtitle,
                         const std::vector<FundamentalFacet>& facets);
 
 /// VFD(t) with its random-mixing floor, and Lacey's index M(t).
-void render_segregation_time(const std::string& path, const std::string& title, const std::string& subtitle,
+void render_segregation_time(const Target& to, const std::string& title, const std::string& subtitle,
                              const analysis::SegregationSeries& s);
 
 }  // namespace pipeflow::plot

@@ -412,10 +412,10 @@ void draw_symbol_legend(cairo_t* cr, const PhaseFigure& f, const SymbolsUsed& us
 
 }  // namespace
 
-void render_phase(const std::string& path, const PhaseFigure& f) {
+void render_phase(const Target& to, const PhaseFigure& f) {
   const PhaseLayout l = phase_layout(f);
   const bool roomy = roomy_legend(f);
-  Canvas canvas(path, l.width, l.head + l.rows * l.fh + l.legend + 10 + (roomy ? 14 : 0));
+  Canvas canvas(to, l.width, l.head + l.rows * l.fh + l.legend + 10 + (roomy ? 14 : 0));
   cairo_t* cr = canvas.cr();
   ColourRange range{f.lo, f.hi};
   const double codes = static_cast<double>(f.categories.size());

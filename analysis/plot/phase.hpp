@@ -58,6 +58,6 @@ struct PhaseFigure {
   std::vector<std::string> categories;
 };
 
-void render_phase(const std::string& path, const PhaseFigure& f);
+void render_phase(const Target& to, const PhaseFigure& f);
 
 }  // namespace pipeflow::plot

@@ -7,11 +7,11 @@
 
 namespace pipeflow::plot {
 
-void render_spacetime(const std::string& path, const SpacetimeFigure& f) {
+void render_spacetime(const Target& to, const SpacetimeFigure& f) {
   const int n = std::max<int>(1, static_cast<int>(f.panels.size()));
   const double left = 70, right = 110, pw = 640, ph = 210, ptop = 26, pbottom = 46;
   const double head = header_height(left + pw + right, f.title, f.subtitle);
-  Canvas canvas(path, left + pw + right, head + n * (ptop + ph + pbottom) + 6);
+  Canvas canvas(to, left + pw + right, head + n * (ptop + ph + pbottom) + 6);
   cairo_t* cr = canvas.cr();
   double vmax = f.vmax;
   if (!(vmax > 0)) {

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/plot/figure.hpp"  // Target
 #include "analysis/space_time.hpp"
 
 namespace pipeflow::plot {
@@ -22,6 +23,6 @@ struct SpacetimeFigure {
   double vmax = 0;
 };
 
-void render_spacetime(const std::string& path, const SpacetimeFigure& f);
+void render_spacetime(const Target& to, const SpacetimeFigure& f);
 
 }  // namespace pipeflow::plot

@@ -90,6 +90,19 @@ std::pair<double, double> two_numbers(const std::string& path, const std::string
   return {std::stod(m[1].str()), std::stod(m[2].str())};
 }
 
+TEST(Plot, PngBytesInMemoryAreThoseOfTheFile) {
+  const std::string path = temp("phase_bytes.png");
+  render_phase(path, sample_phase());
+  std::string bytes;
+  render_phase(Target::png_bytes(bytes), sample_phase());
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream file;
+  file << f.rdbuf();
+  EXPECT_GT(bytes.size(), 1000u);
+  EXPECT_TRUE(bytes == file.str()) << bytes.size() << " bytes in memory, " << file.str().size() << " in the file";
+  std::filesystem::remove(path);
+}
+
 TEST(Plot, SameFigureAsSvgAndPdf) {
   // One figure, three surfaces: the SVG's width and height, the PDF's page (MediaBox) and the PNG's
   // pixels (2 per point, figure.hpp) must be the same size, and the SVG must draw the figure's text

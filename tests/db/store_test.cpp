@@ -297,6 +297,22 @@ TEST_F(StoreTest, GridValuesRoundTrip) {
   EXPECT_TRUE(store.campaign_spec("c4") == std::nullopt);  // nothing registered
 }
 
+TEST_F(StoreTest, RunsPerLevelCountsRunsAndDoneRunsPerValueOfAnAxis) {
+  // A name with a quote and an axis with a dot: both reach SQL as bound values, not as text.
+  const std::string name = "it's";
+  const std::vector<std::string> axes = {"refine_round", "pipe.aspect_ratio"};
+  auto run = [](const std::string& id, int round, int aspect) {
+    return Store::NewRun{id, "{}", {{"refine_round", std::to_string(round)}, {"pipe.aspect_ratio", std::to_string(aspect)}}};
+  };
+  store.register_campaign(name, "{}", axes, {run("r5", 1, 4), run("r6", 0, 6), run("r7", 0, 4)});
+  ASSERT_TRUE(store.claim("r6"));
+  store.finish("r6", results());
+  EXPECT_EQ(store.runs_per_level(name, "refine_round"), (std::vector<LevelCounts>{{0, 2, 1}, {1, 1, 0}}));
+  EXPECT_EQ(store.runs_per_level(name, "pipe.aspect_ratio"), (std::vector<LevelCounts>{{4, 2, 0}, {6, 1, 1}}));
+  EXPECT_TRUE(store.runs_per_level("c1", "refine_round").empty());  // c1 has no such axis
+  EXPECT_TRUE(store.runs_per_level("nope", "refine_round").empty());
+}
+
 // ------------------------------------------------------------------------------ lifecycle
 
 TEST_F(StoreTest, ClaimIsExclusive) {
