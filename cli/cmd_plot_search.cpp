@@ -247,7 +247,7 @@ void plot_radial(const RadialOptions& o) {
       char name[96];
       std::snprintf(name, sizeof name, "%s%s grains of %g mm", o.overlay ? label.c_str() : "", o.overlay ? ":" : "", 1e3 * d);
       // Overlaid runs: one colour per run, the species told apart by the line (solid: first).
-      plot::Series line{name, p.x, p.y, {}, plot::category_colour(colour), true, o.overlay && s > 0, 0};
+      plot::Series line{name, p.x, p.y, {}, plot::category_colour(colour), true, o.overlay && s > 0, plot::Marker::None};
       if (!o.overlay) ++colour;
       panels.back().series.push_back(std::move(line));
       for (std::size_t b = 0; b < p.x.size(); ++b)

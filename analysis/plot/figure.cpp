@@ -15,6 +15,74 @@ namespace {
 constexpr double kPngScale = 2.0;  // pixels per point
 constexpr const char* kFont = "DejaVu Sans";
 
+// ---- Layout, in points. The sizes are chosen to read on paper and at the PNG's 2 px/pt; each
+// gap is the least that keeps two neighbours from touching.
+// Text: tick labels a step below axis labels, a panel's title above them; legend names the
+// smallest, since the legend sits inside the axes over the data.
+constexpr double kTickTextSize = 11;      // tick labels, colour-bar ticks, category names
+constexpr double kAxisTextSize = 12;      // axis labels, the colour bar's label
+constexpr double kPanelTitleSize = 12.5;  // a panel's title (bold)
+constexpr double kLegendTextSize = 10.5;  // series names
+// DejaVu Sans' capitals reach about this share of its ascent (which makes room for accents):
+// "top" and "middle" anchor at the capitals, so that a label lines up with its tick.
+constexpr double kCapShareOfAscent = 0.8;
+// Figure header: the bold title, shrunk in half points down to 11 pt before it is cut with "...",
+// then the subtitle wrapped into lines; both centred with side margins.
+constexpr double kTitleSize = 15, kTitleMinSize = 11, kTitleShrinkStep = 0.5;
+constexpr double kTitleTop = 10;       // the title's top below the canvas edge
+constexpr double kTitleMargins = 20;   // both side margins of the title together
+constexpr double kSubtitleSize = 11.5, kSubtitleLine = 15;
+constexpr double kSubtitleTop = 32;    // the first subtitle line's top: under a 15 pt title
+constexpr double kSubtitleMargins = 24;  // a little narrower than the title: wrapped lines stay off the edges
+constexpr double kHeaderGap = 4;       // below the title and below the last subtitle line
+// Ticks and grid.
+constexpr int kTicksPerAxis = 6;          // about this many ticks (nice_ticks' target)
+constexpr double kTickLength = 4;         // outward tick marks
+constexpr double kTickLabelGap = 6;       // from the axis line to a tick label: the tick and 2 pt of air
+constexpr double kGridGrey = 0.9;         // grid lines light enough for the data to read over them
+constexpr double kGridLineWidth = 0.6;
+constexpr double kOutlineWidth = 0.8;     // the colour bar's and the swatches' outline
+// Colour bar: this many bands look continuous at any bar height; each band is drawn half a point
+// taller than its share, so that no background shows through the seams of antialiasing.
+constexpr int kColourBarBands = 128;
+constexpr double kBandOverlap = 0.5;
+constexpr double kBarLabelGap = 12;       // from the bar to its tick labels' far side: two label gaps
+// Category legend: a row at most this tall however tall the bar, a swatch this much inside its
+// row at top and bottom (so that swatches do not touch), the label this far above the rows.
+constexpr double kCategoryRowMax = 24, kSwatchInset = 3, kCategoryLabelGap = 6;
+// Markers about 6.4 pt across: larger than the 1.6 pt lines and the 1 pt error bars they sit on.
+constexpr double kDotRadius = 3.2;
+constexpr double kTriangleApex = 4.2, kTriangleBase = 2.8, kTriangleHalfWidth = 3.8;  // centroid near the point
+constexpr double kTriangleLineWidth = 1.3, kCircleLineWidth = 1.2;  // open markers' outlines
+constexpr double kSquareHalf = 3;
+// A line panel: margins for the title, the tick labels and the axis labels around the axes.
+constexpr double kPanelLeft = 66;         // y tick labels and the rotated y label
+constexpr double kPanelRight = 12;
+constexpr double kPanelTop = 10, kPanelTopTitled = 26;  // air only, or a 12.5 pt title line
+constexpr double kPanelBottom = 44;       // x tick labels and the x label
+constexpr double kPanelTitleTop = 4, kPanelTitleMargins = 10;
+constexpr double kXLabelBottom = 4;       // the x label's bottom above the panel's edge
+constexpr double kYLabelGap = 12;         // from the widest y tick label to the y label
+// The data range is widened on each side by these fractions, so that a marker at an extreme is
+// not cut by the frame.
+constexpr double kYPad = 0.06, kXPad = 0.03;
+constexpr double kZeroLineGrey = 0.3, kZeroLineWidth = 0.9;  // y = 0, darker than the grid
+constexpr double kFrameWidth = 1;
+constexpr double kSeriesLineWidth = 1.6, kErrorBarWidth = 1.0;
+constexpr double kDash[] = {5, 3};        // a dashed series: 5 pt on, 3 pt off
+// Legend placement: a point within this margin of the box counts as hidden by it (a marker's
+// size); a line counts by this many samples per segment.
+constexpr double kCoverMargin = 4, kLineSampleStep = 0.2;
+// Legend box: rows of this height, a sample line from 6 to 28 pt with the marker at its middle,
+// the name from 33 pt; the box this far inside the axes, white enough to read over the data.
+constexpr double kLegendRow = 15, kLegendInset = 6, kLegendFirstRow = 10.5;
+constexpr double kLegendLineFrom = 6, kLegendLineTo = 28, kLegendMarkerX = 17, kLegendTextX = 33;
+constexpr double kLegendExtraWidth = 38;  // the sample, the gaps and 5 pt of air after the name
+constexpr double kLegendAlpha = 0.85, kLegendBorderGrey = 0.6, kLegendBorderWidth = 0.6;
+// Panels in a grid: the figure at least this wide, so that one narrow panel still leaves room for
+// the header's title and subtitle; margins of 10 pt around the panels.
+constexpr double kMinFigureWidth = 640, kFigureMargin = 10;
+
 Rgb lerp(Rgb a, Rgb b, double t) { return {a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t}; }
 
 Rgb from_table(const std::vector<Rgb>& table, double t) {
@@ -161,9 +229,9 @@ void text(cairo_t* cr, double x, double y, const std::string& s, double size, HA
   double dx = h == HAlign::Left ? 0 : h == HAlign::Centre ? -0.5 * e.x_advance : -e.x_advance;
   // Vertical anchors from the font's ascent/descent, so that labels of one row line up.
   double dy = v == VAlign::Baseline ? 0
-              : v == VAlign::Top    ? fe.ascent * 0.8
+              : v == VAlign::Top    ? fe.ascent * kCapShareOfAscent
               : v == VAlign::Bottom ? -fe.descent
-                                    : 0.5 * (fe.ascent * 0.8 - fe.descent);
+                                    : 0.5 * (fe.ascent * kCapShareOfAscent - fe.descent);
   cairo_save(cr);
   cairo_translate(cr, x, y);
   cairo_rotate(cr, -angle);
@@ -200,22 +268,24 @@ std::vector<std::string> wrap(const std::string& s, double size, double width) {
   cairo_surface_destroy(scratch);
   return lines;
 }
-constexpr double kSubtitleSize = 11.5, kSubtitleLine = 15;
 }  // namespace
 
 double header_height(double width, const std::string& title, const std::string& subtitle) {
   (void)title;
-  return 36 + kSubtitleLine * static_cast<double>(wrap(subtitle, kSubtitleSize, width - 24).size()) + 4;
+  return kSubtitleTop + kHeaderGap +
+         kSubtitleLine * static_cast<double>(wrap(subtitle, kSubtitleSize, width - kSubtitleMargins).size()) + kHeaderGap;
 }
 
 void draw_header(cairo_t* cr, double width, const std::string& title, const std::string& subtitle) {
   cairo_set_source_rgb(cr, 0, 0, 0);
-  double size = 15;
-  while (size > 11 && text_width(cr, title, size, true) > width - 20) size -= 0.5;
-  text(cr, 0.5 * width, 10, fit_text(cr, title, size, width - 20, true), size, HAlign::Centre, VAlign::Top, 0, true);
-  const auto lines = wrap(subtitle, kSubtitleSize, width - 24);
+  double size = kTitleSize;
+  while (size > kTitleMinSize && text_width(cr, title, size, true) > width - kTitleMargins) size -= kTitleShrinkStep;
+  text(cr, 0.5 * width, kTitleTop, fit_text(cr, title, size, width - kTitleMargins, true), size, HAlign::Centre,
+       VAlign::Top, 0, true);
+  const auto lines = wrap(subtitle, kSubtitleSize, width - kSubtitleMargins);
   for (std::size_t i = 0; i < lines.size(); ++i)
-    text(cr, 0.5 * width, 32 + kSubtitleLine * static_cast<double>(i), lines[i], kSubtitleSize, HAlign::Centre, VAlign::Top);
+    text(cr, 0.5 * width, kSubtitleTop + kSubtitleLine * static_cast<double>(i), lines[i], kSubtitleSize, HAlign::Centre,
+         VAlign::Top);
 }
 
 std::vector<double> nice_ticks(double lo, double hi, int target) {
@@ -269,77 +339,78 @@ void finite_range(const std::vector<double>& v, double& lo, double& hi) {
 }
 
 void colour_bar(cairo_t* cr, Rect r, double lo, double hi, Colormap m, const std::string& label) {
-  const int steps = 128;
+  const int steps = kColourBarBands;
   for (int i = 0; i < steps; ++i) {
     const double t = (i + 0.5) / steps;
     set_colour(cr, colour(m, t));
     const double y0 = r.y + r.h * (1 - static_cast<double>(i + 1) / steps);
-    cairo_rectangle(cr, r.x, y0, r.w, r.h / steps + 0.5);
+    cairo_rectangle(cr, r.x, y0, r.w, r.h / steps + kBandOverlap);
     cairo_fill(cr);
   }
   cairo_set_source_rgb(cr, 0, 0, 0);
-  cairo_set_line_width(cr, 0.8);
+  cairo_set_line_width(cr, kOutlineWidth);
   cairo_rectangle(cr, r.x, r.y, r.w, r.h);
   cairo_stroke(cr);
-  const auto ticks = nice_ticks(lo, hi, 6);
+  const auto ticks = nice_ticks(lo, hi, kTicksPerAxis);
   const double step = ticks.size() > 1 ? ticks[1] - ticks[0] : std::fabs(hi - lo);
   double widest = 0;
   const Scale s{lo, hi, r.y + r.h, r.y};
   for (double t : ticks) {
     const double y = s(t);
     cairo_move_to(cr, r.x + r.w, y);
-    cairo_line_to(cr, r.x + r.w + 4, y);
+    cairo_line_to(cr, r.x + r.w + kTickLength, y);
     cairo_stroke(cr);
     const std::string l = tick_label(t, step);
-    widest = std::max(widest, text_width(cr, l, 11));
-    text(cr, r.x + r.w + 6, y, l, 11, HAlign::Left, VAlign::Middle);
+    widest = std::max(widest, text_width(cr, l, kTickTextSize));
+    text(cr, r.x + r.w + kTickLabelGap, y, l, kTickTextSize, HAlign::Left, VAlign::Middle);
   }
-  text(cr, r.x + r.w + 12 + widest + 6, r.y + 0.5 * r.h, label, 12, HAlign::Centre, VAlign::Top, M_PI / 2);
+  text(cr, r.x + r.w + kBarLabelGap + widest + kTickLabelGap, r.y + 0.5 * r.h, label, kAxisTextSize, HAlign::Centre,
+       VAlign::Top, M_PI / 2);
 }
 
 void category_legend(cairo_t* cr, Rect r, const std::vector<std::string>& names, Colormap m, const std::string& label) {
-  const double k = static_cast<double>(names.size()), row = std::min(24.0, r.h / std::max(1.0, k));
-  text(cr, r.x, r.y + r.h - k * row - 6, label, 11, HAlign::Left, VAlign::Bottom, 0, true);
+  const double k = static_cast<double>(names.size()), row = std::min(kCategoryRowMax, r.h / std::max(1.0, k));
+  text(cr, r.x, r.y + r.h - k * row - kCategoryLabelGap, label, kTickTextSize, HAlign::Left, VAlign::Bottom, 0, true);
   for (std::size_t i = 0; i < names.size(); ++i) {
     const double y = r.y + r.h - (static_cast<double>(i) + 1) * row;
     set_colour(cr, colour(m, (static_cast<double>(i) + 0.5) / k));
-    cairo_rectangle(cr, r.x, y + 3, r.w, row - 6);
+    cairo_rectangle(cr, r.x, y + kSwatchInset, r.w, row - 2 * kSwatchInset);
     cairo_fill_preserve(cr);
     cairo_set_source_rgb(cr, 0, 0, 0);
-    cairo_set_line_width(cr, 0.8);
+    cairo_set_line_width(cr, kOutlineWidth);
     cairo_stroke(cr);
-    text(cr, r.x + r.w + 6, y + 0.5 * row, names[i], 11, HAlign::Left, VAlign::Middle);
+    text(cr, r.x + r.w + kTickLabelGap, y + 0.5 * row, names[i], kTickTextSize, HAlign::Left, VAlign::Middle);
   }
 }
 
 // ---------------------------------------------------------------- line panels
 namespace {
-void marker(cairo_t* cr, int kind, double x, double y, Rgb c) {
+void marker(cairo_t* cr, Marker kind, double x, double y, Rgb c) {
   set_colour(cr, c);
   cairo_new_sub_path(cr);
   switch (kind) {
-    case 1:
-      cairo_arc(cr, x, y, 3.2, 0, 2 * M_PI);
+    case Marker::FilledCircle:
+      cairo_arc(cr, x, y, kDotRadius, 0, 2 * M_PI);
       cairo_fill(cr);
       break;
-    case 2:
-      cairo_move_to(cr, x, y - 4.2);
-      cairo_line_to(cr, x + 3.8, y + 2.8);
-      cairo_line_to(cr, x - 3.8, y + 2.8);
+    case Marker::OpenTriangle:
+      cairo_move_to(cr, x, y - kTriangleApex);
+      cairo_line_to(cr, x + kTriangleHalfWidth, y + kTriangleBase);
+      cairo_line_to(cr, x - kTriangleHalfWidth, y + kTriangleBase);
       cairo_close_path(cr);
-      cairo_set_line_width(cr, 1.3);
+      cairo_set_line_width(cr, kTriangleLineWidth);
       cairo_stroke(cr);
       break;
-    case 3:
-      cairo_rectangle(cr, x - 3, y - 3, 6, 6);
+    case Marker::FilledSquare:
+      cairo_rectangle(cr, x - kSquareHalf, y - kSquareHalf, 2 * kSquareHalf, 2 * kSquareHalf);
       cairo_fill(cr);
       break;
-    case 4:
-      cairo_arc(cr, x, y, 3.2, 0, 2 * M_PI);
-      cairo_set_line_width(cr, 1.2);
+    case Marker::OpenCircle:
+      cairo_arc(cr, x, y, kDotRadius, 0, 2 * M_PI);
+      cairo_set_line_width(cr, kCircleLineWidth);
       cairo_stroke(cr);
       break;
-    default: break;
+    case Marker::None: break;
   }
 }
 }  // namespace
@@ -355,7 +426,8 @@ struct PanelAxes {
 /// Frame and scales of a panel: the data range of its series (y with the error bars, and 0 when
 /// it draws y = 0), padded a little, or its fixed y range.
 PanelAxes panel_axes(Rect r, const Panel& p) {
-  const double left = 66, right = 12, top = p.title.empty() ? 10 : 26, bottom = 44;
+  const double left = kPanelLeft, right = kPanelRight, top = p.title.empty() ? kPanelTop : kPanelTopTitled,
+               bottom = kPanelBottom;
   const Rect a{r.x + left, r.y + top, r.w - left - right, r.h - top - bottom};
   std::vector<double> xs, ys;
   for (const auto& s : p.series) {
@@ -371,11 +443,11 @@ PanelAxes panel_axes(Rect r, const Panel& p) {
   finite_range(ys, ylo, yhi);
   if (p.fixed_y) ylo = p.ylo, yhi = p.yhi;
   else {
-    const double pad = 0.06 * (yhi - ylo);
+    const double pad = kYPad * (yhi - ylo);
     ylo -= pad;
     yhi += pad;
   }
-  { const double pad = 0.03 * (xhi - xlo); xlo -= pad; xhi += pad; }
+  { const double pad = kXPad * (xhi - xlo); xlo -= pad; xhi += pad; }
   return {a, Scale{xlo, xhi, a.x, a.x + a.w}, Scale{ylo, yhi, a.y + a.h, a.y}};
 }
 
@@ -384,33 +456,33 @@ PanelAxes panel_axes(Rect r, const Panel& p) {
 double draw_ticks(cairo_t* cr, const PanelAxes& ax) {
   const Rect& a = ax.a;
   const Scale &sx = ax.sx, &sy = ax.sy;
-  cairo_set_line_width(cr, 0.6);
-  const auto xt = nice_ticks(sx.lo, sx.hi, 6), yt = nice_ticks(sy.lo, sy.hi, 6);
+  cairo_set_line_width(cr, kGridLineWidth);
+  const auto xt = nice_ticks(sx.lo, sx.hi, kTicksPerAxis), yt = nice_ticks(sy.lo, sy.hi, kTicksPerAxis);
   const double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1, ystep = yt.size() > 1 ? yt[1] - yt[0] : 1;
   for (double t : xt) {
-    cairo_set_source_rgb(cr, 0.9, 0.9, 0.9);
+    cairo_set_source_rgb(cr, kGridGrey, kGridGrey, kGridGrey);
     cairo_move_to(cr, sx(t), a.y);
     cairo_line_to(cr, sx(t), a.y + a.h);
     cairo_stroke(cr);
     cairo_set_source_rgb(cr, 0, 0, 0);
     cairo_move_to(cr, sx(t), a.y + a.h);
-    cairo_line_to(cr, sx(t), a.y + a.h + 4);
+    cairo_line_to(cr, sx(t), a.y + a.h + kTickLength);
     cairo_stroke(cr);
-    text(cr, sx(t), a.y + a.h + 6, tick_label(t, xstep), 11, HAlign::Centre, VAlign::Top);
+    text(cr, sx(t), a.y + a.h + kTickLabelGap, tick_label(t, xstep), kTickTextSize, HAlign::Centre, VAlign::Top);
   }
   double widest = 0;
   for (double t : yt) {
-    cairo_set_source_rgb(cr, 0.9, 0.9, 0.9);
+    cairo_set_source_rgb(cr, kGridGrey, kGridGrey, kGridGrey);
     cairo_move_to(cr, a.x, sy(t));
     cairo_line_to(cr, a.x + a.w, sy(t));
     cairo_stroke(cr);
     cairo_set_source_rgb(cr, 0, 0, 0);
-    cairo_move_to(cr, a.x - 4, sy(t));
+    cairo_move_to(cr, a.x - kTickLength, sy(t));
     cairo_line_to(cr, a.x, sy(t));
     cairo_stroke(cr);
     const std::string l = tick_label(t, ystep);
-    widest = std::max(widest, text_width(cr, l, 11));
-    text(cr, a.x - 6, sy(t), l, 11, HAlign::Right, VAlign::Middle);
+    widest = std::max(widest, text_width(cr, l, kTickTextSize));
+    text(cr, a.x - kTickLabelGap, sy(t), l, kTickTextSize, HAlign::Right, VAlign::Middle);
   }
   return widest;
 }
@@ -419,30 +491,27 @@ double draw_ticks(cairo_t* cr, const PanelAxes& ax) {
 void draw_frame(cairo_t* cr, Rect r, const PanelAxes& ax, const Panel& p, double widest_y_tick) {
   const Rect& a = ax.a;
   if (p.zero_line && ax.sy.lo < 0 && ax.sy.hi > 0) {
-    cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
-    cairo_set_line_width(cr, 0.9);
+    cairo_set_source_rgb(cr, kZeroLineGrey, kZeroLineGrey, kZeroLineGrey);
+    cairo_set_line_width(cr, kZeroLineWidth);
     cairo_move_to(cr, a.x, ax.sy(0));
     cairo_line_to(cr, a.x + a.w, ax.sy(0));
     cairo_stroke(cr);
   }
   cairo_set_source_rgb(cr, 0, 0, 0);
-  cairo_set_line_width(cr, 1);
+  cairo_set_line_width(cr, kFrameWidth);
   cairo_rectangle(cr, a.x, a.y, a.w, a.h);
   cairo_stroke(cr);
-  text(cr, a.x + 0.5 * a.w, r.y + r.h - 4, p.xlabel, 12, HAlign::Centre, VAlign::Bottom);
-  text(cr, a.x - widest_y_tick - 12, a.y + 0.5 * a.h, fit_text(cr, p.ylabel, 12, a.h), 12, HAlign::Centre,
-       VAlign::Bottom, M_PI / 2);
+  text(cr, a.x + 0.5 * a.w, r.y + r.h - kXLabelBottom, p.xlabel, kAxisTextSize, HAlign::Centre, VAlign::Bottom);
+  text(cr, a.x - widest_y_tick - kYLabelGap, a.y + 0.5 * a.h, fit_text(cr, p.ylabel, kAxisTextSize, a.h), kAxisTextSize,
+       HAlign::Centre, VAlign::Bottom, M_PI / 2);
 }
 
 /// One series: its line (broken at non-finite points), error bars and markers.
 void draw_series(cairo_t* cr, const PanelAxes& ax, const Series& s) {
   const Scale &sx = ax.sx, &sy = ax.sy;
   set_colour(cr, s.colour);
-  cairo_set_line_width(cr, 1.6);
-  if (s.dashed) {
-    const double d[] = {5, 3};
-    cairo_set_dash(cr, d, 2, 0);
-  }
+  cairo_set_line_width(cr, kSeriesLineWidth);
+  if (s.dashed) cairo_set_dash(cr, kDash, 2, 0);
   if (s.line) {
     bool pen = false;
     for (std::size_t i = 0; i < s.x.size(); ++i) {
@@ -454,7 +523,7 @@ void draw_series(cairo_t* cr, const PanelAxes& ax, const Series& s) {
     cairo_stroke(cr);
   }
   cairo_set_dash(cr, nullptr, 0, 0);
-  cairo_set_line_width(cr, 1.0);
+  cairo_set_line_width(cr, kErrorBarWidth);
   for (std::size_t i = 0; i < s.yerr.size() && i < s.x.size(); ++i) {
     if (!std::isfinite(s.yerr[i]) || !std::isfinite(s.y[i])) continue;
     cairo_move_to(cr, sx(s.x[i]), sy(s.y[i] - s.yerr[i]));
@@ -474,9 +543,10 @@ int points_covered(const PanelAxes& ax, const Panel& p, double cx, double cy, do
     for (std::size_t i = 0; i < s.x.size(); ++i) {
       if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
       const double px = sx(s.x[i]), py = sy(s.y[i]);
-      covered += px >= cx - 4 && px <= cx + lw + 4 && py >= cy - 4 && py <= cy + lh + 4;
+      covered += px >= cx - kCoverMargin && px <= cx + lw + kCoverMargin && py >= cy - kCoverMargin &&
+                 py <= cy + lh + kCoverMargin;
       if (s.line && i + 1 < s.x.size() && std::isfinite(s.x[i + 1]) && std::isfinite(s.y[i + 1]))
-        for (double t = 0.2; t < 1; t += 0.2) {
+        for (double t = kLineSampleStep; t < 1; t += kLineSampleStep) {
           const double qx = px + t * (sx(s.x[i + 1]) - px), qy = py + t * (sy(s.y[i + 1]) - py);
           covered += qx >= cx && qx <= cx + lw && qy >= cy && qy <= cy + lh;
         }
@@ -494,39 +564,36 @@ void draw_legend(cairo_t* cr, const PanelAxes& ax, const Panel& p) {
     if (!s.label.empty()) named.push_back(&s);
   if (named.empty()) return;
   double w = 0;
-  for (auto* s : named) w = std::max(w, text_width(cr, s->label, 10.5));
-  const double lw = w + 38, lh = 15.0 * static_cast<double>(named.size()) + 6;
-  double lx = a.x + a.w - lw - 6, ly = a.y + 6;
+  for (auto* s : named) w = std::max(w, text_width(cr, s->label, kLegendTextSize));
+  const double lw = w + kLegendExtraWidth, lh = kLegendRow * static_cast<double>(named.size()) + kLegendInset;
+  double lx = a.x + a.w - lw - kLegendInset, ly = a.y + kLegendInset;
   int fewest = -1;
   for (int corner = 0; corner < 4; ++corner) {
-    const double cx = corner % 2 == 0 ? a.x + a.w - lw - 6 : a.x + 6;
-    const double cy = corner < 2 ? a.y + 6 : a.y + a.h - lh - 6;
+    const double cx = corner % 2 == 0 ? a.x + a.w - lw - kLegendInset : a.x + kLegendInset;
+    const double cy = corner < 2 ? a.y + kLegendInset : a.y + a.h - lh - kLegendInset;
     const int covered = points_covered(ax, p, cx, cy, lw, lh);
     if (fewest < 0 || covered < fewest) fewest = covered, lx = cx, ly = cy;
   }
-  cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
+  cairo_set_source_rgba(cr, 1, 1, 1, kLegendAlpha);
   cairo_rectangle(cr, lx, ly, lw, lh);
   cairo_fill_preserve(cr);
-  cairo_set_source_rgb(cr, 0.6, 0.6, 0.6);
-  cairo_set_line_width(cr, 0.6);
+  cairo_set_source_rgb(cr, kLegendBorderGrey, kLegendBorderGrey, kLegendBorderGrey);
+  cairo_set_line_width(cr, kLegendBorderWidth);
   cairo_stroke(cr);
   for (std::size_t i = 0; i < named.size(); ++i) {
-    const double y = ly + 10.5 + 15.0 * static_cast<double>(i);
+    const double y = ly + kLegendFirstRow + kLegendRow * static_cast<double>(i);
     set_colour(cr, named[i]->colour);
-    cairo_set_line_width(cr, 1.6);
-    if (named[i]->dashed) {
-      const double d[] = {5, 3};
-      cairo_set_dash(cr, d, 2, 0);
-    }
+    cairo_set_line_width(cr, kSeriesLineWidth);
+    if (named[i]->dashed) cairo_set_dash(cr, kDash, 2, 0);
     if (named[i]->line) {
-      cairo_move_to(cr, lx + 6, y);
-      cairo_line_to(cr, lx + 28, y);
+      cairo_move_to(cr, lx + kLegendLineFrom, y);
+      cairo_line_to(cr, lx + kLegendLineTo, y);
       cairo_stroke(cr);
     }
     cairo_set_dash(cr, nullptr, 0, 0);
-    marker(cr, named[i]->marker, lx + 17, y, named[i]->colour);
+    marker(cr, named[i]->marker, lx + kLegendMarkerX, y, named[i]->colour);
     cairo_set_source_rgb(cr, 0, 0, 0);
-    text(cr, lx + 33, y, named[i]->label, 10.5, HAlign::Left, VAlign::Middle);
+    text(cr, lx + kLegendTextX, y, named[i]->label, kLegendTextSize, HAlign::Left, VAlign::Middle);
   }
 }
 }  // namespace
@@ -535,7 +602,9 @@ void draw_panel(cairo_t* cr, Rect r, const Panel& p) {
   const PanelAxes ax = panel_axes(r, p);
   const Rect& a = ax.a;
   cairo_set_source_rgb(cr, 0, 0, 0);
-  if (!p.title.empty()) text(cr, a.x + 0.5 * a.w, r.y + 4, fit_text(cr, p.title, 12.5, r.w - 10, true), 12.5, HAlign::Centre, VAlign::Top, 0, true);
+  if (!p.title.empty())
+    text(cr, a.x + 0.5 * a.w, r.y + kPanelTitleTop, fit_text(cr, p.title, kPanelTitleSize, r.w - kPanelTitleMargins, true),
+         kPanelTitleSize, HAlign::Centre, VAlign::Top, 0, true);
   const double widest_y_tick = draw_ticks(cr, ax);
   draw_frame(cr, r, ax, p, widest_y_tick);
   // Series, clipped to the axes.
@@ -551,14 +620,14 @@ void render_panels(const Target& to, const std::string& title, const std::string
                    const std::vector<Panel>& panels, int columns, double pw, double ph) {
   columns = std::max(1, std::min(columns, static_cast<int>(panels.size())));
   const int rows = (static_cast<int>(panels.size()) + columns - 1) / columns;
-  if (pw * columns < 640) pw = 640.0 / columns;
-  const double head = header_height(pw * columns + 20, title, subtitle);
-  Canvas c(to, pw * columns + 20, ph * rows + head + 10);
+  if (pw * columns < kMinFigureWidth) pw = kMinFigureWidth / columns;
+  const double head = header_height(pw * columns + 2 * kFigureMargin, title, subtitle);
+  Canvas c(to, pw * columns + 2 * kFigureMargin, ph * rows + head + kFigureMargin);
   cairo_t* cr = c.cr();
   draw_header(cr, c.width(), title, subtitle);
   for (std::size_t i = 0; i < panels.size(); ++i) {
     const int col = static_cast<int>(i) % columns, row = static_cast<int>(i) / columns;
-    draw_panel(cr, Rect{10 + col * pw, head + row * ph, pw, ph}, panels[i]);
+    draw_panel(cr, Rect{kFigureMargin + col * pw, head + row * ph, pw, ph}, panels[i]);
   }
   c.finish();
 }

@@ -105,13 +105,16 @@ void category_legend(cairo_t* cr, Rect r, const std::vector<std::string>& names,
 void finite_range(const std::vector<double>& v, double& lo, double& hi);
 
 // ---------------------------------------------------------------- line panels
+/// The mark drawn at each point of a series.
+enum class Marker { None, FilledCircle, OpenTriangle, FilledSquare, OpenCircle };
+
 struct Series {
   std::string label;
   std::vector<double> x, y, yerr;  ///< yerr empty or one per point
   Rgb colour;
   bool line = true;
   bool dashed = false;
-  int marker = 0;  ///< 0 none, 1 filled circle, 2 open triangle, 3 filled square
+  Marker marker = Marker::None;
 };
 
 struct Panel {

@@ -15,10 +15,10 @@ void render_fundamental(const Target& to, const std::string& title, const std::s
             "wave speed [m/s], + = with the flow", {}, true};
     int k = 0;
     for (const auto& line : f.lines) {
-      Series s{line.label, {}, {}, line.q_err, category_colour(k), true, false, 1};
-      Series pred{k == 0 ? "dq/dlambda (kinematic)" : "", {}, {}, {}, category_colour(k), true, true, 2};
-      Series meas{k == 0 ? "measured, density_waves regime" : "", {}, {}, {}, category_colour(k), false, false, 1};
-      Series pattern{k == 0 ? "measured, other regimes" : "", {}, {}, {}, category_colour(k), false, false, 4};
+      Series s{line.label, {}, {}, line.q_err, category_colour(k), true, false, Marker::FilledCircle};
+      Series pred{k == 0 ? "dq/dlambda (kinematic)" : "", {}, {}, {}, category_colour(k), true, true, Marker::OpenTriangle};
+      Series meas{k == 0 ? "measured, density_waves regime" : "", {}, {}, {}, category_colour(k), false, false, Marker::FilledCircle};
+      Series pattern{k == 0 ? "measured, other regimes" : "", {}, {}, {}, category_colour(k), false, false, Marker::OpenCircle};
       for (std::size_t i = 0; i < line.rows.size(); ++i) {
         s.x.push_back(line.rows[i].phi);
         s.y.push_back(line.rows[i].q);
@@ -46,10 +46,10 @@ void render_fundamental(const Target& to, const std::string& title, const std::s
 void render_segregation_time(const Target& to, const std::string& title, const std::string& subtitle,
                              const analysis::SegregationSeries& s) {
   Panel v{"volume fraction difference", "time t [s]", "VFD [-]", {}, false, true, 0, 1};
-  v.series.push_back(Series{"VFD", s.time, s.vfd, {}, category_colour(0), true, false, 0});
-  v.series.push_back(Series{"random-mixing floor", s.time, s.vfd_random, {}, category_colour(1), true, true, 0});
+  v.series.push_back(Series{"VFD", s.time, s.vfd, {}, category_colour(0), true, false, Marker::None});
+  v.series.push_back(Series{"random-mixing floor", s.time, s.vfd_random, {}, category_colour(1), true, true, Marker::None});
   Panel l{"Lacey mixing index", "time t [s]", "M [-] (1 mixed, 0 segregated)", {}, true};
-  l.series.push_back(Series{"M", s.time, s.lacey, {}, category_colour(2), true, false, 0});
+  l.series.push_back(Series{"M", s.time, s.lacey, {}, category_colour(2), true, false, Marker::None});
   render_panels(to, title, subtitle, {v, l}, 1, 640, 260);
 }
 
