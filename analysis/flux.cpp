@@ -4,6 +4,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "analysis/time_window.hpp"
+
 namespace pipeflow::analysis {
 
 double linear_slope(const std::vector<double>& x, const std::vector<double>& y) {
@@ -25,7 +27,7 @@ FluxStats flux_stats(const std::vector<double>& time, const std::vector<double>&
   if (time.size() != q.size()) throw std::invalid_argument("flux_stats: time and q differ in length");
   std::vector<double> t, v;
   for (std::size_t i = 0; i < time.size(); ++i)
-    if (time[i] >= t_start - 1e-12) t.push_back(time[i]), v.push_back(q[i]);
+    if (in_window(time[i], t_start)) t.push_back(time[i]), v.push_back(q[i]);
   FluxStats s;
   s.samples = static_cast<int>(v.size());
   s.mean = batch_means(v, batches);

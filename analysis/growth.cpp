@@ -4,6 +4,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "analysis/time_window.hpp"
+
 namespace pipeflow::analysis {
 
 Trend batch_trend(const std::vector<double>& time, const std::vector<double>& y, double t_start, int batches) {
@@ -11,7 +13,7 @@ Trend batch_trend(const std::vector<double>& time, const std::vector<double>& y,
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> t, v;
   for (std::size_t i = 0; i < time.size(); ++i)
-    if (time[i] >= t_start - 1e-12 && std::isfinite(y[i])) t.push_back(time[i]), v.push_back(y[i]);
+    if (in_window(time[i], t_start) && std::isfinite(y[i])) t.push_back(time[i]), v.push_back(y[i]);
   Trend out;
   const int n = static_cast<int>(v.size());
   out.samples = n;
@@ -61,7 +63,7 @@ double last_third_over_floor(const std::vector<double>& time, const std::vector<
     throw std::invalid_argument("last_third_over_floor: series differ in length");
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::size_t first = 0;
-  while (first < time.size() && time[first] < t_start - 1e-12) ++first;
+  while (first < time.size() && time[first] < t_start - kWindowStartSlack) ++first;
   const std::size_t window = time.size() - first;
   if (window == 0) return nan;
   const std::size_t from = first + window - (window + 2) / 3;  // the last ceil(window / 3) rows

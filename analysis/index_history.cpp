@@ -5,6 +5,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "analysis/time_window.hpp"
+
 namespace pipeflow::analysis {
 
 namespace {
@@ -54,14 +56,14 @@ IndexHistory index_history(const std::vector<double>& time, const std::vector<do
     if (!std::isfinite(value[i])) continue;
     t.push_back(time[i]);
     v.push_back(value[i]);
-    if (time[i] >= t_start - 1e-12) window.push_back(value[i]);
+    if (in_window(time[i], t_start)) window.push_back(value[i]);
   }
   IndexHistory h;
   h.window = batch_means(window);
   if (window.empty()) h.window.mean = h.window.stderr_ = std::numeric_limits<double>::quiet_NaN();
   h.window_trend = batch_trend(t, v, t_start);
   h.start_trend = batch_trend(t, v, t.empty() ? 0.0 : t.front());
-  h.build_up_time = build_up_time(short_batches(t, v), h.window.mean, t_start - 1e-12);
+  h.build_up_time = build_up_time(short_batches(t, v), h.window.mean, t_start - kWindowStartSlack);
   return h;
 }
 

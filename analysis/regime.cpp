@@ -16,8 +16,12 @@ const char* regime_name(Regime r) {
 
 std::optional<Regime> regime_from_code(double code) {
   if (!std::isfinite(code)) return std::nullopt;
+  // A code is stored as a double; one further than this from an integer is no code of ours.
+  constexpr double kCodeTolerance = 1e-9;
   const long c = std::lround(code);
-  if (c < 0 || c > 3 || std::fabs(code - static_cast<double>(c)) > 1e-9) return std::nullopt;
+  if (c < static_cast<long>(Regime::Jammed) || c > static_cast<long>(Regime::FreeFall) ||
+      std::fabs(code - static_cast<double>(c)) > kCodeTolerance)
+    return std::nullopt;
   return static_cast<Regime>(c);
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 
 #include "analysis/flux.hpp"
@@ -13,6 +14,7 @@
 #include "analysis/radial_segregation.hpp"
 #include "analysis/segregation.hpp"
 #include "analysis/texture_frequency.hpp"
+#include "analysis/time_window.hpp"
 #include "analysis/wave_speed.hpp"
 
 namespace pipeflow::analysis {
@@ -169,7 +171,7 @@ void add_species_u(Scalars& out, const RunInput& in, std::size_t species) {
 /// Collision rates per species and over all grains [1/s per grain].
 void add_collision_rates(Scalars& out, const RunInput& in, std::size_t species) {
   if (!(in.onsets.size() == species && in.species_grains.size() == species)) return;
-  for (int kind = 0; kind < 3; ++kind) {
+  for (std::size_t kind = 0; kind < std::size(kOnsetKinds); ++kind) {
     std::vector<double> total(in.time.size(), 0.0);
     double grains = 0;
     bool complete = true;
@@ -209,7 +211,7 @@ std::map<std::string, double> analyze_run(const RunInput& in, const RegimeThresh
     double sum = 0;
     int n = 0;
     for (std::size_t i = 0; i < in.time.size(); ++i)
-      if (in.time[i] >= in.t_start - 1e-12) sum += in.texture_contacts[i], ++n;
+      if (in_window(in.time[i], in.t_start)) sum += in.texture_contacts[i], ++n;
     if (n) out["texture_contacts_per_grain"] = sum / n / in.particles;
   }
 

@@ -88,8 +88,11 @@ SegregationSeries segregation_series(const DensityMap& a, const DensityMap& b, d
   out.vfd_mean = nv ? sv / nv : nan;
   out.vfd_random_mean = nv ? sr / nv : nan;
   out.lacey_mean = nl ? sl / nl : nan;
+  // vfd_final: the mean over the last tenth of the window (at least one row), the state the run
+  // ended in rather than its average.
+  constexpr int kFinalShare = 10;
   const int window = a.rows - first;
-  const int tail = std::max(1, window / 10);
+  const int tail = std::max(1, window / kFinalShare);
   double st = 0;
   int nt = 0;
   for (int r = std::max(first, a.rows - tail); r < a.rows; ++r)

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "analysis/time_window.hpp"
+
 namespace pipeflow::analysis {
 
 double bulk_speed(double q, double mass, double length) {
@@ -15,7 +17,7 @@ double onset_rate(const std::vector<double>& time, const std::vector<double>& c,
   const double nan = std::numeric_limits<double>::quiet_NaN();
   if (c.size() != time.size() || !(grains > 0)) return nan;
   std::size_t first = 0;
-  while (first < time.size() && time[first] < t_start - 1e-12) ++first;
+  while (first < time.size() && time[first] < t_start - kWindowStartSlack) ++first;
   if (time.size() < first + 2) return nan;
   const std::size_t last = time.size() - 1;
   const double span = time[last] - time[first];

@@ -80,15 +80,20 @@ WaveSpeed wave_speed(const DensityMap& n, double t_start) {
   const int rows = n.rows - first;
   WaveSpeed w = wave_speed_at_lag(n, first, 1);
   if (!w.valid) return w;
-  // Shift per row in bins; aim for ~8 bins (at most cols/4) per pair, at most half the window.
+  // Shift per row in bins; aim for ~8 bins (at most cols/4) per pair, at most half the window: a
+  // shift of many bins measures the speed to a fraction of a bin, yet stays short of the
+  // periodic wrap at cols/2.
+  constexpr double kTargetShiftBins = 8.0, kMaxShiftShareOfCols = 0.25;
   const double per_row = std::fabs(w.speed_z) * n.dt / n.dz;
-  const double target = std::min(8.0, 0.25 * n.cols);
+  const double target = std::min(kTargetShiftBins, kMaxShiftShareOfCols * n.cols);
   const int max_lag = std::max(1, rows / 2);
   const int lag = per_row > 0 ? std::clamp(static_cast<int>(std::lround(target / per_row)), 1, max_lag) : max_lag;
   if (lag == 1) return w;
   WaveSpeed refined = wave_speed_at_lag(n, first, lag);
-  // A pattern that lives shorter than the lag decorrelates; keep the lag-1 answer then.
-  return refined.valid && refined.coherence >= 0.5 * w.coherence ? refined : w;
+  // A pattern that lives shorter than the lag decorrelates; keep the lag-1 answer then (when the
+  // longer lag keeps less than half of the lag-1 coherence).
+  constexpr double kCoherenceKept = 0.5;
+  return refined.valid && refined.coherence >= kCoherenceKept * w.coherence ? refined : w;
 }
 
 }  // namespace pipeflow::analysis

@@ -67,13 +67,17 @@ void print_table(const db::Table& t, const std::string& format) {
     }
     return;
   }
+  // A cell is cut to kWidest characters (its end as "..."), so that one long value (a texture's
+  // JSON, an error text) does not push the other columns off the screen; --format csv keeps all.
+  constexpr std::size_t kWidest = 40, kGap = 2;  // kGap: blanks between two columns
+  const std::string cut = "...";
   std::vector<std::size_t> w(t.columns.size());
   for (std::size_t c = 0; c < t.columns.size(); ++c) w[c] = t.columns[c].size();
   for (const auto& row : t.rows)
-    for (std::size_t c = 0; c < row.size(); ++c) w[c] = std::max(w[c], std::min<std::size_t>(40, text_of(row[c]).size()));
+    for (std::size_t c = 0; c < row.size(); ++c) w[c] = std::max(w[c], std::min(kWidest, text_of(row[c]).size()));
   auto cell = [&](const std::string& s, std::size_t c) {
-    std::string x = s.size() > 40 ? s.substr(0, 37) + "..." : s;
-    std::cout << x << std::string(w[c] - x.size() + 2, ' ');
+    std::string x = s.size() > kWidest ? s.substr(0, kWidest - cut.size()) + cut : s;
+    std::cout << x << std::string(w[c] - x.size() + kGap, ' ');
   };
   for (std::size_t c = 0; c < t.columns.size(); ++c) cell(t.columns[c], c);
   std::cout << "\n";
@@ -87,9 +91,9 @@ void print_table(const db::Table& t, const std::string& format) {
 struct SessionOptions {
   int threads = 0;
   long max_runs = -1;
-  double checkpoint_every = 60;
+  double checkpoint_every = SchedulerOptions{}.checkpoint_every;
   bool mpi = false;
-  double worker_timeout = 60;
+  double worker_timeout = SchedulerOptions{}.worker_timeout;
   SchedulerOptions scheduler() const {
     SchedulerOptions o;
     o.threads = threads;
@@ -340,10 +344,10 @@ void add_status_command(CLI::App& app) {
     long long not_done = 0;
     for (const auto& c : j)
       not_done += c["pending"].get<long long>() + c["running"].get<long long>() + c["failed"].get<long long>();
-    if (o->all_done && not_done > 0) throw CLI::RuntimeError(1);
+    if (o->all_done && not_done > 0) throw CLI::RuntimeError(kExitFailed);
     if (o->all_final)
       for (const auto& r : store.runs())
-        if (!run_is_final(r, SchedulerOptions{}.max_attempts)) throw CLI::RuntimeError(1);
+        if (!run_is_final(r, SchedulerOptions{}.max_attempts)) throw CLI::RuntimeError(kExitFailed);
   });
 }
 

@@ -44,7 +44,12 @@ std::string shell_quote(const std::string& s) {
 }
 
 void add_shard_command(CLI::App& app) {
-  struct O { std::string spec, db, from; long shards = 1, index = 0; int threads = 0; double ck = 60; };
+  struct O {
+    std::string spec, db, from;
+    long shards = 1, index = 0;
+    int threads = 0;
+    double ck = SchedulerOptions{}.checkpoint_every;
+  };
   auto o = std::make_shared<O>();
   auto* cmd = app.add_subcommand("shard", "Run the I-th of K disjoint slices of a campaign into its own database");
   cmd->add_option("spec", o->spec, "Campaign spec (JSON)")->required();

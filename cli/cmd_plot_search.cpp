@@ -260,8 +260,13 @@ void plot_radial(const RadialOptions& o) {
   const std::string subtitle =
       "density at radius r over the species' mean over the cross-section: above 1 = the species is enriched there "
       "(bins of equal cross-section area; a grain's centre reaches r = R - d/2)";
-  const int columns = std::min<int>(3, static_cast<int>(panels.size()));
-  plot::render_panels(o.out, title, subtitle, panels, columns, o.overlay ? 640 : 420, o.overlay ? 360 : 300);
+  // Panels of one run each, at most three a row at render_panels' usual size; the overlay, one
+  // panel that holds every run, larger.
+  constexpr int kColumns = 3;
+  constexpr double kPanelW = 420, kPanelH = 300, kOverlayW = 640, kOverlayH = 360;  // [pt]
+  const int columns = std::min<int>(kColumns, static_cast<int>(panels.size()));
+  plot::render_panels(o.out, title, subtitle, panels, columns, o.overlay ? kOverlayW : kPanelW,
+                      o.overlay ? kOverlayH : kPanelH);
   if (!o.csv.empty()) write_output_file("--csv", o.csv, table.str());
   std::printf("wrote %s (%zu runs)\n", o.out.c_str(), o.runs.size());
 }

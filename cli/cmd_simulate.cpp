@@ -39,7 +39,7 @@ void add_simulate_command(CLI::App& app) {
     if (o->vtk_every > 0 && o->out.empty())
       throw InputError({{"--vtk-every", std::to_string(o->vtk_every), "needs --out DIR for the snapshots"}});
     RunHooks hooks;
-    hooks.progress_seconds = o->quiet ? 0 : 10;
+    hooks.progress_seconds = o->quiet ? 0 : SchedulerOptions{}.log_every;  // as often as a campaign's log lines
     SchedulerOptions threads;  // 0: every core, as `run --threads 0`
     threads.threads = o->threads;
     hooks.threads = engine_threads(threads);

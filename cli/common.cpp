@@ -50,8 +50,8 @@ int finish_report(const SchedulerReport& r, const std::string& db_path) {
   std::fprintf(stderr, "; database %s\n", db_path.c_str());
   if (r.interrupted > 0 || r.unsaved > 0)
     std::fprintf(stderr, "pipeflow: continue with: pipeflow resume --db %s\n", db_path.c_str());
-  if (r.failed > 0 || r.unsaved > 0) return 1;
-  if (r.interrupted > 0 || stop_requested()) return 130;
+  if (r.failed > 0 || r.unsaved > 0) return kExitFailed;
+  if (r.interrupted > 0 || stop_requested()) return kExitInterrupted;
   return 0;
 }
 

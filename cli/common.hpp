@@ -34,9 +34,14 @@ StoredRun load_done_run(const db::Reader& store, const std::string& id, const st
 /// with the reason (a missing folder, a full disk, no permission).
 void write_output_file(const std::string& option, const std::string& path, const std::string& text);
 
+/// pipeflow's exit codes besides 0 (docs/campaigns.md, docs/cluster.md): a failure (a run failed,
+/// the results file failed, a check of `status` missed), bad input (nothing written), and
+/// interrupted: 128 + SIGINT, the code a shell gives a process that Ctrl-C stopped.
+inline constexpr int kExitFailed = 1, kExitBadInput = 2, kExitInterrupted = 130;
+
 /// The closing lines of `run`, `resume` and `shard` (what happened to each run of this session,
-/// and how to continue) and their exit code: 0 all done, 1 some runs failed or the results file
-/// failed (those runs are left for resume), 130 interrupted (Ctrl-C).
+/// and how to continue) and their exit code: 0 all done, kExitFailed when some runs failed or the
+/// results file failed (those runs are left for resume), kExitInterrupted (Ctrl-C).
 int finish_report(const SchedulerReport& r, const std::string& db_path);
 
 }  // namespace pipeflow

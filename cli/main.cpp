@@ -6,6 +6,7 @@
 
 #include "engine/scene_error.hpp"
 #include "cli/commands.hpp"
+#include "cli/common.hpp"  // exit codes
 #include "cli/usage_error.hpp"
 #include "engine/engine.hpp"
 #include "engine/simd.hpp"
@@ -29,7 +30,7 @@ int main(int argc, char** argv) {
     pipeflow::parallel_min_grains();  // and PIPEFLOW_THREAD_MIN_GRAINS
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
-    return 2;
+    return pipeflow::kExitBadInput;
   }
   try {
     app.parse(argc, argv);
@@ -40,13 +41,13 @@ int main(int argc, char** argv) {
     if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success) || dynamic_cast<const CLI::RuntimeError*>(&e))
       return app.exit(e);
     std::fprintf(stderr, "error: %s\n", pipeflow::usage_error_text(app, e).c_str());
-    return 2;
+    return pipeflow::kExitBadInput;
   } catch (const pipeflow::InputError& e) {
     for (const auto& i : e.issues()) std::fprintf(stderr, "error: %s\n", i.text().c_str());
-    return 2;
+    return pipeflow::kExitBadInput;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
+    return pipeflow::kExitFailed;
   }
   return 0;
 }

@@ -6,6 +6,13 @@
 
 namespace pipeflow::plot {
 
+namespace {
+// Panel sizes [pt]: the fundamental diagram's grid of panels (q above, wave speeds below, one
+// column per facet); segregation over time as two stacked panels, wide along the time axis.
+constexpr double kFundamentalW = 440, kFundamentalH = 300;
+constexpr double kSegregationW = 640, kSegregationH = 260;
+}  // namespace
+
 void render_fundamental(const Target& to, const std::string& title, const std::string& subtitle,
                         const std::vector<FundamentalFacet>& facets) {
   std::vector<Panel> top, bottom;
@@ -40,7 +47,7 @@ void render_fundamental(const Target& to, const std::string& title, const std::s
   }
   std::vector<Panel> all = top;
   all.insert(all.end(), bottom.begin(), bottom.end());
-  render_panels(to, title, subtitle, all, static_cast<int>(facets.size()), 440, 300);
+  render_panels(to, title, subtitle, all, static_cast<int>(facets.size()), kFundamentalW, kFundamentalH);
 }
 
 void render_segregation_time(const Target& to, const std::string& title, const std::string& subtitle,
@@ -50,7 +57,7 @@ void render_segregation_time(const Target& to, const std::string& title, const s
   v.series.push_back(Series{"random-mixing floor", s.time, s.vfd_random, {}, category_colour(1), true, true, Marker::None});
   Panel l{"Lacey mixing index", "time t [s]", "M [-] (1 mixed, 0 segregated)", {}, true};
   l.series.push_back(Series{"M", s.time, s.lacey, {}, category_colour(2), true, false, Marker::None});
-  render_panels(to, title, subtitle, {v, l}, 1, 640, 260);
+  render_panels(to, title, subtitle, {v, l}, 1, kSegregationW, kSegregationH);
 }
 
 }  // namespace pipeflow::plot
