@@ -42,7 +42,7 @@ find_package(CLI11 REQUIRED)
 find_package(OpenSSL REQUIRED)  # SHA-256 of canonical run parameters
 find_package(SQLite3 REQUIRED)
 
-# MPI mode of `pipeflow run|resume --mpi` (issue 7, docs/cluster.md): AUTO builds it when an MPI
+# MPI mode of `pipeflow run|resume --mpi` (docs/cluster.md): AUTO builds it when an MPI
 # library is found (Debian: libopenmpi-dev), ON requires one, OFF never builds it. Without it the
 # binary refuses --mpi (exit 2) and everything else is the same. The C API is used; FindMPI's CXX
 # component supplies it to a C++-only project (MPI_CXX_SKIP_MPICXX: no deprecated C++ bindings).
@@ -166,7 +166,7 @@ if(_pf_executable_flags)
 endif()
 # ---- end PIPEFLOW_SANITIZE, PIPEFLOW_EXECUTABLE_FLAGS ---------------------------------------------
 
-# ---- PIPEFLOW_FUZZ (issue 6, bad input): libFuzzer target tests/fuzz/spec_fuzzer --------------
+# ---- PIPEFLOW_FUZZ (bad input, docs/bad-input.md): libFuzzer target tests/fuzz/spec_fuzzer -----
 # OFF by default; needs clang++ (-DCMAKE_CXX_COMPILER=clang++). scripts/fuzz.sh configures a
 # separate build-fuzz/ with it and runs the fuzzer. The normal build does not read tests/fuzz/.
 option(PIPEFLOW_FUZZ "Build the libFuzzer target spec_fuzzer (clang, -fsanitize=fuzzer,address,undefined)" OFF)

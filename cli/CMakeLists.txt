@@ -13,7 +13,7 @@ target_link_libraries(pipeflow PRIVATE pipeflow_sweep pipeflow_plot CLI11::CLI11
   OpenSSL::Crypto pipeflow_warnings)
 # The binary lives at build/pipeflow, as the README says.
 # Unity batches of 7 (2 compiler runs for 14 files, one per core): CLI11 2.1 is header-only and
-# each file that includes it compiles its validator objects and their code again (an empty file
-# with <CLI/CLI.hpp>: 5 s at -O2, 9 s under ASan at -O1, 18 Dec), 9 times without batches.
+# each file that includes it compiles its validator objects and their code again, which without
+# batches is most of the binary's compile time (measured: docs/history/ci-log.md).
 set_target_properties(pipeflow PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}
   UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 7)

@@ -1,4 +1,4 @@
-# `cmake --install` (issue 28, docs/install.md): the binary, the engine and results libraries with
+# `cmake --install` (docs/install.md): the binary, the engine and results libraries with
 # their headers, the CMake package (find_package(pipeflow) gives pipeflow::engine and
 # pipeflow::db), the Python module and the docs, at the GNU install directories.
 include(GNUInstallDirs)

@@ -1,4 +1,4 @@
-# `cpack -G DEB` (issue 28, docs/install.md): one .deb of what cmake --install installs, under
+# `cpack -G DEB` (docs/install.md): one .deb of what cmake --install installs, under
 # /usr, its dependencies Debian package names: the shared libraries' packages from dpkg-shlibdeps,
 # and the Python packages the module imports.
 set(CPACK_GENERATOR DEB)

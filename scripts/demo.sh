@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Set up (missing Debian packages, Release build), then run the quick-start campaign
-# (campaigns/quickstart.json: 8 short runs over volume fraction x texture, dt auto, about 10 s on
-# 2 cores) into results/quickstart.sqlite, print a few key columns of their table, draw the phase diagram
+# (campaigns/quickstart.json: 8 short runs over volume fraction x texture, dt auto) into
+# results/quickstart.sqlite, print a few key columns of their table, draw the phase diagram
 # (results/quickstart-phase.png), write the campaign's report (results/quickstart-report.html: one
 # self-contained HTML file) and print where the database, the figure and the report are.
 set -euo pipefail

@@ -6,8 +6,8 @@
 # Usage: scripts/paper_campaigns.sh DB [--threads N] [--only PATTERN]
 #   --threads N      engines in parallel (default: the machine's cores)
 #   --only PATTERN   only the campaign files whose name matches the shell pattern (e.g. 'seg-*')
-# Wall time on 2 cores (measured, docs/reproduction.md): the figure campaigns about 25 min, the
-# segregation search (seg-*) about 75 min.
+# Wall time of the figure campaigns and of the segregation search (seg-*) on 2 cores: measured in
+# docs/reproduction.md.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 PF="${PIPEFLOW:-$ROOT/build/pipeflow}"

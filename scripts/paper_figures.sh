@@ -62,7 +62,7 @@ if have fig5-6-binary-grid; then
   "$PF" plot vfd --db "$DB" --campaign fig5-6-binary-grid --x volume_fraction --y pipe.aspect_ratio \
     --facet pipe.texture --out "$OUT/fig6-vfd.png"
 fi
-# The segregation search (issue 12): one campaign per size ratio, drawn across them.
+# The segregation search (docs/reproduction.md): one campaign per size ratio, drawn across them.
 seg=() labels=()
 for c in seg-ratio-1.33:4:3 seg-ratio-1.5:3:2 seg-ratio-2:2 seg-ratio-3:3; do
   name="${c%%:*}"
@@ -96,7 +96,7 @@ if ((${#seg[@]})); then
       --out "$OUT/seg-radial-profiles.png"
   fi
 fi
-# Segregation at the paper's scale (issue 26): campaign (a), its layering controls and the Fig. 6 map.
+# Segregation at the paper's scale (docs/reproduction.md): campaign (a), its layering controls and the Fig. 6 map.
 grid_run() {  # grid_run CAMPAIGN TEXTURE_JSON PATH VALUE: the done run of that texture with PATH = VALUE
   sqlite3 "file:$DB?mode=ro" "SELECT a.run_id FROM campaign_grid a
     JOIN campaign_grid b ON b.run_id = a.run_id AND b.campaign = a.campaign JOIN runs r ON r.run_id = a.run_id

@@ -435,7 +435,7 @@ def main():
     return 0
 
 
-LIGGGHTS_RATE = 2.5e7  # particle-steps/s per core (issue 5's measured figure for LIGGGHTS 3.8)
+LIGGGHTS_RATE = 2.5e7  # particle-steps/s per core: LIGGGHTS 3.8 on this machine (docs/reproduction.md, docs/performance.md)
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -1,4 +1,4 @@
-"""Segregation at the paper's own scale (issue 26): the tables and verdicts of docs/reproduction.md
+"""Segregation at the paper's own scale: the tables and verdicts of docs/reproduction.md
 for campaigns seg-paper-pipe (+ its controls seg-paper-pipe-layering) and seg-fig6-map.
 
 Called by scripts/paper_numbers.py with runs loaded as {run_id: {"axes", "res", "state"}}; every

@@ -28,12 +28,11 @@ case "$mode" in
 esac
 
 t0=$(date +%s)
-# -O1 -g1 (line tables: ASan's reports still name file and line): the instrumented build compiled
-# about 3x faster than at RelWithDebInfo's -O2 -g (one test file: 59 s against 189 s, 18 Dec, same
-# load), and the build is most of the quick pass's time. The executables (CLI, test programs) at
-# -O0: a test's time is spent in the libraries, which stay at -O1, and the CLI and test files are
-# two thirds of the instrumented compile (a test file 8 s against 11 s, cmd_campaign.cpp 29 s
-# against 50 s, 18 Dec).
+# -O1 -g1 (line tables: ASan's reports still name file and line): the instrumented build compiles
+# several times faster than at RelWithDebInfo's -O2 -g, and the build is most of the quick pass's
+# time. The executables (CLI, test programs) at -O0: a test's time is spent in the libraries, which
+# stay at -O1, and the CLI and test files are two thirds of the instrumented compile. Measured:
+# docs/history/ci-log.md, docs/faults.md "Sanitizers".
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPIPEFLOW_SANITIZE="$sanitizers" \
       -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DPIPEFLOW_EXECUTABLE_FLAGS=-O0 \
       -DPIPEFLOW_BUILD_BENCH=OFF >/dev/null
@@ -49,21 +48,20 @@ echo "sanitize $mode: build took $((t1 - t0)) s ($build)"
 
 if [ "$sanitizers" = address,undefined ]; then
   # Leaks and init order on; the first ASan or UBSan finding aborts the program, so the test fails.
-  # (detect_stack_use_after_return=1 finds more but made the runs another 1.6x slower.)
+  # (detect_stack_use_after_return=1 finds more but makes the runs markedly slower again.)
   export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:check_initialization_order=1:strict_init_order=1:abort_on_error=1}"
   export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
   # fontconfig's process-lifetime cache (cairo text in the figures) is not ours: tests/faults/lsan.supp.
   export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$root/tests/faults/lsan.supp}"
   rc=0
-  # The campaign end-to-end tests run 5-10x slower instrumented than their ctest timeouts allow
-  # (measured: e2e_campaign 365 s), and e2e_refine times its kills for the Release binary (under
-  # ASan they all landed before the refinement rounds, 17 Dec): they run afterwards, one at a time,
-  # without a timeout (not in the quick pass).
-  # e2e_replicates and e2e_report are campaigns end to end too: instrumented they took 281 s and
-  # 145 s of the quick pass's 476 s (18 Dec, loaded machine); they run afterwards like the others.
+  # The campaign end-to-end tests run slower instrumented than their ctest timeouts allow, and
+  # e2e_refine times its kills for the Release binary (under ASan they all landed before the
+  # refinement rounds): they run afterwards, one at a time, without a timeout (not in the quick
+  # pass). e2e_replicates and e2e_report are campaigns end to end too, and were most of the quick
+  # pass's test time; they run afterwards like the others (measured: docs/history/ci-log.md).
   # The quick pass (CI) runs the unit label only: the validation binary (Chung & Ooi, the pipe
-  # validations: 89 s of its 369 s of tests, and a tenth of its build, 18 Dec) runs the engine
-  # paths the unit tests run, at longer lengths; the full run has it.
+  # validations: a large share of the tests' time and of the build) runs the engine paths the unit
+  # tests run, at longer lengths; the full run has it.
   # Not here either, for what they test is not memory: the poison runs and the real Slurm (whole
   # campaigns through crash handlers and daemons; under ASan the sanitizer's own SIGSEGV handler
   # stands in front of pipeflow's), the install and the .deb (cpack builds every target of this
@@ -75,9 +73,9 @@ if [ "$sanitizers" = address,undefined ]; then
     -E "^(e2e_(campaign|cluster|cluster_rounds|refine|replicates|report|mpi|poison|slurm)|package_(install|deb)|python_(module|vtk_series))$" \
     --output-on-failure -j "$jobs" "$@" || rc=$?
   # e2e_mpi (when MPI is built) without leak detection: Open MPI leaks at exit, mostly from its
-  # plugins, unloaded by then, so no suppression can name them (measured 17 Dec: ~120 kB in ~3,400
-  # allocations per rank). ASan's and UBSan's other checks stay on. Not in the quick pass: it took
-  # 127 s there, alone on one core after the rest (CI, 18 Dec); the Release suite runs it.
+  # plugins, unloaded by then, so no suppression can name them (docs/faults.md "Sanitizers"). ASan's
+  # and UBSan's other checks stay on. Not in the quick pass: it ran there alone on one core after
+  # the rest (docs/history/ci-log.md); the Release suite runs it.
   if [ "${SANITIZE_QUICK:-0}" = 0 ]; then
     ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0" ctest --test-dir "$build" -R "^e2e_mpi$" --output-on-failure || rc=$?
   fi

@@ -1,4 +1,4 @@
-"""Statistics for tables that test many segregation indices at once (docs/reproduction.md, issue 26).
+"""Statistics for tables that test many segregation indices at once (docs/reproduction.md).
 
 The per-run numbers (window means, slopes, their batch-means errors) are computed by pipeflow and
 stored with every run (docs/analysis.md); this module only judges them:

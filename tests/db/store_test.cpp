@@ -488,7 +488,7 @@ TEST_F(StoreTest, FailAndRequeue) {
   EXPECT_THROW(store.set_progress("nope", 0.5), StoreError);
 }
 
-// Issue 17: an attempt cut short by a killed process is not one of the run's retries. A run
+// An attempt cut short by a killed process is not one of the run's retries. A run
 // killed three times (left `running`, requeued by the next resume) that then fails once is
 // still retried with max_attempts = 3.
 TEST_F(StoreTest, AttemptsOfKilledProcessesAreGivenBack) {
@@ -643,7 +643,7 @@ TEST_F(StoreTest, QueryRefusesAnythingButReading) {
                           "PRAGMA foreign_keys = OFF", "PRAGMA journal_mode = DELETE", "VACUUM",
                           "WITH x AS (SELECT 1) DELETE FROM runs", "REINDEX", "ANALYZE",
                           // the authorizer lets SQLite's own sqlite_master updates of a
-                          // table-valued function through (issue 30); none of these writes
+                          // table-valued function through; none of these writes
                           "UPDATE sqlite_master SET sql = ''", "PRAGMA writable_schema = ON",
                           "DELETE FROM runs WHERE run_id IN (SELECT value FROM json_each('[\"r1\"]'))",
                           "INSERT INTO results SELECT 'r1', key, value FROM json_each('{\"a\": 1}')",
@@ -675,7 +675,7 @@ TEST_F(StoreTest, QueryRefusesAnythingButReading) {
                 .rows[0][0],
             Value(std::int64_t{15}));
   EXPECT_EQ(store.query("PRAGMA user_version").rows[0][0], Value(std::int64_t{2}));
-  // Table-valued functions that only read (issue 30: "vtable constructor failed" before).
+  // Table-valued functions that only read (they once failed with "vtable constructor failed").
   EXPECT_EQ(store.query("SELECT sum(value) FROM json_each('[1, 2, 3]')").rows[0][0], Value(std::int64_t{6}));
   EXPECT_EQ(store.query("SELECT count(*) FROM json_tree('{\"a\": [1, 2]}')").rows[0][0], Value(std::int64_t{4}));
   EXPECT_EQ(store.query("SELECT count(*) FROM pragma_table_info('runs')").rows[0][0], Value(std::int64_t{12}));

@@ -65,7 +65,7 @@ n=$("$bin" query --db "$tmp/kill.sqlite" --sql "SELECT count(*) FROM checkpoints
 n=$("$bin" query --db "$tmp/kill.sqlite" --sql "SELECT count(*) FROM runs WHERE finished_at IS NULL OR state <> 'done'" --format csv | tail -1)
 [ "$n" = "0" ] && ok || bad "runs not finished exactly once: $n"
 # Some kill landed mid-run (otherwise the test proves little), and the kills used up no attempt:
-# every run was claimed by the session that finished it, once (issue 17).
+# every run was claimed by the session that finished it, once.
 [ "$midrun" -gt 0 ] && ok || bad "no kill left a run running (no run was ever interrupted)"
 n=$("$bin" query --db "$tmp/kill.sqlite" --sql "SELECT count(*) FROM runs WHERE attempts <> 1" --format csv | tail -1)
 [ "$n" = "0" ] && ok || bad "$n runs with attempts other than 1 after kills and resumes (an interruption was counted)"

@@ -137,7 +137,7 @@ state="$("$bin" query --db "$tmp/two.sqlite" --format csv --sql "SELECT state ||
   bad "unparsable run: exit $rc, state $state: $(cat "$tmp/two-resume.log")"
 "$bin" query --db "$tmp/two.sqlite" --format csv --sql "DELETE FROM runs" >/dev/null 2>"$tmp/refused.log"; rc=$?
 [ $rc = 2 ] && grep -q "^error: --sql = DELETE FROM runs: " "$tmp/refused.log" && ok || bad "refused query: exit $rc: $(cat "$tmp/refused.log")"
-# A table-valued function that only reads (issue 30: "vtable constructor failed" before).
+# A table-valued function that only reads (it once failed with "vtable constructor failed").
 n="$("$bin" query --db "$tmp/two.sqlite" --format csv --sql "SELECT count(*) FROM runs AS r, json_each(r.params_json) AS p WHERE p.key = 'pipe'" 2>&1 | tail -1)"
 [ "$n" = 2 ] && ok || bad "query --sql with json_each: $n"
 "$bin" run "$tmp/two.json" --db "$tmp/done.sqlite" --threads 1 >/dev/null 2>&1 && "$bin" status --db "$tmp/done.sqlite" --all-done >/dev/null &&

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Shards across rounds (issue 13): a campaign with a refine and a replicates block run through the
+# Shards across rounds: a campaign with a refine and a replicates block run through the
 # script `pipeflow slurm` writes, on a stand-in for Slurm, gives the runs, grid values and results
 # of a local run byte for byte. Each array task runs its shard (the later rounds `shard --from` the
 # merged file), the merge job merges, registers the round the merged results decide, and submits

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# MPI mode (issue 7): `mpirun --oversubscribe -n 3 pipeflow run SPEC --mpi` (rank 0 keeps the
+# MPI mode (docs/cluster.md "MPI"): `mpirun --oversubscribe -n 3 pipeflow run SPEC --mpi` (rank 0 keeps the
 # database, 2 worker ranks) gives exactly the results of a local run, byte for byte; a worker rank
 # killed with SIGKILL part-way (mpirun then ends the job), followed by `resume --mpi`, continues the
 # runs from their newest checkpoints and equals the local run too; under mpirun --enable-recovery
@@ -126,7 +126,7 @@ wait $job; rc=$?
 same_as_local "$tmp/rec.sqlite" "recovered in-session"
 echo "recovery in-session: killed rank 1 (run $victim_run); $(grep "run $victim_run resumes" "$tmp/rec.log") ($((SECONDS - t0)) s so far)"
 
-# Snapshots (issue 28, output.vtk_every): the workers write them beside rank 0's results file,
+# Snapshots (output.vtk_every): the workers write them beside rank 0's results file,
 # the same files, byte for byte, as a local run.
 sed 's/"initial": {"radial_speed": 0.2}/"initial": {"radial_speed": 0.2}, "output": {"vtk_every": 20000}/; s/"initial.seed": \[1, 2\]/"initial.seed": [1]/' \
   "$tmp/spec.json" >"$tmp/vtk.json"

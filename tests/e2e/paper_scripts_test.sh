@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
-# The reproduction's number script on the issue-26 campaigns, shortened: seg-paper-pipe, its
-# layering controls and seg-fig6-map with the pipe cut to 5 cm, 0.12 s and fewer points (the real
-# campaigns are hours, not CI work), run into one file; then scripts/paper_numbers.py, whose tables
-# must be there with numbers in them: every done mixture run has its excess segregation E_r (so
-# each was matched with both of its single-species controls), the criterion's verdict lines for
-# claims 5 and 6 and the Fig. 6 map's grids and its check against campaign (a) are printed; then
-# scripts/paper_figures.sh draws the issue's figures from the same file.
+# The reproduction's number script on the paper-scale segregation campaigns, shortened:
+# seg-paper-pipe, its layering controls and seg-fig6-map with the pipe cut to 5 cm, 0.12 s and
+# fewer points (the real campaigns are far too long for CI), run into one file; then
+# scripts/paper_numbers.py, whose tables must be there with numbers in them: every done mixture run
+# has its excess segregation E_r (so each was matched with both of its single-species controls),
+# the criterion's verdict lines for claims 5 and 6 and the Fig. 6 map's grids and its check
+# against campaign (a) are printed; then scripts/paper_figures.sh draws these figures from the
+# same file.
 # Needs /usr/bin/python3 with python3-numpy and python3-scipy (scripts/setup.sh installs them).
 # Usage: paper_scripts_test.sh PIPEFLOW_BINARY
 set -uo pipefail
@@ -46,7 +47,7 @@ printf '%s\n' "$rows" | awk -F'|' '{ if ($8 !~ /^ [-+]?[0-9.]+ ± [0-9.]+ $/) { 
   && ok || bad "a mixture run without its excess segregation"
 # The map: 3 walls would be 12 points; the short map has 2 walls x 2 x 2 = 8, each pooled over 2 seeds.
 grep -qE '^\| 5 \| [0-9.]+ ± [0-9.]+( ★)? \| [0-9.]+ ± [0-9.]+( ★)? \|$' "$tmp/numbers.md" && ok || bad "the map has no numeric D/d = 5 row"
-# The figure script on the same file: the issue-26 figures it draws (and it ends in the numbers).
+# The figure script on the same file: the paper-scale segregation figures it draws (and it ends in the numbers).
 PIPEFLOW="$bin" bash "$root/scripts/paper_figures.sh" "$tmp/t.sqlite" "$tmp/figs" >"$tmp/figs.log" 2>&1 && ok \
   || bad "paper_figures.sh exited non-zero: $(grep -v '^|' "$tmp/figs.log" | tail -3)"
 for png in seg-paper-vfd-plain seg-paper-radial-plain seg-paper-radial-helix50-small seg-paper-spacetime-helix50-small \

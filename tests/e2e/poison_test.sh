@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Poison runs (issue 30, docs/faults.md "Poison runs"): a run that kills its own process
+# Poison runs (docs/faults.md "Poison runs"): a run that kills its own process
 # (PIPEFLOW_FAULT_CRASH_RUN, the tests' fault hook) is failed for good at its third death in a
 # row with "the process died 3 times while this run was running (last: signal ...)", within 3
 # resumes, while every other run finishes with the bytes of a local run; `status` lists it;

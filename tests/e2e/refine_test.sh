@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# End-to-end refinement test (issue 13): a tiny campaign with a refine block runs its base grid and
+# End-to-end refinement test: a tiny campaign with a refine block runs its base grid and
 # its rounds of refinement; killed with SIGKILL at several moments (in the base grid and in the
 # rounds) and resumed, it ends with exactly the runs, grid values (refine_round included) and
 # results of an uninterrupted one; running the spec again adds and repeats nothing; plan shows

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# End-to-end replicates test (issue 13): a tiny campaign with a replicates block runs its base grid,
+# End-to-end replicates test: a tiny campaign with a replicates block runs its base grid,
 # then seeds at each point until the seed-to-seed standard error of mass_flux_mean meets its target
 # or max seeds ran; killed with SIGKILL again and again (until kills have landed mid-run and in the
 # later seed rounds) and resumed, it ends with exactly the runs, grid values (initial.seed included) and

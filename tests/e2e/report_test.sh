@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# End-to-end report test (issue 13): `pipeflow report` of a tiny campaign (2 x 2 grid with
+# End-to-end report test: `pipeflow report` of a tiny campaign (2 x 2 grid with
 # replicates, one run then marked failed by hand with an error text) writes one HTML file that
 # parses, loads nothing from the network and whose every embedded image decodes to a PNG
 # (tests/e2e/check_report.py); it holds the spec, the status, the phase diagrams, the fundamental

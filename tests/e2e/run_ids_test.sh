@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Run ids of the shipped campaigns are those computed before the scene had an "output" block
-# (issue 28): a new scene key at its default must leave the canonical scene, hence every id, as it
-# was. tests/e2e/run_ids/<spec>.txt holds the ids of the code at a4842ad (sorted).
+# Run ids of the shipped campaigns are those computed before the scene had an "output" block: a
+# new scene key at its default must leave the canonical scene, hence every id, as it was.
+# tests/e2e/run_ids/<spec>.txt holds the ids of the code at a4842ad (sorted).
 # Usage: run_ids_test.sh PIPEFLOW_BINARY SOURCE_DIR
 set -euo pipefail
 bin="$1"; src="$2"
@@ -15,7 +15,7 @@ for expected in "$src"/tests/e2e/run_ids/*.txt; do
   "$bin" query --db "$tmp/$name.sqlite" --sql "SELECT run_id FROM runs ORDER BY run_id" --format csv | tail -n +2 \
     > "$tmp/$name.ids"
   if ! diff -q "$expected" "$tmp/$name.ids" >/dev/null; then
-    echo "FAIL: $name: run ids differ from the ones before issue 28:"; diff "$expected" "$tmp/$name.ids" | head -5
+    echo "FAIL: $name: run ids differ from the ones before the output block:"; diff "$expected" "$tmp/$name.ids" | head -5
     status=1
   else
     echo "ok: $name: $(wc -l < "$expected") run ids unchanged"

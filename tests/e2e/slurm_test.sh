@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Under a real Slurm (issue 30; docs/cluster.md "Under a real Slurm"): a one-node cluster
+# Under a real Slurm (docs/cluster.md "Under a real Slurm"): a one-node cluster
 # (slurm_cluster.sh: munged, slurmctld and slurmd on 127.0.0.1, all in a temp folder, stopped by
 # their pids at the end) runs the script `pipeflow slurm --shards 2 --out` writes, for a campaign
 # with a refinement round and replicates (array tasks, the dependent merge job, the script

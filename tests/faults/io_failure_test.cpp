@@ -1,4 +1,4 @@
-// Fail every write once (issue 17; docs/faults.md §5). A test VFS, a thin
+// Fail every write once (docs/faults.md §5). A test VFS, a thin
 // wrapper over SQLite's default VFS registered as the process's default, fails the Nth xWrite,
 // xSync or xTruncate (counted together over every file SQLite opens: the database, its WAL, a
 // rollback journal, temporary files) with an I/O error (SQLITE_IOERR_WRITE / _FSYNC / _TRUNCATE),
