@@ -41,7 +41,8 @@ double hertz_overlap_ratio_per_speed(const Scene& s) {
 
 double brilliantov_restitution_of_b(double b) {
   if (b <= 0) return 1.0;
-  // Dimensionless impact (contact-physics.md §1b): xi = X0 x, t = T0 s. Start slightly inside the
+  // Dimensionless impact of the viscoelastic law (docs/physics.md "Contact model brilliantov";
+  // contact reference notes §1b, docs/validation.md): xi = X0 x, t = T0 s. Start slightly inside the
   // contact with the exact leading-order series x = s, x' = 1 so that sqrt(x) is regular.
   auto force = [b](double x, double xd) {
     if (x <= 0) return 0.0;

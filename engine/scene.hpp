@@ -122,8 +122,9 @@ struct Scene {
 inline constexpr double kMaxDtOverRayleigh = 0.3;
 /// "dt": "auto": steps per elastic Hertz contact at the velocity scale, per contact law, and the
 /// stability cap. liggghts-hertz needs about twice the steps of brilliantov for the same
-/// restitution error (contact-physics.md 1d: 41.6 against 19.3 steps for 1 %); the measured flux
-/// error of both choices is in docs/performance.md, "Time step against error".
+/// restitution error (contact reference notes §1d, docs/validation.md: 41.6 against 19.3 steps
+/// for 1 %); the measured flux error of both choices is in docs/performance.md, "Time step
+/// against error".
 inline constexpr double kAutoStepsPerContactBrilliantov = 14.0;
 inline constexpr double kAutoStepsPerContactLiggghts = 28.0;
 inline constexpr double kAutoMaxDtOverRayleigh = 0.25;

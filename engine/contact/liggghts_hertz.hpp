@@ -1,6 +1,7 @@
 // Contact model "liggghts-hertz": the Hertz-Mindlin law of LIGGGHTS' `pair gran model hertz
 // tangential history` (limitForce off, its default), written from its published equations
-// (contact-physics.md §1c), so that runs can be set beside LIGGGHTS directly.
+// (LIGGGHTS' documentation of pair gran; docs/physics.md "Contact model liggghts-hertz"), so that
+// runs can be set beside LIGGGHTS directly.
 #pragma once
 #include <cmath>
 

@@ -51,14 +51,15 @@ for sub in "" simulate collide calibrate; do
   if "$bin" $sub --help >"$tmp/help" 2>&1 && grep -q -i "usage" "$tmp/help"; then ok; else bad "--help for '$sub'"; fi
 done
 
-# calibrate --json: the e = 0.5 anchor of contact-physics.md §1b (A_n = 2.137032e-5 s at 0.15 m/s).
+# calibrate --json: the e = 0.5 anchor of the contact reference notes §1b (docs/validation.md;
+# A_n = 2.137032e-5 s at 0.15 m/s).
 "$bin" calibrate --json >"$tmp/cal.json" || bad "calibrate exit"
 python3 -c "import json,sys; j=json.load(open('$tmp/cal.json')); sys.exit(0 if abs(j['dissipation_a_n']-2.137032e-5)<2e-11 and abs(j['b']-0.46536)<1e-5 else 1)" \
   && ok || bad "calibrate values: $(cat "$tmp/cal.json")"
 
 # collide --json has the documented fields, and the law's restitution: 2 m/s at 60 deg on the
 # wall is v_n = 1 m/s, where a brilliantov grain of the default material (e = 0.5 at 0.15 m/s for
-# a pair) has e = 0.428818 against a wall of its material (contact-physics.md §1b appendix, "same
+# a pair) has e = 0.428818 against a wall of its material (contact reference notes §1b appendix, "same
 # A for sphere-WALL contact", A from v_ref = 0.15). Tolerance: velocity Verlet's bias at the
 # default dt, 1.54e-3 relative at most with N = t_c/dt = 202 steps per contact (docs/performance.md,
 # the dt table: brilliantov, 1 m/s, 5e-7 s); 1.6e-3, with N >= 202 required (it falls with N).

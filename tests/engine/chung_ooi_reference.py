@@ -5,7 +5,7 @@ here independently of the engine (standard library only, no pipeflow code).
 Test 4: an Al oxide sphere (E = 3.8e11 Pa, nu = 0.23, rho = 4000 kg/m^3, R = 2.5 mm) hits a rigid
 plane at |v| = 3.9 m/s, theta = 5...85 deg from the normal, without spin; mu = 0.092, e = 0.98;
 the law of LIGGGHTS `pair gran model hertz tangential history` (limitForce off), from its
-published equations (contact-physics.md §1c, §2 of the project's reference notes):
+published equations (§1c and §2 of the project's contact reference notes, docs/validation.md):
   normal      F_n = k xi^1.5 + gamma_n dxi/dt,  k = 4/3 E* sqrt(R*),
               gamma_n = 2 sqrt(5/6) |beta| sqrt(S_n m*),  S_n = 2 E* sqrt(R* xi)   (attraction allowed)
   tangential  s += v_c dt (total spring), k_t = 8 G* sqrt(R* xi);

@@ -1,7 +1,7 @@
 // Chung & Ooi (2011) benchmark tests 1-7 ("Benchmark tests for verifying discrete element
 // modelling codes at particle impact level", Granular Matter 13, 643-656) through the engine's
-// two-body harness simulate_impact, against contact-physics.md §2 (the project's reference notes;
-// docs/validation.md says where they are) and the appendix outputs chung_ooi_normal.out /
+// two-body harness simulate_impact, against §2 of the project's contact reference notes
+// (docs/validation.md says where they are) and the appendix outputs chung_ooi_normal.out /
 // chung_ooi_oblique.out of its scripts, and Test 4 also against tests/engine/chung_ooi_reference.py.
 //
 // Conventions of the harness (engine/impact.hpp): sphere target = identical sphere (both move,
@@ -178,7 +178,7 @@ TEST(ChungOoi, Test3RestitutionOutEqualsIn) {
 // --check tests/engine/chung_ooi_test.cpp` (ctest chung_ooi_reference) compares this table with
 // it. Its tangential spring is damped with gamma_t = 2 sqrt(5/6)|beta| sqrt(k_t m*), m* = m for the
 // wall, as LIGGGHTS (src/normal_model_hertz.h: gammat = -2 sqrtFiveOverSix betaeff sqrt(St meff))
-// does; contact-physics.md §2 (its "Test 4 reference", corrected 17 Dec 2026 to this damping)
+// does; the reference notes' §2 (its "Test 4 reference", corrected 17 Dec 2026 to this damping)
 // prints the same values to its fewer digits (before the correction it used m_t = 2m/7 and
 // differed below 30 deg by up to 2.0e-3 in e_t, 1.7 rad/s and 0.09 deg).
 TEST(ChungOoi, Test4ObliqueImpactOnRigidPlane) {
@@ -223,7 +223,7 @@ TEST(ChungOoi, Test4ObliqueImpactOnRigidPlane) {
                                          {20, 0.62269, -503.3, -6.79},
                                          {30, 0.68448, -615.3, -3.52}, {40, 0.78287, -544.3, 11.62},
                                          {60, 0.89481, -355.3, 48.16}, {85, 0.98406, -61.9, 84.81}}) {
-    SCOPED_TRACE(testing::Message() << "contact-physics.md table, theta=" << row.theta);
+    SCOPED_TRACE(testing::Message() << "reference notes' table, theta=" << row.theta);
     const double vn = v * std::cos(row.theta * M_PI / 180.0);
     ImpactSetup s = setup(ContactModel::LiggghtsHertz, material(kAlOxide, true, mu, e), kAlOxide, r,
                           ImpactTarget::Wall, v, hertz(kAlOxide, r, vn, false).t_c / 4000);
@@ -360,7 +360,7 @@ TEST(ChungOoi, Test5LiggghtsHistorySpring) {
 // beta = -v'_c/v_c with v_c = R w0, against x = 3.5 mu (1+e) v_n/(R w0).
 //
 // Reference: chung_ooi_oblique.py test6 with gamma_t from m* = m, as in LIGGGHTS and the engine
-// (the correction of contact-physics.md of 17 Dec 2026, whose regenerated appendix prints these
+// (the correction of the reference notes of 17 Dec 2026, whose regenerated appendix prints these
 // values, e.g. beta = -0.03134 at w0 = 0.175 and -0.76578 at w0 = 21 for the Al alloy; the table
 // before it, computed with m_t = 2m/7, had -0.10800 and -0.77565). Corrected table (N = 20000/40000,
 // Richardson; the script states max|dv'_c| = 6.8e-5 / 9.8e-5 m/s between them).

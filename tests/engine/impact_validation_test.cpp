@@ -1,6 +1,6 @@
 // Head-on impact validation of the two contact laws through the engine's own two-body harness
 // (simulate_impact: the engine's contact laws + its velocity Verlet), against the independent
-// reference numbers of /work/shared/reference/contact-physics.md (§1a-§1d and its appendix,
+// reference numbers of the contact reference notes (docs/validation.md; §1a-§1d and its appendix,
 // produced by scripts/normal_impact.py and scripts/verlet_dt.py; solve_ivp DOP853, rtol 1e-12).
 //
 // Material: the paper's (Table I): rho = 2650 kg/m^3, d = 2.4 mm, Y = 1e8 Pa, nu = 0.24.
@@ -78,7 +78,7 @@ double rel(double x, double ref) { return x / ref - 1.0; }
 TEST(ElasticHertzImpact, MatchesClosedFormForPairAndWall) {
   struct Row {
     ImpactTarget target;
-    double v, xi_max, t_c, f_max;  // contact-physics.md §1a table (5 significant digits)
+    double v, xi_max, t_c, f_max;  // reference notes §1a table (5 significant digits)
   };
   const std::vector<Row> rows = {
       {ImpactTarget::Sphere, 0.1, 5.4451e-06, 1.6026e-04, 2.2017e-02},

@@ -1,4 +1,5 @@
-// Derived constants of the contact laws against contact-physics.md's table of k.
+// Derived constants of the contact laws against the table of k of the contact reference notes
+// (computed independently of the engine; docs/validation.md).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,7 +12,7 @@
 using namespace pipeflow;
 
 TEST(Material, HertzStiffnessMatchesReferenceTable) {
-  // contact-physics.md, header table: k_pp = 1.732803e6, k_pw (same material, R_eff = R) = 2.450553e6 N/m^1.5.
+  // Contact reference notes, header table: k_pp = 1.732803e6, k_pw (same material, R_eff = R) = 2.450553e6 N/m^1.5.
   Material m;
   EXPECT_NEAR(hertz_k(m, 0.6e-3), 1.732803e6, 1.0);
   EXPECT_NEAR(hertz_k(m, 1.2e-3), 2.450553e6, 1.0);
@@ -25,7 +26,7 @@ TEST(Material, BothLawsShareTheHertzStiffness) {
 }
 
 TEST(Material, CalibratedDissipationOfTheDefaultScene) {
-  // contact-physics.md §1b: A_n(v_ref = 0.15 m/s) = 2.137032e-05 s for e = 0.5, pp pair.
+  // Contact reference notes §1b: A_n(v_ref = 0.15 m/s) = 2.137032e-05 s for e = 0.5, pp pair.
   Scene s = scene_from_json(Json::object());
   EXPECT_NEAR(scene_dissipation(s), 2.137032e-05, 2e-11);
 }
@@ -80,7 +81,7 @@ TEST(Material, HertzContactTimeMatchesAnIntegratedElasticImpact) {
 }
 
 TEST(Material, DissipationRootReproducesTheRestitution) {
-  // Against contact-physics.md §1b, computed independently of the engine (solve_ivp DOP853,
+  // Against the contact reference notes §1b, computed independently of the engine (solve_ivp DOP853,
   // rtol 1e-12): e(b) of the clamped law (its table, 8 decimals) and b* = 0.4653606254 for
   // e = 0.5. Tolerances: the table's rounding 5e-9 plus this code's error in e(b), O(h^2) with
   // h = 2e-5 (the separation located linearly within one RK4 step; material.cpp), 2 h^2 = 8e-10
@@ -103,7 +104,7 @@ TEST(Material, DissipationRootReproducesTheRestitution) {
 }
 
 TEST(HertzOverlapRatio, IsTheLargestElasticOverlapPerDiameter) {
-  // contact-physics.md §1a (elastic Hertz, Table I, d = 2.4 mm, v = 1 m/s): x_max = 3.4356e-5 m
+  // Contact reference notes §1a (elastic Hertz, Table I, d = 2.4 mm, v = 1 m/s): x_max = 3.4356e-5 m
   // for a grain pair and 3.9465e-5 m against the flat wall; x_max ~ v^(4/5). Per diameter: the
   // wall's 0.016444 governs a plain monodisperse pipe. Against a texture sphere of the grain's
   // size (R_eff = r/2 as for a pair, but m_eff = m): 2^(2/5) x the pair's, 0.018889 per diameter.

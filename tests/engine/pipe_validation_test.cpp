@@ -73,8 +73,8 @@ TEST(PipeValidation, FreeFallGivesMgtOverL) {
 TEST(PipeValidation, ElasticFrictionlessEnergyIsConserved) {
   // e = 1 (A_n = 0), mu = 0: the energy of the motion relative to the free-falling centre of mass
   // (kinetic minus P_z^2/2M, plus the Hertz energy 2/5 k xi^{5/2} of every contact) is conserved.
-  // Velocity Verlet's energy error per collision is ~1e-6 at dt = 5e-7 s (contact-physics.md §3.1);
-  // after ~thousands of collisions the drift must stay below 1e-4 of the energy.
+  // Velocity Verlet's energy error per collision is ~1e-6 at dt = 5e-7 s (contact reference notes
+  // §3.1); after ~thousands of collisions the drift must stay below 1e-4 of the energy.
   const Scene s = parse(R"({"volume_fraction":0.25,"material":{"restitution":1.0,"friction":0.0},
       "initial":{"radial_speed":0.3},"pipe":{"length":0.05}})");
   auto e = fresh(s);

@@ -49,7 +49,7 @@ TEST(Scene, GrainCountFollowsTheVolumeFraction) {
 }
 
 TEST(Scene, RayleighTimeMatchesReference) {
-  // contact-physics.md §1d: T_R = 3.3374e-5 s for the Table I material; dt = 0.0150 T_R.
+  // Contact reference notes §1d (docs/validation.md): T_R = 3.3374e-5 s for the Table I material; dt = 0.0150 T_R.
   const Scene s = scene_from_json(Json::object());
   EXPECT_NEAR(s.rayleigh_time(), 3.3374e-5, 0.0001e-5);
 }

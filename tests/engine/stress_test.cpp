@@ -53,7 +53,7 @@ TEST(Stress, ViolentImpactsRemainPhysical) {
   // the normal restitution is the law's to the integrator's bias, no energy is made, and the
   // overlap stays below the elastic Hertz peak.
   //   The law's e (independent references): liggghts-hertz e = 0.5 at every speed
-  //   (contact-physics.md §1c). brilliantov, A_n from e = 0.5 at 0.15 m/s for a pair:
+  //   (contact reference notes §1c, docs/validation.md). brilliantov, A_n from e = 0.5 at 0.15 m/s for a pair:
   //   e(10 m/s) = 0.261994, e(5) = 0.297870, e(3) = 0.325613 (§1b table); a wall of the same
   //   material has R* = r, m* = m, so k/m* is 1/sqrt(2) of the pair's and e, a function of
   //   A_n (k/m*)^(2/5) v^(1/5), is the pair's at v/2: 0.297870 at 10 m/s, and at v_n = 10 cos 45 =
@@ -62,7 +62,7 @@ TEST(Stress, ViolentImpactsRemainPhysical) {
   //   is not the law's; it is held to the same run at dt/16 instead.
   //   The bias: velocity Verlet is first order in e; its mean error is about -0.15/N to -0.19/N
   //   at N = t_c/dt steps per contact and the worst case over contact phases up to 2.1x that
-  //   (docs/performance.md, the dt table, and contact-physics.md §1d): |error| <= 0.4/N, with N
+  //   (docs/performance.md, the dt table, and the reference notes §1d): |error| <= 0.4/N, with N
   //   counted in each run (here 139...193; at dt/16 over 2000).
   const Material m;
   const double d = 0.0024, r = 0.5 * d, rho = 2650, mass = rho * 4.0 / 3.0 * M_PI * r * r * r;
