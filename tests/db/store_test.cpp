@@ -297,6 +297,22 @@ TEST_F(StoreTest, GridValuesRoundTrip) {
   EXPECT_TRUE(store.campaign_spec("c4") == std::nullopt);  // nothing registered
 }
 
+TEST_F(StoreTest, RunsPerLevelCountsRunsAndDoneRunsPerValueOfAnAxis) {
+  // A name with a quote and an axis with a dot: both reach SQL as bound values, not as text.
+  const std::string name = "it's";
+  const std::vector<std::string> axes = {"refine_round", "pipe.aspect_ratio"};
+  auto run = [](const std::string& id, int round, int aspect) {
+    return Store::NewRun{id, "{}", {{"refine_round", std::to_string(round)}, {"pipe.aspect_ratio", std::to_string(aspect)}}};
+  };
+  store.register_campaign(name, "{}", axes, {run("r5", 1, 4), run("r6", 0, 6), run("r7", 0, 4)});
+  ASSERT_TRUE(store.claim("r6"));
+  store.finish("r6", results());
+  EXPECT_EQ(store.runs_per_level(name, "refine_round"), (std::vector<LevelCounts>{{0, 2, 1}, {1, 1, 0}}));
+  EXPECT_EQ(store.runs_per_level(name, "pipe.aspect_ratio"), (std::vector<LevelCounts>{{4, 2, 0}, {6, 1, 1}}));
+  EXPECT_TRUE(store.runs_per_level("c1", "refine_round").empty());  // c1 has no such axis
+  EXPECT_TRUE(store.runs_per_level("nope", "refine_round").empty());
+}
+
 // ------------------------------------------------------------------------------ lifecycle
 
 TEST_F(StoreTest, ClaimIsExclusive) {
@@ -501,7 +517,7 @@ TEST_F(StoreTest, FailAndRequeue) {
   EXPECT_THROW(store.set_progress("nope", 0.5), StoreError);
 }
 
-// Issue 17: an attempt cut short by a killed process is not one of the run's retries. A run
+// An attempt cut short by a killed process is not one of the run's retries. A run
 // killed three times (left `running`, requeued by the next resume) that then fails once is
 // still retried with max_attempts = 3.
 TEST_F(StoreTest, AttemptsOfKilledProcessesAreGivenBack) {
@@ -656,7 +672,7 @@ TEST_F(StoreTest, QueryRefusesAnythingButReading) {
                           "PRAGMA foreign_keys = OFF", "PRAGMA journal_mode = DELETE", "VACUUM",
                           "WITH x AS (SELECT 1) DELETE FROM runs", "REINDEX", "ANALYZE",
                           // the authorizer lets SQLite's own sqlite_master updates of a
-                          // table-valued function through (issue 30); none of these writes
+                          // table-valued function through; none of these writes
                           "UPDATE sqlite_master SET sql = ''", "PRAGMA writable_schema = ON",
                           "DELETE FROM runs WHERE run_id IN (SELECT value FROM json_each('[\"r1\"]'))",
                           "INSERT INTO results SELECT 'r1', key, value FROM json_each('{\"a\": 1}')",
@@ -688,7 +704,7 @@ TEST_F(StoreTest, QueryRefusesAnythingButReading) {
                 .rows[0][0],
             Value(std::int64_t{15}));
   EXPECT_EQ(store.query("PRAGMA user_version").rows[0][0], Value(std::int64_t{2}));
-  // Table-valued functions that only read (issue 30: "vtable constructor failed" before).
+  // Table-valued functions that only read (they once failed with "vtable constructor failed").
   EXPECT_EQ(store.query("SELECT sum(value) FROM json_each('[1, 2, 3]')").rows[0][0], Value(std::int64_t{6}));
   EXPECT_EQ(store.query("SELECT count(*) FROM json_tree('{\"a\": [1, 2]}')").rows[0][0], Value(std::int64_t{4}));
   EXPECT_EQ(store.query("SELECT count(*) FROM pragma_table_info('runs')").rows[0][0], Value(std::int64_t{12}));
