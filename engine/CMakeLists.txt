@@ -10,7 +10,7 @@ target_include_directories(pipeflow_engine PUBLIC $<BUILD_INTERFACE:${PROJECT_SO
 target_link_libraries(pipeflow_engine PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json TBB::tbb
   PRIVATE pipeflow_warnings)
 # Sanitizer builds compile the step loop once instead of once per instruction set (the kick/drift
-# kernels keep every width): engine/simulation.hpp, advance().
+# kernels keep every width): engine/isa_dispatch.hpp, with_step_isa().
 if(PIPEFLOW_SANITIZE)
   target_compile_definitions(pipeflow_engine PUBLIC PIPEFLOW_ONE_STEP_LOOP)
 endif()

@@ -91,27 +91,44 @@ double Engine::neighbor_skin() const { return neighbors().skin(); }
 
 void Engine::set_skin_rule(const SkinRule& rule) { neighbors().set_rule(rule); }
 
+namespace {
+// The first list build's skin, s0 = clamp(kFirstSkin sqrt(dt / kFirstSkinDt), kFirstSkin,
+// kFirstSkinMax) d_min (docs/physics.md, "Skin"; the later builds': skin_rule). Verlet skin s: the
+// overhead per step is a rebuild every s / (2 v dt) steps plus pair checks growing with s, so the
+// optimum grows as sqrt(dt) (docs/history/performance-log.md, "Skin at large steps").
+/// The skin at the anchor step and below it [d_min]: flat within noise for 0.05-0.15 d_min at
+/// kFirstSkinDt, -8 % at 0.25 d_min.
+constexpr double kFirstSkin = 0.1;
+/// The anchor step [s]: the benchmark scenes' step (Table I), where kFirstSkin was measured.
+constexpr double kFirstSkinDt = 5e-7;
+/// The cap [d_min]: the best of 0.15 / 0.2 / 0.3 d_min at the auto step 8.3e-6 s once list builds
+/// became cheap (per-cell stencil).
+constexpr double kFirstSkinMax = 0.2;
+
+// The later builds' rule s = kSkinGain sqrt(u d_min), within [kSkinMin, kSkinMax] d_min (u the
+// last build's displacement rate, m per step), held while within a factor SkinRule::kHold
+// (SkinRule::next). Measured (docs/history/performance-log.md, "Calibrating the gain"): at
+// dt = 5e-7 s gains 2-5 were best on scenes A-D (+4 to +28 % against the fixed 0.1 d_min), 8 a few
+// per cent less; at the auto step (time to answer) gain 3 lost about 8 % against the fixed
+// 0.2 d_min and 5 to 8 were even with it. The linear cost model behind the square root does not
+// carry one gain across both regimes.
+/// The gain [dimensionless]: 5, the smallest that keeps the auto step (the default) even.
+constexpr double kSkinGain = 5.0;
+/// The smallest skin [d_min], calibrated with the gain; the all-pairs reference checks that it
+/// misses no contact (RebuildCriterion.SmallestSkinOfTheRateRuleMissesNoContact).
+constexpr double kSkinMin = 0.005;
+/// The largest skin [d_min]: where gain 8 ended at the auto step; not tuned further.
+constexpr double kSkinMax = 0.4;
+}  // namespace
+
 double first_neighbor_skin(const Scene& scene) {
-  // The first build's skin (the later ones: skin_rule). Verlet skin s: the overhead per step is
-  // a rebuild every s / (2 v dt) steps plus pair checks growing with s, so the optimum grows as
-  // sqrt(dt). Anchored at 0.1 d_min for dt = 5e-7 s
-  // (flat within noise for 0.05-0.15 d, -8 % at 0.25 d) and capped at 0.2 d_min, the best of
-  // 0.15 / 0.2 / 0.3 d at the auto step 8.3e-6 s once list builds became cheap (per-cell
-  // stencil; docs/performance.md, "Skin").
-  const double s = 0.1 * std::sqrt(scene.time.dt / 5e-7);
-  return std::clamp(s, 0.1, 0.2) * scene.d_min();
+  const double s = kFirstSkin * std::sqrt(scene.time.dt / kFirstSkinDt);
+  return std::clamp(s, kFirstSkin, kFirstSkinMax) * scene.d_min();
 }
 
 SkinRule skin_rule(const Scene& scene) {
-  // s = 5 sqrt(u d_min), within [0.005, 0.4] d_min (u the last build's displacement rate, m per
-  // step), held while within a factor 1.2 (SkinRule::next). Measured (docs/performance.md,
-  // "Calibrating the gain"): at dt = 5e-7 s gains 2-5 were best on scenes A-D (+4 to +28 %
-  // against the fixed 0.1 d), 8 a few per cent less; at the auto step (time to answer) gain 3 lost
-  // about 8 % against the fixed 0.2 d and 5 to 8 were even with it. The linear cost model behind
-  // the square root does not carry one gain across both regimes; 5 is the smallest that keeps the
-  // auto step (the default) even.
   const double d = scene.d_min();
-  return {5.0, d, 0.005 * d, 0.4 * d};
+  return {kSkinGain, d, kSkinMin * d, kSkinMax * d};
 }
 
 std::unique_ptr<Engine> make_engine(const Scene& scene, Particles initial,
@@ -177,11 +194,14 @@ void put_vec(std::ostream& o, const std::vector<T>& v) {
   put<std::uint64_t>(o, v.size());
   o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
 }
+/// Most elements of one checkpoint array [count]: 2^34, far above any run's grains or list
+/// entries, so that a corrupt size fails here instead of allocating.
+constexpr std::uint64_t kMaxCheckpointArray = 1ull << 34;
 template <class T>
 void get_vec(std::istream& i, std::vector<T>& v) {
   std::uint64_t n = 0;
   get(i, n);
-  if (n > (1ull << 34)) throw std::runtime_error("checkpoint corrupt (array size)");
+  if (n > kMaxCheckpointArray) throw std::runtime_error("checkpoint corrupt (array size)");
   v.resize(n);
   i.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
   if (!i) throw std::runtime_error("checkpoint truncated");
@@ -294,7 +314,8 @@ void Engine::restore(std::istream& i) {
     throw std::runtime_error("checkpoint is inconsistent (corrupt or from another scene)");
   if (!(clock.max_approach >= 0) || !std::isfinite(clock.t0) || clock.step0 < 0 || clock.step0 > step_)
     throw std::runtime_error("checkpoint is inconsistent (corrupt or from another scene)");
-  if (head.criterion > 2 || (head.criterion == 1 && !texture_.empty()))
+  if (head.criterion > static_cast<std::uint32_t>(RebuildCriterion::BulkRelativeTextured) ||
+      (head.criterion == static_cast<std::uint32_t>(RebuildCriterion::BulkRelative) && !texture_.empty()))
     throw std::runtime_error("checkpoint names an unknown or invalid rebuild criterion");
   Particles q;
   get_particles(i, q);

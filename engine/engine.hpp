@@ -114,8 +114,7 @@ class Engine {
 
   /// Threads this run may step on from the next advance() on (1: serial). Above
   /// kParallelMinGrains grains the step is cut into chunks that the calling TBB arena's threads
-  /// share; the results are the serial step's bits whatever the count (simulation.hpp, "threads
-  /// inside a run"). The caller chooses the arena: the scheduler's pool, or `simulate --threads`.
+  /// share; the results are the serial step's bits whatever the count (chunked_step.hpp). The caller chooses the arena: the scheduler's pool, or `simulate --threads`.
   /// min_grains: the size from which threads are used (tests pass 0 to thread small scenes).
   void set_threads(int threads, std::size_t min_grains = parallel_min_grains()) {
     threads_ = threads < 1 ? 1 : threads;

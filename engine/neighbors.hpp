@@ -158,8 +158,11 @@ class NeighborList {
 /// BulkRelativeTextured: the BulkRelative test, or max_i |u_i| > skin (the texture list, built
 /// with the same skin against spheres that do not move).
 struct RebuildCheck {
+  /// Beyond any displacement [m]: the extremes of u_z start at -kFar and kFar, so that the first
+  /// grain's u_z replaces them.
+  static constexpr double kFar = 1e300;
   double max_r2 = 0;                 ///< Absolute: max |u|^2; BulkRelative: max u_x^2 + u_y^2
-  double max_z = -1e300, min_z = 1e300;  ///< BulkRelative: extremes of u_z
+  double max_z = -kFar, min_z = kFar;  ///< BulkRelative: extremes of u_z
   double max_abs2 = 0;               ///< BulkRelativeTextured: max |u|^2
 
   template <RebuildCriterion C>

@@ -1,7 +1,7 @@
 // Contact batches: the force loop's scan writes the contacts it finds here (which bodies touch,
 // one column per index), and evaluate_batch() computes their kinematics and contact law W per
 // instruction (engine/simd.hpp), writing forces and torques to columns that the loop then adds
-// in list order (engine/simulation.hpp). A contact's kinematics and law are the same IEEE
+// in list order (engine/force_loop.hpp). A contact's kinematics and law are the same IEEE
 // operations in the same order at every width, so a batch gives the bits of its contacts
 // evaluated one by one (tests/engine/contact/batch_test.cpp).
 #pragma once

@@ -1,5 +1,6 @@
 #include "engine/kernels/kick_drift.hpp"
 
+#include "engine/isa_dispatch.hpp"
 #include "engine/types.hpp"
 
 #pragma GCC diagnostic ignored "-Wpsabi"  // wide types only cross always-inline calls
@@ -12,7 +13,8 @@ using simd::Vd;
 /// Running reduction of RebuildCheck over W lanes.
 template <int W>
 struct Reduction {
-  Vd<W> r2 = simd::splat<W>(0.0), zmax = simd::splat<W>(-1e300), zmin = simd::splat<W>(1e300);
+  Vd<W> r2 = simd::splat<W>(0.0);
+  Vd<W> zmax = simd::splat<W>(-RebuildCheck::kFar), zmin = simd::splat<W>(RebuildCheck::kFar);
   Vd<W> abs2 = simd::splat<W>(0.0);
 };
 
@@ -89,30 +91,22 @@ template <int W, bool Friction, RebuildCriterion C>
   return check;
 }
 
-// One function per instruction set: the target attribute lets GCC use that set's registers for
-// the inlined pass (W doubles each); the CPU check in kick_drift_kernel keeps it off other CPUs.
+/// The pass as a kernel of engine/isa_dispatch.hpp: one clone per instruction set, whose target
+/// attribute lets GCC use that set's registers for the inlined pass (W doubles each); the CPU
+/// check in kick_drift_kernel keeps it off other CPUs.
 template <bool Fr, RebuildCriterion C>
-RebuildCheck pass_scalar(const KickDriftArrays& a, double dt, double L) { return pass<1, Fr, C>(a, dt, L); }
-template <bool Fr, RebuildCriterion C>
-RebuildCheck pass_sse2(const KickDriftArrays& a, double dt, double L) { return pass<2, Fr, C>(a, dt, L); }
-template <bool Fr, RebuildCriterion C>
-__attribute__((target("avx2"))) RebuildCheck pass_avx2(const KickDriftArrays& a, double dt, double L) {
-  return pass<4, Fr, C>(a, dt, L);
-}
-template <bool Fr, RebuildCriterion C>
-__attribute__((target("avx512f"))) RebuildCheck pass_avx512(const KickDriftArrays& a, double dt, double L) {
-  return pass<8, Fr, C>(a, dt, L);
-}
+struct Pass {
+  template <int W>
+  [[gnu::always_inline]] static RebuildCheck at(const KickDriftArrays& a, double dt, double L) {
+    return pass<W, Fr, C>(a, dt, L);
+  }
+};
 
 template <bool Fr, RebuildCriterion C>
 KickDriftFn choose(SimdIsa isa) {
-  switch (isa) {
-    case SimdIsa::Scalar: return &pass_scalar<Fr, C>;
-    case SimdIsa::Sse2: return &pass_sse2<Fr, C>;
-    case SimdIsa::Avx2: return &pass_avx2<Fr, C>;
-    case SimdIsa::Avx512: return &pass_avx512<Fr, C>;
-  }
-  return &pass_scalar<Fr, C>;
+  return by_width(isa, []<int W>() -> KickDriftFn {
+    return isa_clone<W, Pass<Fr, C>, const KickDriftArrays&, double, double>;
+  });
 }
 
 template <bool Fr>

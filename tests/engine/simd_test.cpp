@@ -6,7 +6,7 @@
 //
 // What a sanitizer build compares: it defines PIPEFLOW_ONE_STEP_LOOP (engine/CMakeLists.txt), so
 // every engine, Scalar included, runs the force loop and the contact batches at W = 2
-// (Simulation::advance and flush, engine/simulation.hpp): those are compared with themselves
+// (with_step_isa, engine/isa_dispatch.hpp): those are compared with themselves
 // there. What differs between the engines in that build, and what these tests then check, is the
 // kick/drift pass: the kernels at widths 2, 4 and 8 (engine/kernels/kick_drift.hpp) against
 // Simulation::kick_drift_scalar, and a checkpoint carried across them. The per-width force loops

@@ -1,4 +1,4 @@
-// Threads inside a run (Engine::set_threads; simulation.hpp, "threads inside a run"): a run on 2, 3
+// Threads inside a run (Engine::set_threads; engine/chunked_step.hpp): a run on 2, 3
 // or 7 threads gives the serial run's bits - positions, velocities, forces, histories, contact
 // flags and onsets, counters and the wall impulse - on a plain, a helix and a binary scene, at the
 // scalar oracle's width and at the CPU's, and a checkpoint written at one thread count continues
