@@ -238,6 +238,8 @@ std::vector<SpaceTimeMap> Reader::maps(const std::string& run_id) const {
 
 // --------------------------------------------------------------------------------- tables
 
+Table Reader::point_results() const { return query("SELECT * FROM point_results"); }
+
 Table Reader::query(const std::string& sql) const {
   const Database& db = this->db();
   const auto refused = [&](std::string_view why) {

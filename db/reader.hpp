@@ -60,6 +60,8 @@ class Reader {
   /// other problem (a syntax error, I/O, a locked or corrupt file) a plain StoreError. BLOBs
   /// come back as "<blob N bytes>".
   Table query(const std::string& sql) const;
+  /// The `point_results` view (schema.md): one row per grid point and result, seeds folded.
+  Table point_results() const;
   /// One row per run of a campaign: run_id, every grid parameter (named by its path), state,
   /// and every scalar result (one column per distinct result name).
   /// Grid values: numbers as double, strings as text, booleans as 0/1, objects/arrays as JSON

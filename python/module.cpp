@@ -199,6 +199,7 @@ PYBIND11_MODULE(_pipeflow, m) {
       })
       .def("run_table", [](const db::Reader& r, const std::string& c) { return table_of(campaign_run_table(r, c)); })
       .def("query", [](const db::Reader& r, const std::string& sql) { return table_of(r.query(sql)); })
+      .def("point_results", [](const db::Reader& r) { return table_of(r.point_results()); })
       .def("series", [](const db::Reader& r, const std::string& id) { return series_of(r.series(id)); })
       .def("maps", [](const db::Reader& r, const std::string& id) { return maps_of(r.maps(id)); })
       .def("run_state", [](const db::Reader& r, const std::string& id) -> py::object {

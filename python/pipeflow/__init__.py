@@ -86,7 +86,7 @@ class Results:
 
     def points(self):
         """The point_results view: each result's mean, standard error and seed count per grid point."""
-        return _frame(self._reader.query("SELECT * FROM point_results"))
+        return _frame(self._reader.point_results())
 
     def query(self, sql):
         """Any read-only SQL statement (docs/schema.md) as a DataFrame."""
