@@ -71,10 +71,13 @@ class ChunkedStep : public ForceLoop<Law, F> {
   }
 
   /// The force loop on every chunk, in parallel, into its ChunkOut and the per-entry and
-  /// per-grain buffers.
+  /// per-grain buffers; each chunk's in the flattened clone of the run's width (IsaClone,
+  /// engine/isa_dispatch.hpp, says why).
   void chunk_forces() {
     this->find_longest_list();
-    for_each_chunk([this](std::size_t c) { with_step_isa(simd_, [this, c]<int W>() { force_chunk<W>(c); }); });
+    for_each_chunk([this](std::size_t c) {
+      with_step_isa<Inlining::Flatten>(simd_, [this, c]<int W> [[gnu::always_inline]] () { force_chunk<W>(c); });
+    });
   }
 
   /// The boundary grains k of chunk c: the reactions in k's slots, in list order, then k's own

@@ -194,18 +194,18 @@ class ForceLoop : public Engine {
     return longest_;
   }
 
-  /// flush_batch at width W, in the clone compiled for that width's instruction set (IsaClone,
-  /// engine/isa_dispatch.hpp: noinline, so that the scan's loop stays small and keeps its
-  /// registers). W is a step width (step_width: 2 in sanitizer builds, whatever the loop's W).
+  /// flush_batch at width W, in the flattened clone compiled for that width's instruction set
+  /// (IsaClone, engine/isa_dispatch.hpp: noinline, so that the scan's loop stays small and keeps
+  /// its registers). W is a step width (step_width: 2 in sanitizer builds, whatever the loop's W).
   ///
   /// The clone takes the lambda: one pointer to the arguments on the stack. Passed as six pointers
-  /// in registers instead, they cost the scan's loop 18 % more instructions on scene A (callgrind,
-  /// AVX2), where the lambda ran 9 % fewer than the per-set functions it replaced.
+  /// in registers instead, as the per-set functions before it took them, they cost the scan's loop
+  /// 13 % more instructions on scene A (callgrind, AVX2).
   template <int W, class S>
   [[gnu::always_inline]] void flush(S& sums, ContactColumns& pc, ContactColumns& wc, ContactColumns& tc,
                                     const GrainArrays& a) {
     static_assert(W == step_width<W>, "one flush clone per step width");
-    at_width<W>([&]<int V>() { flush_batch<V>(sums, pc, wc, tc, a); });
+    at_width<W, Inlining::Flatten>([&]<int V> [[gnu::always_inline]] () { flush_batch<V>(sums, pc, wc, tc, a); });
   }
 
   /// Evaluates every contact the columns hold, W per instruction, then adds the results as the

@@ -6,7 +6,7 @@
 // vector code uses that set's registers, and the CPU check that chose the run's set
 // (simd_isa(), cpu_supports) keeps it off other CPUs. -ffp-contract=off keeps every clone's bits
 // equal. The step loop, the chunk's force loop, the contact flush and the kick/drift pass all go
-// through here; no other code names an instruction set's width.
+// through here; no other code maps an instruction set to its width.
 #pragma once
 #include "engine/simd.hpp"
 
@@ -25,35 +25,51 @@ template <class Pick>
   return pick.template operator()<1>();
 }
 
+/// What a clone inlines besides the always-inline calls: what GCC's inliner chooses, or every
+/// call (flatten).
+enum class Inlining { Heuristic, Flatten };
+
 /// Kernel::at<W>(args...) compiled for the instruction set of width W, one function per (width,
-/// kernel). The primary template serves widths 1 and 2, which need no target attribute (the
-/// x86-64 baseline); 4 and 8 below carry theirs.
+/// inlining, kernel): run (Inlining::Heuristic) and run_flat (Inlining::Flatten). The primary
+/// template serves widths 1 and 2, which need no target attribute (the x86-64 baseline); 4 and 8
+/// below carry theirs.
 ///
 /// noinline: the caller keeps one call, and the scan around a contact flush stays small and keeps
 /// its registers (inlined, the evaluation made the scan's loop spill: scene A 1.78e8 against
 /// 2.20e8 particle-steps/s; docs/history/performance-log.md, "contact batches").
 ///
-/// flatten: every call inside inlined (those declared noinline excepted). Without it GCC left
-/// three of Eigen's assignment loops out of line in the chunk's force loop once its file grew (a
-/// call per contact): the chunked step on one thread cost +14 % / +12 % over the serial loop at
-/// 16,000 / 100,000 grains, and +4.5 % / -0.5 % with it (BM_StepThreads;
-/// docs/history/performance-log.md, "The neighbour build on threads"). The serial step loops and
-/// the kick/drift passes had nothing left out of line to inline. tests/bench/inlining_check.sh
-/// checks a binary's clones for such calls.
+/// flatten, for the chunk's force loop and the contact flush: every call inside inlined (those
+/// declared noinline excepted). Without it GCC left three of Eigen's assignment loops out of line
+/// in the chunk's force loop once its file grew (a call per contact): the chunked step on one
+/// thread cost +14 % / +12 % over the serial loop at 16,000 / 100,000 grains, and +4.5 % / -0.5 %
+/// with it (BM_StepThreads; docs/history/performance-log.md, "The neighbour build on threads").
+/// Not for the serial step loops, which never had it: flattened, their scan reloaded the list
+/// pointers and L/2 from the stack for every entry (scene A a few per cent slower), with nothing
+/// left out of line to gain. tests/bench/inlining_check.sh checks a binary's clones for such calls.
 template <int W>
 struct IsaClone {
   template <class Kernel, class... A>
-  [[gnu::noinline, gnu::flatten]] static auto run(A... a) { return Kernel::template at<W>(a...); }
+  [[gnu::noinline]] static auto run(A... a) { return Kernel::template at<W>(a...); }
+  template <class Kernel, class... A>
+  [[gnu::noinline, gnu::flatten]] static auto run_flat(A... a) { return Kernel::template at<W>(a...); }
 };
 template <>
 struct IsaClone<4> {
   template <class Kernel, class... A>
-  __attribute__((target("avx2"), noinline, flatten)) static auto run(A... a) { return Kernel::template at<4>(a...); }
+  __attribute__((target("avx2"), noinline)) static auto run(A... a) { return Kernel::template at<4>(a...); }
+  template <class Kernel, class... A>
+  __attribute__((target("avx2"), noinline, flatten)) static auto run_flat(A... a) {
+    return Kernel::template at<4>(a...);
+  }
 };
 template <>
 struct IsaClone<8> {
   template <class Kernel, class... A>
-  __attribute__((target("avx512f"), noinline, flatten)) static auto run(A... a) { return Kernel::template at<8>(a...); }
+  __attribute__((target("avx512f"), noinline)) static auto run(A... a) { return Kernel::template at<8>(a...); }
+  template <class Kernel, class... A>
+  __attribute__((target("avx512f"), noinline, flatten)) static auto run_flat(A... a) {
+    return Kernel::template at<8>(a...);
+  }
 };
 
 /// The clone of Kernel at width W as a plain function pointer taking A... (a kernel chosen once
@@ -70,16 +86,19 @@ struct LambdaKernel {
 };
 }  // namespace isa_detail
 
-/// body.template operator()<W>() in the clone of width W (W known where it is called).
-template <int W, class Body>
+/// body.template operator()<W>() in the clone of width W (W known where it is called). The body
+/// is a generic lambda marked always_inline, so that it is compiled inside the clone.
+template <int W, Inlining I = Inlining::Heuristic, class Body>
 [[gnu::always_inline]] inline auto at_width(const Body& body) {
-  return IsaClone<W>::template run<isa_detail::LambdaKernel<Body>, const Body&>(body);
+  using Kernel = isa_detail::LambdaKernel<Body>;
+  if constexpr (I == Inlining::Flatten) return IsaClone<W>::template run_flat<Kernel, const Body&>(body);
+  else return IsaClone<W>::template run<Kernel, const Body&>(body);
 }
 
 /// body.template operator()<W>() in the clone of the width of `isa`.
-template <class Body>
+template <Inlining I = Inlining::Heuristic, class Body>
 [[gnu::always_inline]] inline auto with_isa(SimdIsa isa, const Body& body) {
-  return by_width(isa, [&]<int W> [[gnu::always_inline]] () { return at_width<W>(body); });
+  return by_width(isa, [&]<int W> [[gnu::always_inline]] () { return at_width<W, I>(body); });
 }
 
 /// with_isa for the step loops (the serial step, the chunk's force loop). Sanitizer builds define
@@ -88,13 +107,13 @@ template <class Body>
 /// encodings (the Release suite tests them against each other), compiling four instrumented
 /// copies of 16 force loops was most of CI's sanitizer build, and under ASan flatten doubled a
 /// variant file's compile (53 -> 109 s). The kick/drift kernels keep every width there.
-template <class Body>
+template <Inlining I = Inlining::Heuristic, class Body>
 [[gnu::always_inline]] inline auto with_step_isa(SimdIsa isa, const Body& body) {
 #ifdef PIPEFLOW_ONE_STEP_LOOP
   (void)isa;
   return body.template operator()<2>();
 #else
-  return with_isa(isa, body);
+  return with_isa<I>(isa, body);
 #endif
 }
 

@@ -52,7 +52,7 @@ class Simulation final : public ChunkedStep<Law, F> {
   /// set's clone (engine/isa_dispatch.hpp).
   void advance(std::int64_t steps) override {
     if (this->threads_used() > 1) return advance_chunked(steps);
-    with_step_isa(simd_, [&]<int W>() {
+    with_step_isa(simd_, [&]<int W> [[gnu::always_inline]] () {
       for (std::int64_t s = 0; s < steps; ++s) step<W>();
     });
   }

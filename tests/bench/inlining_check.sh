@@ -4,7 +4,7 @@
 # Usage: tests/bench/inlining_check.sh BINARY [REGEX]
 #   BINARY  a pipeflow binary or any executable that links pipeflow_engine (e.g. build/pipeflow)
 #   REGEX   which functions to check, an extended regex on their demangled names; the default
-#           takes every clone of engine/isa_dispatch.hpp (IsaClone<W>::run: the serial step loops,
+#           takes every clone of engine/isa_dispatch.hpp (IsaClone<W>::run, run_flat: the step loops,
 #           the chunks' force loops, the contact flushes, the kick/drift passes) and, for binaries
 #           built before it, the hand-written clones advance_*, force_chunk_*, flush_*
 # Every contact goes through these loops, so one of Eigen's assignment loops left out of line in
