@@ -89,9 +89,11 @@ double run_seconds(const Scene& s, double budget) {
   }
   const auto [t_end, w_end] = trace.back();
   if (runner.finished() || t_end >= s.time.duration) return w_end;
-  const double t_quarter = trace.front().first + 0.75 * (t_end - trace.front().first);
+  const double t_start = trace.front().first;
+  const double t_quarter = t_start + 0.75 * (t_end - t_start);
   const auto q = std::find_if(trace.begin(), trace.end(), [&](const auto& x) { return x.first >= t_quarter; });
-  const double per_sim_second = q->first < t_end ? (w_end - q->second) / (t_end - q->first) : w_end / t_end;
+  const double per_sim_second =
+      q->first < t_end ? (w_end - q->second) / (t_end - q->first) : w_end / std::max(t_end - t_start, 1e-300);
   return w_end + per_sim_second * (s.time.duration - t_end);
 }
 
