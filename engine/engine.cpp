@@ -96,8 +96,8 @@ namespace {
 // kFirstSkinMax) d_min (docs/physics.md, "Skin"; the later builds': skin_rule). Verlet skin s: the
 // overhead per step is a rebuild every s / (2 v dt) steps plus pair checks growing with s, so the
 // optimum grows as sqrt(dt) (docs/history/performance-log.md, "Skin at large steps").
-/// The skin at the anchor step and below it [d_min]: flat within noise for 0.05-0.15 d_min at
-/// kFirstSkinDt, -8 % at 0.25 d_min.
+/// The skin at the anchor step and below it [d_min]: the middle of the range where the cost was
+/// flat (the log section above).
 constexpr double kFirstSkin = 0.1;
 /// The anchor step [s]: the benchmark scenes' step (Table I), where kFirstSkin was measured.
 constexpr double kFirstSkinDt = 5e-7;
@@ -107,10 +107,8 @@ constexpr double kFirstSkinMax = 0.2;
 
 // The later builds' rule s = kSkinGain sqrt(u d_min), within [kSkinMin, kSkinMax] d_min (u the
 // last build's displacement rate, m per step), held while within a factor SkinRule::kHold
-// (SkinRule::next). Measured (docs/history/performance-log.md, "Calibrating the gain"): at
-// dt = 5e-7 s gains 2-5 were best on scenes A-D (+4 to +28 % against the fixed 0.1 d_min), 8 a few
-// per cent less; at the auto step (time to answer) gain 3 lost about 8 % against the fixed
-// 0.2 d_min and 5 to 8 were even with it. The linear cost model behind the square root does not
+// (SkinRule::next). Measured (docs/history/performance-log.md, "Calibrating the gain"): small gains
+// were best at dt = 5e-7 s, larger ones at the auto step. The linear cost model behind the square root does not
 // carry one gain across both regimes.
 /// The gain [dimensionless]: 5, the smallest that keeps the auto step (the default) even.
 constexpr double kSkinGain = 5.0;

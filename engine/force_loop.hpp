@@ -200,7 +200,7 @@ class ForceLoop : public Engine {
   ///
   /// The clone takes the lambda: one pointer to the arguments on the stack. Passed as six pointers
   /// in registers instead, as the per-set functions before it took them, they cost the scan's loop
-  /// 13 % more instructions on scene A (callgrind, AVX2).
+  /// more instructions (callgrind; docs/performance.md, "The inlining check").
   template <int W, class S>
   [[gnu::always_inline]] void flush(S& sums, ContactColumns& pc, ContactColumns& wc, ContactColumns& tc,
                                     const GrainArrays& a) {

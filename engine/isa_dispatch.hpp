@@ -35,16 +35,15 @@ enum class Inlining { Heuristic, Flatten };
 /// below carry theirs.
 ///
 /// noinline: the caller keeps one call, and the scan around a contact flush stays small and keeps
-/// its registers (inlined, the evaluation made the scan's loop spill: scene A 1.78e8 against
-/// 2.20e8 particle-steps/s; docs/history/performance-log.md, "contact batches").
+/// its registers (inlined, the evaluation made the scan's loop spill;
+/// docs/history/performance-log.md, "contact batches").
 ///
 /// flatten, for the chunk's force loop and the contact flush: every call inside inlined (those
 /// declared noinline excepted). Without it GCC left three of Eigen's assignment loops out of line
-/// in the chunk's force loop once its file grew (a call per contact): the chunked step on one
-/// thread cost +14 % / +12 % over the serial loop at 16,000 / 100,000 grains, and +4.5 % / -0.5 %
-/// with it (BM_StepThreads; docs/history/performance-log.md, "The neighbour build on threads").
+/// in the chunk's force loop once its file grew (a call per contact; BM_StepThreads,
+/// docs/history/performance-log.md, "The neighbour build on threads").
 /// Not for the serial step loops, which never had it: flattened, their scan reloaded the list
-/// pointers and L/2 from the stack for every entry (scene A a few per cent slower), with nothing
+/// pointers and L/2 from the stack for every entry (slower), with nothing
 /// left out of line to gain. tests/bench/inlining_check.sh checks a binary's clones for such calls.
 template <int W>
 struct IsaClone {
