@@ -168,7 +168,10 @@ std::string slurm_script(const SlurmOptions& opt, const Campaign& c, const std::
     << "#SBATCH --signal=B:INT@120\n";
   if (!opt.partition.empty()) s << "#SBATCH --partition=" << opt.partition << "\n";
   if (opt.cpus > 0) s << "#SBATCH --cpus-per-task=" << opt.cpus << "\n";
+  // Appended: each array submitted again (the next round, a task interrupted) writes to the same
+  // log, and the earlier sessions' lines are what a user reads to see why a task was re-run.
   s << "#SBATCH --output=" << dir << "/shard-%a.log\n"
+    << "#SBATCH --open-mode=append\n"
     << "set -uo pipefail\n"
     << "bin=" << shell_quote(bin) << "\n"
     << "dir=" << shell_quote(dir) << "\n"

@@ -60,5 +60,5 @@ same_rows "$tmp/local.sqlite" "$tmp/merged.sqlite" "merged differs from local" 6
   "SELECT run_id, name, value FROM results ORDER BY 1, 2" "SELECT run_id, name, hex(data) FROM series ORDER BY 1, 2" \
   "SELECT run_id, name, hex(data) FROM maps ORDER BY 1, 2"
 "$bin" query --db "$tmp/merged.sqlite" --format csv | head -1 | grep -q "^run_id,initial.seed,volume_fraction,state" && ok || bad "merged campaign table"
-"$bin" slurm "$tmp/spec.json" --shards 3 --partition p --dir "$tmp/slurm" --out "$tmp/job.sh" 2>/dev/null && bash -n "$tmp/job.sh" && grep -q "#SBATCH --array=0-2" "$tmp/job.sh" && ok || bad "slurm script"
+"$bin" slurm "$tmp/spec.json" --shards 3 --partition p --dir "$tmp/slurm" --out "$tmp/job.sh" 2>/dev/null && bash -n "$tmp/job.sh" && grep -q "#SBATCH --array=0-2" "$tmp/job.sh" && grep -q "#SBATCH --open-mode=append" "$tmp/job.sh" && ok || bad "slurm script"
 e2e_verdict

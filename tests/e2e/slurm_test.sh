@@ -50,14 +50,15 @@ job="$(sbatch --parsable "$tmp/job.sh")" || bad "sbatch: $job"
 # shard process (its pid is the first line of its lock file) is frozen and checked again, so that
 # its run cannot finish between the check and the signal (seen: the task's runs all done before
 # the signal came); then the task is signalled (HOW: scancel options), and thawed once the signal
-# has reached the shard (pending SIGINT) or killed it. Sets landed to 1 if it was so signalled.
+# has reached the shard (pending SIGINT) or killed it. Sets signalled to 1 if a task was signalled,
+# and landed to 1 if what it left passes CHECK.
 running_checkpointed="SELECT count(*) FROM runs AS r JOIN checkpoints AS c USING (run_id) WHERE r.state = 'running'"
 pending_int() { local m; m="$(awk '/^ShdPnd|^SigPnd/ {print $2}' "/proc/$1/status" 2>/dev/null | tr '\n' ' ')"; for m in $m; do (( 0x$m & 2 )) && return 0; done; return 1; }
 live_task() { squeue -h -t R -n pf-rounds -o "%i %K" 2>/dev/null | awk -v k="$1" '$2 == k {print $1}' | head -1; }
 signal_once_checkpointed() {
   local shard="$1" index="$2" check="$3" k j pid task
   shift 3
-  landed=0
+  landed=0 signalled=0
   for ((k = 0; k < 600; k++)); do
     sleep 0.05
     [ -f "$shard" ] && [ "$(q "$shard" "$running_checkpointed")" -gt 0 ] 2>/dev/null || continue
@@ -66,6 +67,7 @@ signal_once_checkpointed() {
     task="$(live_task "$index")"  # whichever array runs this shard now
     if [ -n "$task" ] && [ "$(q "$shard" "$running_checkpointed")" -gt 0 ]; then
       scancel "$@" "$task" || { kill -CONT "$pid"; continue; }
+      signalled=1
       for ((j = 0; j < 200; j++)); do kill -0 "$pid" 2>/dev/null && ! pending_int "$pid" || break; sleep 0.05; done
       kill -CONT "$pid" 2>/dev/null
       # What the task left, read as soon as its shard process is gone (before the merge job and
@@ -79,15 +81,24 @@ signal_once_checkpointed() {
 }
 # Both shards watched at once (one after the other, shard 1 could finish its runs, on a loaded
 # machine, while shard 0 was being signalled).
-( signal_once_checkpointed "$out/shard-0.sqlite" 0 \
-    "SELECT count(*) FROM runs AS r JOIN checkpoints USING (run_id) WHERE r.state = 'pending'" --signal=INT --batch
+# A run frozen with a checkpoint can still finish after the INT: its last sample interval, or its
+# save already queued, comes before the engine looks at the stop flag (seen once in CI: "1 done,
+# 0 interrupted"). That session stops all the same, so the merge job submits the shard again:
+# the INT is tried on up to three of its tasks.
+( for attempt in 1 2 3; do
+    signal_once_checkpointed "$out/shard-0.sqlite" 0 \
+      "SELECT count(*) FROM runs AS r JOIN checkpoints USING (run_id) WHERE r.state = 'pending'" --signal=INT --batch
+    [ "$landed" = 1 ] || [ "$signalled" = 0 ] && break
+    echo "slurm test: INT attempt $attempt: the shard's run finished before it stopped; trying the next task"
+  done
   echo "$landed" >"$tmp/landed-0" ) &
 watch0=$!
 ( signal_once_checkpointed "$out/shard-1.sqlite" 1 "$running_checkpointed" --signal=KILL
   echo "$landed" >"$tmp/landed-1" ) &
 watch1=$!
 wait $watch0 $watch1
-[ "$(cat "$tmp/landed-0" 2>/dev/null)" = 1 ] && grep -q "interrupted" "$out/shard-0.log" && ok ||
+interrupted_sessions() { grep -Ec ", [1-9][0-9]* interrupted" "$out/shard-0.log" 2>/dev/null; }
+[ "$(cat "$tmp/landed-0" 2>/dev/null)" = 1 ] && [ "$(interrupted_sessions)" -ge 1 ] && ok ||
   bad "INT before the time limit: no run left pending with its checkpoint: $(tail -3 "$out/shard-0.log")"
 [ "$(cat "$tmp/landed-1" 2>/dev/null)" = 1 ] && ok ||
   bad "KILL: no run left running with its checkpoint in shard 1: $(tail -3 "$out/shard-1.log")"
@@ -99,8 +110,11 @@ for _ in $(seq 1 900); do
 done
 grep -q "campaign complete" "$out/merge.log" 2>/dev/null && ok || bad "merge log: $(cat "$out/merge.log" 2>&1 | tail -5)"
 arrays=$(grep -c "Submitted batch job" "$out/merge.log")
-echo "slurm: the merge jobs submitted $arrays more arrays; shard 0 log: $(grep -c "interrupted" "$out/shard-0.log") interrupted sessions"
+echo "slurm: the merge jobs submitted $arrays more arrays; shard 0 log: $(interrupted_sessions) interrupted sessions"
 [ "$arrays" -ge 3 ] && ok || bad "the merge jobs submitted $arrays arrays (the rounds and the interrupted tasks need at least 3)"
+# The task logs are appended (--open-mode=append): the interrupted session is still in shard 0's
+# log after the arrays that came after it.
+[ "$(interrupted_sessions)" -ge 1 ] && ok || bad "shard 0's log lost its interrupted session: $(tail -3 "$out/shard-0.log")"
 merged="$out/rounds.sqlite"
 "$bin" status --db "$merged" --all-final >/dev/null && ok || bad "merged file not all final"
 same_rows "$tmp/local.sqlite" "$merged" "slurm: merged differs from local" 15 \
