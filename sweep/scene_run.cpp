@@ -123,7 +123,7 @@ void SceneRunner::start_next_interval(double approach_speed) {
 }
 
 std::string overlap_problem(const Scene& scene, double overlap, double v) {
-  char msg[400];
+  char msg[512];
   if (!(overlap <= kOverlapModelLimit)) {
     std::snprintf(msg, sizeof msg,
                   "overlap reached %.3g of a diameter, beyond the contact model's range (%.2g): the grains are "
@@ -133,11 +133,17 @@ std::string overlap_problem(const Scene& scene, double overlap, double v) {
   }
   const double limit = overlap_limit_ratio(scene, v);
   if (!(overlap <= limit)) {
+    // The adaptive step already follows the impacts of the interval before; what is left to the
+    // user there is its floor speed (time.impact_speed) or a fixed step.
+    const char* hint = scene.time.dt_adaptive
+                           ? "raise time.impact_speed, the design speed the adaptive step never goes below, or set a "
+                             "smaller fixed dt"
+                           : "try \"dt\": \"adaptive\" or a smaller dt";
     std::snprintf(msg, sizeof msg,
                   "overlap reached %.3g of a diameter, more than %.2g x the elastic Hertz overlap at the "
                   "fastest approach speed %.3g m/s (limit %.3g of a diameter): the time step does not resolve "
-                  "these contacts (try \"dt\": \"adaptive\" or a smaller dt)",
-                  overlap, kOverlapGuardHertzMultiple, v, limit);
+                  "these contacts (%s)",
+                  overlap, kOverlapGuardHertzMultiple, v, limit, hint);
     return msg;
   }
   return "";

@@ -116,6 +116,13 @@ TEST(OverlapGuard, NamesWhichLimitAnOverlapBreaks) {
   EXPECT_NE(overlap_problem(s, 1.1 * at5, 5.0).find("elastic Hertz overlap"), std::string::npos);
   // 0.1 d at 0.3 m/s is far more than any impact that slow can make: the step is to blame.
   EXPECT_NE(overlap_problem(s, 0.1, 0.3).find("does not resolve"), std::string::npos);
+  // The hint is what the user has not yet tried: the adaptive step for a fixed one; for an
+  // adaptive one its floor speed or a fixed step (seen: a run of the segregation search).
+  EXPECT_NE(overlap_problem(s, 0.1, 0.3).find("\"dt\": \"adaptive\""), std::string::npos);
+  const Scene adaptive = scene_from_json(Json::parse(R"({"time": {"dt": "adaptive"}})"));
+  const std::string why = overlap_problem(adaptive, 0.1, 0.3);
+  EXPECT_NE(why.find("time.impact_speed"), std::string::npos) << why;
+  EXPECT_EQ(why.find("\"dt\": \"adaptive\""), std::string::npos) << why;
   // Past the contact model's range the grains are too soft, whatever the speed.
   EXPECT_NE(overlap_problem(s, 0.31, 40.0).find("contact model's range"), std::string::npos);
   EXPECT_NE(overlap_problem(s, std::nan(""), 1.0), "");
