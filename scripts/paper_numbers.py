@@ -248,35 +248,20 @@ def search_tables(con, names):
                  for g in ("small", "large")]
         print(f"- ratio {label}, S_r of the 50 mm helix against the 10 mm helix: {'; '.join(parts)} (plain pipe {fmt(plain, '+.3f')})")
     # Mechanism: does the radial index follow the species' difference in texture collision rate?
-    pts = [(r[3]["coll_ratio"], r[3]["radial_segregation"]) for r in rows
-           if not r[2] and math.isfinite(r[3]["coll_ratio"]) and math.isfinite(r[3]["radial_segregation"])]
-    if len(pts) >= 3:
-        # The ratios span two orders of magnitude: a rank correlation, not Pearson's.
-        rho, p = seg_stats.spearman([q[0] for q in pts], [q[1] for q in pts])
-        print(f"- mechanism check over the {len(pts)} textured points: Spearman rank correlation of S_r with the "
-              f"small/large texture collision rate ratio ρ = {rho:+.2f} (two-sided p = {p:.3g})")
-        # Both rise with the size ratio (the plain pipe's S_r too, without any texture collision), so
-        # the pooled correlation can be the size ratio's alone: the same test within each size ratio,
-        # and on S_r above the plain pipe of its size ratio.
-        within = []
-        for label in dict.fromkeys(r[0] for r in rows):
-            sub = [(r[3]["coll_ratio"], r[3]["radial_segregation"]) for r in rows if r[0] == label and not r[2]
-                   and math.isfinite(r[3]["coll_ratio"]) and math.isfinite(r[3]["radial_segregation"])]
-            if len(sub) >= 3:
-                rho_k, p_k = seg_stats.spearman([q[0] for q in sub], [q[1] for q in sub])
-                within.append(f"ratio {label}: ρ = {rho_k:+.2f} (p = {p_k:.2g}, {len(sub)} points)")
-        if within:
-            print("- the same within each size ratio: " + "; ".join(within))
-        excess = []
-        for r in rows:
-            plain = [q[3]["radial_segregation"] for q in rows if q[0] == r[0] and q[2]]
-            if (not r[2] and plain and math.isfinite(plain[0]) and math.isfinite(r[3]["coll_ratio"])
-                    and math.isfinite(r[3]["radial_segregation"])):
-                excess.append((r[3]["coll_ratio"], r[3]["radial_segregation"] - plain[0]))
-        if len(excess) >= 3:
-            rho_e, p_e = seg_stats.spearman([q[0] for q in excess], [q[1] for q in excess])
-            print(f"- S_r above the plain pipe of its size ratio against the collision rate ratio, over {len(excess)} "
-                  f"points: ρ = {rho_e:+.2f} (p = {p_e:.2g})")
+    # The ratios span two orders of magnitude: rank correlations, not Pearson's. Both rise with the
+    # size ratio (the plain pipe's S_r too, without any texture collision), so the pooled one can be
+    # the size ratio's alone: the same within each size ratio, and on S_r above the plain pipe.
+    pooled, within, excess = seg_stats.stratified_spearman(
+        [(r[0], r[2], r[3]["coll_ratio"], r[3]["radial_segregation"]) for r in rows])
+    if pooled[2] >= 3:
+        print(f"- mechanism check over the {pooled[2]} textured points: Spearman rank correlation of S_r with the "
+              f"small/large texture collision rate ratio ρ = {pooled[0]:+.2f} (two-sided p = {pooled[1]:.3g})")
+        parts = [f"ratio {g}: ρ = {rho:+.2f} (p = {p:.2g}, {n} points)" for g, (rho, p, n) in within.items() if n >= 3]
+        if parts:
+            print("- the same within each size ratio: " + "; ".join(parts))
+        if excess[2] >= 3:
+            print(f"- S_r above the plain pipe of its size ratio against the collision rate ratio, over {excess[2]} "
+                  f"points: ρ = {excess[0]:+.2f} (p = {excess[1]:.2g})")
     if "seg-ratio-1.33-L1" in names:
         short = {json.dumps(r["axes"].get("pipe.texture"), sort_keys=True): r for r in load(con, "seg-ratio-1.33").values()
                  if r["axes"].get("initial.seed") == 1}

@@ -9,6 +9,8 @@ stored with every run (docs/analysis.md); this module only judges them:
 - `benjamini_hochberg`: which of m p-values are discoveries at false-discovery rate q;
 - `above_p`: the p-value that a difference d with error e is > 0;
 - `spearman`: the rank correlation, for quantities spanning orders of magnitude;
+- `stratified_spearman`: the rank correlation of y with x pooled, within each group, and of y above
+  its group's baseline (a confounder that moves both x and y shows in the first only);
 - `combined_error`: errors of independent estimates in quadrature, and `run_error`: a run's error
   as the larger of its batch-means error and a random mixture's snapshot spread.
 Tested by tests/analysis/seg_stats_test.py.
@@ -69,6 +71,23 @@ def spearman(x, y):
         return float("nan"), float("nan")
     r = stats.spearmanr([a for a, _ in pairs], [b for _, b in pairs])
     return float(r.statistic), float(r.pvalue)
+
+
+def stratified_spearman(points):
+    """points: (group, baseline?, x, y). Returns (pooled, within, excess): pooled = (rho, p, n) over
+    the non-baseline points; within = {group: (rho, p, n)} over each group's non-baseline points;
+    excess = (rho, p, n) of y minus its group's baseline y against x. A group without a baseline
+    point has no excess points; a point with a non-finite x or y takes no part."""
+    def corr(pairs):
+        rho, p = spearman([a for a, _ in pairs], [b for _, b in pairs])
+        return rho, p, len(pairs)
+    use = [(g, x, y) for g, base, x, y in points if not base and finite(x, y)]
+    baseline = {g: y for g, base, _, y in points if base and finite(y)}
+    within = {}
+    for g in dict.fromkeys(g for g, _, _ in use):
+        within[g] = corr([(x, y) for h, x, y in use if h == g])
+    excess = corr([(x, y - baseline[g]) for g, x, y in use if g in baseline])
+    return corr([(x, y) for _, x, y in use]), within, excess
 
 
 def combined_error(*errors):

@@ -2,7 +2,7 @@
 """scripts/seg_stats.py on synthetic inputs with known answers: the Student-t chance of the growth
 rule against a simulation of the very fit pipeflow makes (10 batch means, a least-squares line),
 Benjamini-Hochberg against hand-ranked cases and its false-discovery rate on simulated nulls,
-Spearman against hand-computed ranks, the error combinations."""
+Spearman against hand-computed ranks (and split by a confounding group), the error combinations."""
 import math
 import os
 import random
@@ -98,6 +98,50 @@ class Errors(unittest.TestCase):
         self.assertAlmostEqual(seg_stats.combined_error(0.003, 0.004, 0.012), 0.013)
         self.assertEqual(seg_stats.run_error(0.01, 0.02), 0.02)
         self.assertEqual(seg_stats.run_error(0.03, 0.02), 0.03)
+
+
+class StratifiedSpearman(unittest.TestCase):
+    def test_a_confounder_shows_only_in_the_pooled_correlation(self):
+        # y is its group's level plus an offset whose ranks against x, within a group, are the
+        # permutation 1 4 6 7 8 5 3 2 (sum of squared rank differences 84 = n(n^2 - 1)/6 for n = 8:
+        # rho = 0 exactly); x rises with the group as the collision ratios rise with the size ratio.
+        # Pooled, the group levels make rho high; within each group and above each group's baseline
+        # it is 0 (above the baselines every group holds the same offsets, so the groups add nothing).
+        perm = (1, 4, 6, 7, 8, 5, 3, 2)
+        pts = []
+        for g, level in enumerate((0.1, 0.2, 0.3, 0.4)):
+            pts.append((g, True, float("nan"), level))
+            pts += [(g, False, 10 ** g * (1 + i / 8), level + 0.001 * perm[i]) for i in range(8)]
+        pooled, within, excess = seg_stats.stratified_spearman(pts)
+        self.assertEqual(pooled[2], 32)
+        self.assertGreater(pooled[0], 0.9)
+        self.assertEqual(sorted(within), [0, 1, 2, 3])
+        for rho, _, n in within.values():
+            self.assertEqual(n, 8)
+            self.assertAlmostEqual(rho, 0.0, places=12)
+        self.assertEqual(excess[2], 32)
+        self.assertAlmostEqual(excess[0], 0.0, places=12)
+
+    def test_a_dependence_within_groups_is_found_in_each(self):
+        # Within each group y rises strictly with x: rho = 1 there; above a baseline higher than
+        # every point of its group the excess is negative but still rank-ordered by x within groups.
+        pts = [("a", True, float("nan"), 1.0), ("b", True, float("nan"), 5.0)]
+        pts += [("a", False, x, 0.1 * x) for x in (1, 2, 3, 4)]
+        pts += [("b", False, x, 0.1 * x) for x in (5, 6, 7, 8)]
+        pts += [("b", False, float("nan"), 9.0)]  # no x: takes no part
+        pooled, within, excess = seg_stats.stratified_spearman(pts)
+        self.assertEqual(pooled[:1] + pooled[2:], (1.0, 8))
+        self.assertEqual({g: (rho, n) for g, (rho, _, n) in within.items()}, {"a": (1.0, 4), "b": (1.0, 4)})
+        # y - baseline: a: -0.9 ... -0.6 at x 1-4, b: -4.5 ... -4.2 at x 5-8, so the ranks reverse.
+        self.assertLess(excess[0], 0)
+        self.assertEqual(excess[2], 8)
+
+    def test_a_group_without_baseline_has_no_excess_points(self):
+        pts = [("a", False, x, x) for x in (1, 2, 3)]
+        pooled, within, excess = seg_stats.stratified_spearman(pts)
+        self.assertEqual(pooled[2], 3)
+        self.assertEqual(excess[2], 0)
+        self.assertTrue(math.isnan(excess[0]))
 
 
 if __name__ == "__main__":
