@@ -128,15 +128,21 @@ if [[ "$(sqlite3 "file:$DB?mode=ro" "SELECT count(*) FROM campaign_runs JOIN run
     --facet pipe.texture --metric vfd_over_floor --range 0.5:2 --out "$OUT/fig6-vfd-over-floor.png"
   "$PF" plot phase --db "$DB" --campaign seg-fig6-map --x volume_fraction --y pipe.aspect_ratio \
     --facet pipe.texture --metric core_share_over_random --range 0.5:1.5 --out "$OUT/fig6-core-share.png"
-  # The plain pipe at phi = 0.1, D/d = 6, seed 1, where the map's VFD / floor is among its highest:
-  # what the species do along the pipe (docs/reproduction.md, "Fig. 6 at the paper's scale").
-  band="$(sqlite3 "file:$DB?mode=ro" "SELECT t.run_id FROM campaign_grid t
-    JOIN campaign_grid p ON p.run_id = t.run_id AND p.campaign = t.campaign AND p.path = 'volume_fraction' AND p.value = 0.1
-    JOIN campaign_grid a ON a.run_id = t.run_id AND a.campaign = t.campaign AND a.path = 'pipe.aspect_ratio' AND a.value = 6
-    JOIN campaign_grid s ON s.run_id = t.run_id AND s.campaign = t.campaign AND s.path = 'initial.seed' AND s.value = 1
-    JOIN runs r ON r.run_id = t.run_id
-    WHERE t.campaign = 'seg-fig6-map' AND t.path = 'pipe.texture' AND t.value = '{\"kind\":\"none\"}' AND r.state = 'done'")"
-  [[ -n "$band" ]] && "$PF" plot spacetime --db "$DB" --run "$band" --out "$OUT/fig6-spacetime-plain-phi0.1-D6.png"
+  # Where the map's VFD / floor is among its highest, at phi = 0.1 (seed 1): what the species do
+  # along the pipe (docs/reproduction.md, "Verdicts at the paper's scale").
+  map_run() {  # map_run TEXTURE_JSON PHI D/d: the done seed-1 run of the map at that point
+    sqlite3 "file:$DB?mode=ro" "SELECT t.run_id FROM campaign_grid t
+      JOIN campaign_grid p ON p.run_id = t.run_id AND p.campaign = t.campaign AND p.path = 'volume_fraction' AND p.value = $2
+      JOIN campaign_grid a ON a.run_id = t.run_id AND a.campaign = t.campaign AND a.path = 'pipe.aspect_ratio' AND a.value = $3
+      JOIN campaign_grid s ON s.run_id = t.run_id AND s.campaign = t.campaign AND s.path = 'initial.seed' AND s.value = 1
+      JOIN runs r ON r.run_id = t.run_id
+      WHERE t.campaign = 'seg-fig6-map' AND t.path = 'pipe.texture' AND t.value = '$1' AND r.state = 'done'"
+  }
+  for point in '{"kind":"none"}|0.1|6|plain' '{"grain_diameter":0.0024,"kind":"helix","pitch":0.01}|0.1|5|helix10'; do
+    IFS='|' read -r json phi ar name <<<"$point"
+    run="$(map_run "$json" "$phi" "$ar")"
+    [[ -n "$run" ]] && "$PF" plot spacetime --db "$DB" --run "$run" --out "$OUT/fig6-spacetime-$name-phi$phi-D$ar.png"
+  done
 fi
 /usr/bin/python3 "$ROOT/scripts/paper_numbers.py" "$DB" | tee "$OUT/numbers.md"
 echo "figures in $OUT"
