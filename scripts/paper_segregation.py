@@ -319,6 +319,13 @@ def fig6_map(con, runs, paper_runs=None):
             print(f"| {ar} | " + " | ".join(cells) + " |")
         print()
     print(f"Chance alone: {m} tests at the 3-error rule pass {st.chance_hits(m):.2f} on average.\n")
+    cores = [seed_pooled(v, lambda r: r.core, lambda r: r.core_err) for v in points.values()]
+    cores = [(v, e) for v, e, n in cores if n and st.finite(v, e)]
+    if cores:
+        print(f"Core share − its random value, all walls: below 0 at {sum(1 for v, _ in cores if v < 0)} of {len(cores)} "
+              f"points with a core, by more than {st.SIGMAS:.0f} errors at "
+              f"{sum(1 for v, e in cores if v < -st.SIGMAS * e)}; above by more than {st.SIGMAS:.0f} errors at "
+              f"{sum(1 for v, e in cores if v > st.SIGMAS * e)}.\n")
     if paper_runs:
         at_paper_point(con, points, paper_runs)
 
