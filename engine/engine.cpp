@@ -107,9 +107,9 @@ constexpr double kFirstSkinMax = 0.2;
 
 // The later builds' rule s = kSkinGain sqrt(u d_min), within [kSkinMin, kSkinMax] d_min (u the
 // last build's displacement rate, m per step), held while within a factor SkinRule::kHold
-// (SkinRule::next). Measured (docs/history/performance-log.md, "Calibrating the gain"): small gains
-// were best at dt = 5e-7 s, larger ones at the auto step. The linear cost model behind the square root does not
-// carry one gain across both regimes.
+// (SkinRule::next). The best gain depends on the step (docs/history/performance-log.md,
+// "Calibrating the gain"): the linear cost model behind the square root does not carry one gain
+// across both regimes.
 /// The gain [dimensionless]: 5, the smallest that keeps the auto step (the default) even.
 constexpr double kSkinGain = 5.0;
 /// The smallest skin [d_min], calibrated with the gain; the all-pairs reference checks that it

@@ -97,11 +97,16 @@ if ((${#seg[@]})); then
   fi
 fi
 # Segregation at the paper's scale (docs/reproduction.md): campaign (a), its layering controls and the Fig. 6 map.
-grid_run() {  # grid_run CAMPAIGN TEXTURE_JSON PATH VALUE: the done run of that texture with PATH = VALUE
-  sqlite3 "file:$DB?mode=ro" "SELECT a.run_id FROM campaign_grid a
-    JOIN campaign_grid b ON b.run_id = a.run_id AND b.campaign = a.campaign JOIN runs r ON r.run_id = a.run_id
-    WHERE a.campaign = '$1' AND a.path = 'pipe.texture' AND a.value = '$2' AND b.path = '$3' AND b.value = $4
-      AND r.state = 'done'"
+grid_run() {  # grid_run CAMPAIGN TEXTURE_JSON PATH VALUE [PATH VALUE ...]: the done run of that texture with each PATH = VALUE
+  local campaign="$1" texture="$2" joins="" k=0
+  shift 2
+  while (($#)); do
+    joins+=" JOIN campaign_grid g$k ON g$k.run_id = t.run_id AND g$k.campaign = t.campaign AND g$k.path = '$1' AND g$k.value = $2"
+    k=$((k + 1))
+    shift 2
+  done
+  sqlite3 "file:$DB?mode=ro" "SELECT t.run_id FROM campaign_grid t$joins JOIN runs r ON r.run_id = t.run_id
+    WHERE t.campaign = '$campaign' AND t.path = 'pipe.texture' AND t.value = '$texture' AND r.state = 'done'"
 }
 if have seg-paper-pipe; then
   for tex in '{"kind":"none"}:plain' '{"grain_diameter":0.0012,"kind":"helix","pitch":0.05}:helix50-small' \
@@ -130,17 +135,9 @@ if [[ "$(sqlite3 "file:$DB?mode=ro" "SELECT count(*) FROM campaign_runs JOIN run
     --facet pipe.texture --metric core_share_over_random --range 0.5:1.5 --out "$OUT/fig6-core-share.png"
   # Where the map's VFD / floor is among its highest, at phi = 0.1 (seed 1): what the species do
   # along the pipe (docs/reproduction.md, "Verdicts at the paper's scale").
-  map_run() {  # map_run TEXTURE_JSON PHI D/d: the done seed-1 run of the map at that point
-    sqlite3 "file:$DB?mode=ro" "SELECT t.run_id FROM campaign_grid t
-      JOIN campaign_grid p ON p.run_id = t.run_id AND p.campaign = t.campaign AND p.path = 'volume_fraction' AND p.value = $2
-      JOIN campaign_grid a ON a.run_id = t.run_id AND a.campaign = t.campaign AND a.path = 'pipe.aspect_ratio' AND a.value = $3
-      JOIN campaign_grid s ON s.run_id = t.run_id AND s.campaign = t.campaign AND s.path = 'initial.seed' AND s.value = 1
-      JOIN runs r ON r.run_id = t.run_id
-      WHERE t.campaign = 'seg-fig6-map' AND t.path = 'pipe.texture' AND t.value = '$1' AND r.state = 'done'"
-  }
   for point in '{"kind":"none"}|0.1|6|plain' '{"grain_diameter":0.0024,"kind":"helix","pitch":0.01}|0.1|5|helix10'; do
     IFS='|' read -r json phi ar name <<<"$point"
-    run="$(map_run "$json" "$phi" "$ar")"
+    run="$(grid_run seg-fig6-map "$json" volume_fraction "$phi" pipe.aspect_ratio "$ar" initial.seed 1)"
     [[ -n "$run" ]] && "$PF" plot spacetime --db "$DB" --run "$run" --out "$OUT/fig6-spacetime-$name-phi$phi-D$ar.png"
   done
 fi

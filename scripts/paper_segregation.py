@@ -277,6 +277,7 @@ def fig6_map(con, runs, paper_runs=None):
         a = r.axes
         points.setdefault((key_of(a.get("pipe.texture")), a.get("pipe.aspect_ratio"), a.get("volume_fraction")), []).append(r)
     stats_of = {k: seed_pooled(v, lambda r: r.vfd, lambda r: r.vfd_err) for k, v in points.items()}
+    core_of = {k: seed_pooled(v, lambda r: r.core, lambda r: r.core_err) for k, v in points.items()}
     keys = sorted(points)
     pvals = [st.above_p(stats_of[k][0] - 1, stats_of[k][1]) for k in keys]
     found = dict(zip(keys, st.benjamini_hochberg(pvals)))
@@ -314,13 +315,12 @@ def fig6_map(con, runs, paper_runs=None):
         for ar in ars:
             cells = []
             for p in phis:
-                v, e, n = seed_pooled(points.get((w, ar, p), []), lambda r: r.core, lambda r: r.core_err)
+                v, e, n = core_of.get((w, ar, p), (float("nan"), float("nan"), 0))
                 cells.append(pm(v, e, "+.4f") if n else "—")
             print(f"| {ar} | " + " | ".join(cells) + " |")
         print()
     print(f"Chance alone: {m} tests at the 3-error rule pass {st.chance_hits(m):.2f} on average.\n")
-    cores = [seed_pooled(v, lambda r: r.core, lambda r: r.core_err) for v in points.values()]
-    cores = [(v, e) for v, e, n in cores if n and st.finite(v, e)]
+    cores = [(v, e) for v, e, n in core_of.values() if n and st.finite(v, e)]
     if cores:
         print(f"Core share − its random value, all walls: below 0 at {sum(1 for v, _ in cores if v < 0)} of {len(cores)} "
               f"points with a core, by more than {st.SIGMAS:.0f} errors at "
